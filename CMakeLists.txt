@@ -1,0 +1,68 @@
+cmake_minimum_required(VERSION 3.16)
+project(switchdyn VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SWITCHDYN_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SWITCHDYN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+set(SWITCHDYN_SHARED_DATASETS "${CMAKE_CURRENT_SOURCE_DIR}/../shared/datasets"
+    CACHE PATH "Folder of the reference datasets (read-only, outside the repository)")
+
+if(SWITCHDYN_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Ceres REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+
+# One library: datasets/ reads and writes data, ceres_model/ holds parameter blocks and
+# cost functors, solvers/ drives fitting, inference and prediction.
+add_library(switchdyn)
+add_library(switchdyn::switchdyn ALIAS switchdyn)
+target_compile_features(switchdyn PUBLIC cxx_std_17)
+target_compile_options(switchdyn PRIVATE -Wall -Wextra)
+target_include_directories(switchdyn PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:include>
+  $<INSTALL_INTERFACE:include/switchdyn>)
+target_link_libraries(switchdyn PUBLIC Ceres::ceres Eigen3::Eigen)
+target_compile_definitions(switchdyn PRIVATE SWITCHDYN_VERSION="${PROJECT_VERSION}")
+
+add_subdirectory(datasets)
+add_subdirectory(ceres_model)
+add_subdirectory(solvers)
+add_subdirectory(tools)
+
+if(SWITCHDYN_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+# Installed library with a CMake package config: find_package(switchdyn) then link
+# switchdyn::switchdyn. Headers keep their folder, under include/switchdyn/.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+foreach(dir datasets ceres_model solvers)
+  install(DIRECTORY ${dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/switchdyn/${dir}
+          FILES_MATCHING PATTERN "*.h")
+endforeach()
+install(TARGETS switchdyn EXPORT switchdynTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS switchdyn_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(EXPORT switchdynTargets NAMESPACE switchdyn::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/switchdyn)
+configure_package_config_file(cmake/switchdynConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/switchdynConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/switchdyn)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/switchdynConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/switchdynConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/switchdynConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/switchdyn)

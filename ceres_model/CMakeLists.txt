@@ -1,0 +1,1 @@
+target_sources(switchdyn PRIVATE model_config.cc transition.cc parameters.cc reconstruction_cost.cc)

@@ -1,0 +1,100 @@
+#pragma once
+// Categorical KL terms of the ELBO, one residual each: r = sqrt(2 w KL + floor), so that
+// 0.5 r^2 = w KL + constant. q_t is held fixed inside a solve (it is updated in closed form
+// between solves, eq. 7), so only the logits' parameters move.
+//
+// RecurrentStateKlCost, frame t >= 1 and previous state s' (eq. 2):
+//   q_{t-1}(s') * beta * KL( q_t || softmax(Phi_{s'} z~_{t-1} + c_{s'}) ).
+//   Parameter blocks: [m_{t-1}, ls_{t-1}, Phi_{s'} (S x K), c_{s'} (S)].
+// StateKlCost, the same without z: the initial state (logits pi) or a non-recurrent switch.
+//   Parameter blocks: [logits (S)].
+
+#include <ceres/dynamic_autodiff_cost_function.h>
+
+#include <cmath>
+#include <vector>
+
+#include "ceres_model/gaussian_kl_cost.h"
+#include "ceres_model/kl_terms.h"
+
+namespace switchdyn {
+
+class RecurrentStateKlCost {
+ public:
+  RecurrentStateKlCost(int num_states, int latent_dim, const double* noise, const double* q, const double* weight,
+                       double kl_weight)
+      : s_(num_states), k_(latent_dim), noise_(noise), q_(q), weight_(weight), kl_weight_(kl_weight) {}
+
+  template <typename T>
+  bool operator()(T const* const* p, T* residual) const {
+    using std::exp;
+    using std::sqrt;
+    const T* mean = p[0];
+    const T* log_sd = p[1];
+    const T* phi = p[2];
+    const T* bias = p[3];
+    std::vector<T> z(k_), logits(s_);
+    for (int i = 0; i < k_; ++i) z[i] = mean[i] + exp(log_sd[i]) * noise_[i];
+    for (int r = 0; r < s_; ++r) {
+      T sum = bias[r];
+      for (int c = 0; c < k_; ++c) sum += phi[r * k_ + c] * z[c];
+      logits[r] = sum;
+    }
+    T kl = categorical_kl(s_, q_, logits.data());
+    if (kl < T(0)) kl = T(0);
+    residual[0] = sqrt(T(2.0 * *weight_ * kl_weight_) * kl + T(kCategoricalResidualFloor));
+    return true;
+  }
+
+  static ceres::CostFunction* Create(int num_states, int latent_dim, const double* noise, const double* q,
+                                     const double* weight, double kl_weight) {
+    auto* cost = new ceres::DynamicAutoDiffCostFunction<RecurrentStateKlCost, kAutodiffStride>(
+        new RecurrentStateKlCost(num_states, latent_dim, noise, q, weight, kl_weight));
+    cost->AddParameterBlock(latent_dim);
+    cost->AddParameterBlock(latent_dim);
+    cost->AddParameterBlock(num_states * latent_dim);
+    cost->AddParameterBlock(num_states);
+    cost->SetNumResiduals(1);
+    return cost;
+  }
+
+ private:
+  int s_, k_;
+  const double* noise_;
+  const double* q_;
+  const double* weight_;
+  double kl_weight_;
+};
+
+class StateKlCost {
+ public:
+  StateKlCost(int num_states, const double* q, const double* weight, double kl_weight)
+      : s_(num_states), q_(q), weight_(weight), kl_weight_(kl_weight) {}
+
+  template <typename T>
+  bool operator()(T const* const* p, T* residual) const {
+    using std::sqrt;
+    T kl = categorical_kl(s_, q_, p[0]);
+    if (kl < T(0)) kl = T(0);
+    const double weight = weight_ ? *weight_ : 1.0;
+    residual[0] = sqrt(T(2.0 * weight * kl_weight_) * kl + T(kCategoricalResidualFloor));
+    return true;
+  }
+
+  // weight may be nullptr for a weight of 1 (the initial state).
+  static ceres::CostFunction* Create(int num_states, const double* q, const double* weight, double kl_weight) {
+    auto* cost = new ceres::DynamicAutoDiffCostFunction<StateKlCost, kAutodiffStride>(
+        new StateKlCost(num_states, q, weight, kl_weight));
+    cost->AddParameterBlock(num_states);
+    cost->SetNumResiduals(1);
+    return cost;
+  }
+
+ private:
+  int s_;
+  const double* q_;
+  const double* weight_;
+  double kl_weight_;
+};
+
+}  // namespace switchdyn

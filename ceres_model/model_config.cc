@@ -1,0 +1,80 @@
+#include "ceres_model/model_config.h"
+
+#include <algorithm>
+#include <cstdlib>
+#include <set>
+
+#include "datasets/errors.h"
+
+namespace switchdyn {
+
+int ModelConfig::max_lag() const { return lags.empty() ? 0 : *std::max_element(lags.begin(), lags.end()); }
+
+void ModelConfig::validate() const {
+  constexpr int kMaxStates = 64, kMaxLatent = 256, kMaxLag = 10000;
+  if (num_states < 1 || num_states > kMaxStates) {
+    throw InputError("--states: expected an integer in 1.." + std::to_string(kMaxStates) + ", got " + std::to_string(num_states));
+  }
+  if (latent_dim < 1 || latent_dim > kMaxLatent) {
+    throw InputError("--latent: expected an integer in 1.." + std::to_string(kMaxLatent) + ", got " + std::to_string(latent_dim));
+  }
+  if (lags.empty()) throw InputError("--lags: expected at least one lag, e.g. 1,2");
+  std::set<int> seen;
+  for (int lag : lags) {
+    if (lag < 1 || lag > kMaxLag) throw InputError("--lags: each lag must be in 1.." + std::to_string(kMaxLag) + ", got " + std::to_string(lag));
+    if (!seen.insert(lag).second) throw InputError("--lags: lag " + std::to_string(lag) + " is listed twice");
+  }
+  if (emission_group_size < 1) throw InputError("emission_group_size: expected >= 1, got " + std::to_string(emission_group_size));
+}
+
+std::string to_string(TransitionType type) {
+  switch (type) {
+    case TransitionType::kMlp: return "mlp";
+    case TransitionType::kGated: return "gated";
+    case TransitionType::kLinear: return "linear";
+  }
+  return "?";
+}
+
+std::string to_string(SwitchType type) { return type == SwitchType::kRecurrent ? "recurrent" : "nonrecurrent"; }
+
+TransitionType parse_transition_type(const std::string& text) {
+  if (text == "mlp") return TransitionType::kMlp;
+  if (text == "gated") return TransitionType::kGated;
+  if (text == "linear") return TransitionType::kLinear;
+  throw InputError("--transition: expected mlp, gated or linear, got '" + text + "'");
+}
+
+SwitchType parse_switch_type(const std::string& text) {
+  if (text == "recurrent") return SwitchType::kRecurrent;
+  if (text == "nonrecurrent") return SwitchType::kNonRecurrent;
+  throw InputError("--switching: expected recurrent or nonrecurrent, got '" + text + "'");
+}
+
+std::vector<int> parse_lags(const std::string& text) {
+  std::vector<int> lags;
+  size_t start = 0;
+  while (start <= text.size()) {
+    const size_t comma = text.find(',', start);
+    const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    char* end = nullptr;
+    const long value = std::strtol(item.c_str(), &end, 10);
+    if (item.empty() || *end != '\0') throw InputError("--lags: expected comma-separated positive integers such as 1,2, got '" + text + "'");
+    if (value < 1 || value > 10000) throw InputError("--lags: each lag must be in 1..10000, got " + item);
+    lags.push_back(static_cast<int>(value));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  ModelConfig check;
+  check.lags = lags;
+  check.validate();
+  return lags;
+}
+
+std::string format_lags(const std::vector<int>& lags) {
+  std::string out;
+  for (size_t i = 0; i < lags.size(); ++i) out += (i ? "," : "") + std::to_string(lags[i]);
+  return out;
+}
+
+}  // namespace switchdyn

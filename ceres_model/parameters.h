@@ -1,0 +1,52 @@
+#pragma once
+// The model's parameter blocks. Every array here is a Ceres parameter block: generative
+// weights in GenerativeParams, per-frame variational means and log-scales in
+// VariationalParams (rows of row-major matrices, so each frame is one contiguous block).
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "ceres_model/model_config.h"
+#include "ceres_model/transition.h"
+#include "datasets/sequence.h"
+
+namespace switchdyn {
+
+struct GenerativeParams {
+  ModelConfig config;
+  int num_channels = 0;  // D
+  // Emission x_t ~ N(W z_t + b, obs_sd^2 I), split in channel groups: group g covers channels
+  // [group_begin[g], group_begin[g+1]) and holds its rows of W (row-major, n x K) then b (n).
+  std::vector<int> group_begin;
+  std::vector<std::vector<double>> emission;
+  double obs_sd = 1.0;  // updated in closed form between solves, not a Ceres block
+  // Per state: the transition weights, laid out by TransitionLayout.
+  std::vector<std::vector<double>> transition;
+  // Per previous state s': Phi_{s'} (S x K, row-major) and c_{s'} (S) of eq. 2.
+  std::vector<std::vector<double>> switch_weights;
+  std::vector<std::vector<double>> switch_bias;
+  std::vector<double> initial_state_logits;  // S
+  // Prior of the first max(lags) latents: per frame, mean (K) then log sd (K).
+  std::vector<std::vector<double>> initial_latent;
+
+  // Allocates every block with zeros for the given shape.
+  static GenerativeParams zeros(const ModelConfig& config, int num_channels);
+
+  int num_groups() const { return static_cast<int>(emission.size()); }
+  int group_size(int g) const { return group_begin[g + 1] - group_begin[g]; }
+  Eigen::MatrixXd emission_matrix() const;  // W, D x K
+  Eigen::VectorXd emission_bias() const;    // b, D
+  void set_emission(const Eigen::MatrixXd& w, const Eigen::VectorXd& b);
+  TransitionLayout layout() const { return TransitionLayout(config); }
+};
+
+// Mean-field posterior of one sequence: q(z_t) = N(mean_t, diag exp(2 log_sd_t)) and q(s_t).
+struct VariationalParams {
+  RowMatrix mean;        // T x K
+  RowMatrix log_sd;      // T x K
+  RowMatrix state_prob;  // T x S, rows sum to 1
+
+  int num_frames() const { return static_cast<int>(mean.rows()); }
+};
+
+}  // namespace switchdyn

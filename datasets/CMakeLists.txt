@@ -1,0 +1,11 @@
+target_sources(switchdyn PRIVATE
+  csv.cc
+  pendulum.cc
+  text_scan.cc
+  bvh.cc
+  asf_amc.cc
+  c3d.cc
+  npy.cc
+  preprocess.cc
+  motion_file.cc
+  hide.cc)

@@ -1,0 +1,25 @@
+#pragma once
+// CSV sequences: a header row of column names, one row per frame; an empty cell, "NaN" or
+// "nan" is a missing value. Errors name the file, the line and the column.
+
+#include <string>
+#include <vector>
+
+#include "datasets/sequence.h"
+
+namespace switchdyn {
+
+// Reads one CSV file; the sequence is named by the file stem.
+Sequence read_csv_sequence(const std::string& path);
+
+// Writes values with the given header (NaN written as an empty cell), atomically: the file
+// appears complete under its name or not at all.
+void write_csv(const std::string& path, const std::vector<std::string>& header, const RowMatrix& values);
+
+// Expands PATHs: a file is taken as it is, a folder gives its *.csv files in name order.
+std::vector<std::string> expand_data_paths(const std::vector<std::string>& paths);
+
+// Writes text to path through a temporary file in the same folder and a rename.
+void write_file_atomically(const std::string& path, const std::string& contents);
+
+}  // namespace switchdyn

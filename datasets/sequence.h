@@ -1,0 +1,31 @@
+#pragma once
+// A motion sequence as the model sees it: T frames of D channels, NaN where a value is missing.
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace switchdyn {
+
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+struct Sequence {
+  std::string name;                  // file stem, used to name outputs
+  std::vector<std::string> columns;  // one name per channel, e.g. "lknee_x"
+  RowMatrix values;                  // T x D; NaN marks a missing entry
+  double frame_rate = 0.0;           // frames per second; 0 when unknown
+  std::string source;                // path it was read from ("" when generated)
+  // Skeleton, when the channels are 3-D joint positions (BVH, ASF/AMC): joint j owns channels
+  // 3j..3j+2 and joint_parent[j] is the index of its parent joint (-1 for a root). Empty for
+  // marker data (C3D) and plain tables.
+  std::vector<std::string> joints;
+  std::vector<int> joint_parent;
+
+  int num_frames() const { return static_cast<int>(values.rows()); }
+  int num_channels() const { return static_cast<int>(values.cols()); }
+};
+
+// Fraction of entries that are missing (NaN).
+double missing_fraction(const Sequence& sequence);
+
+}  // namespace switchdyn

@@ -1,0 +1,357 @@
+#include "solvers/fit.h"
+
+#include <ceres/solver.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cmath>
+#include <sstream>
+
+#include "datasets/errors.h"
+#include "solvers/elbo_problem.h"
+#include "solvers/initialize.h"
+#include "solvers/state_posterior.h"
+
+#ifndef SWITCHDYN_VERSION
+#define SWITCHDYN_VERSION "unknown"
+#endif
+
+namespace switchdyn {
+
+std::string library_version() { return SWITCHDYN_VERSION; }
+
+std::string to_string(SolveStrategy strategy) { return strategy == SolveStrategy::kJoint ? "joint" : "alternating"; }
+
+SolveStrategy parse_solve_strategy(const std::string& text) {
+  if (text == "alternating") return SolveStrategy::kAlternating;
+  if (text == "joint") return SolveStrategy::kJoint;
+  throw InputError("--strategy: expected alternating or joint, got '" + text + "'");
+}
+
+std::string FitOptions::describe() const {
+  std::ostringstream out;
+  out << "max_rounds=" << max_rounds << " min_rounds=" << min_rounds << " iterations_per_round=" << iterations_per_round
+      << " convergence_window=" << convergence_window << " elbo_tolerance=" << elbo_tolerance
+      << " kl_weight=" << kl_weight << " sampled_reconstruction=" << sampled_reconstruction
+      << " learn_initial_priors=" << learn_initial_priors << " min_obs_sd=" << min_obs_sd << " strategy=" << to_string(strategy)
+      << " normalize=" << to_string(normalization) << " threads=" << num_threads << " seed=" << seed;
+  return out.str();
+}
+
+std::string FitReport::BriefReport() const {
+  std::ostringstream out;
+  out << (converged ? "converged" : "stopped at max rounds") << " after " << rounds << " rounds in " << seconds << " s; "
+      << final_terms.brief();
+  return out.str();
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct RoundSettings {
+  int max_rounds, min_rounds, iterations, window;
+  double tolerance, kl_weight;
+  bool sampled_reconstruction;
+  bool learn_initial_priors;
+  bool train;  // false: generative blocks held constant (inference)
+  SolveStrategy strategy;
+  int num_threads;
+  double min_obs_sd;
+  std::function<void(int, const ElboTerms&, double)> on_round;
+};
+
+struct RangeOfFrames {
+  int first_free, end;
+};
+
+void update_observation_noise(const std::vector<const RowMatrix*>& data, const std::vector<VariationalParams>& q,
+                              double floor, GenerativeParams* params) {
+  const Eigen::MatrixXd w = params->emission_matrix();
+  const Eigen::VectorXd b = params->emission_bias();
+  const Eigen::VectorXd w_sq_rows_dummy;
+  double sum = 0.0;
+  long count = 0;
+  for (size_t n = 0; n < data.size(); ++n) {
+    const RowMatrix recon = (q[n].mean * w.transpose()).rowwise() + b.transpose();
+    const RowMatrix spread = (2.0 * q[n].log_sd.array()).exp().matrix() * w.array().square().matrix().transpose();
+    for (long t = 0; t < data[n]->rows(); ++t) {
+      for (int c = 0; c < params->num_channels; ++c) {
+        const double x = (*data[n])(t, c);
+        if (std::isnan(x)) continue;
+        sum += (x - recon(t, c)) * (x - recon(t, c)) + spread(t, c);
+        ++count;
+      }
+    }
+  }
+  params->obs_sd = std::max(std::sqrt(sum / std::max<long>(count, 1)), floor);
+}
+
+// Carries the Levenberg-Marquardt trust region from one round's solve to the next: a fresh
+// solve starts at a huge radius and would spend its few iterations rejecting steps.
+class TrustRegionMemory : public ceres::IterationCallback {
+ public:
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
+    radius_ = summary.trust_region_radius;
+    return ceres::SOLVER_CONTINUE;
+  }
+  double radius() const { return radius_; }
+
+ private:
+  double radius_ = 1e4;  // Ceres' default initial radius
+};
+
+struct SolveMemory {
+  TrustRegionMemory variational, generative;
+};
+
+void solve_part(ceres::Problem* problem, const RoundSettings& settings, bool sparse, TrustRegionMemory* memory) {
+  ceres::Solver::Options options;
+  options.minimizer_type = ceres::TRUST_REGION;
+  options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  options.linear_solver_type = sparse ? ceres::SPARSE_NORMAL_CHOLESKY : ceres::DENSE_NORMAL_CHOLESKY;
+  options.max_num_iterations = settings.iterations;
+  options.num_threads = settings.num_threads;
+  options.logging_type = ceres::SILENT;
+  options.minimizer_progress_to_stdout = false;
+  options.initial_trust_region_radius = std::clamp(memory->radius(), 1e-8, 1e8);
+  options.callbacks.push_back(memory);
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, problem, &summary);
+  if (std::getenv("SWITCHDYN_DEBUG")) std::fprintf(stderr, "%s: %s\n", sparse ? "var" : "gen", summary.BriefReport().c_str());
+}
+
+void solve_round(ElboProblem* elbo, const RoundSettings& settings, SolveMemory* memory) {
+  if (!settings.train || settings.strategy == SolveStrategy::kJoint) {
+    solve_part(&elbo->problem(), settings, true, &memory->variational);
+    return;
+  }
+  elbo->hold_generative(true);
+  solve_part(&elbo->problem(), settings, true, &memory->variational);
+  elbo->hold_generative(false);
+  elbo->hold_variational(true);
+  solve_part(&elbo->problem(), settings, false, &memory->generative);
+  elbo->hold_variational(false);
+}
+
+bool converged(const std::vector<RoundRecord>& history, const RoundSettings& settings) {
+  const int n = static_cast<int>(history.size());
+  const int w = settings.window;
+  if (n < settings.min_rounds || n < 2 * w) return false;
+  double recent = 0.0, previous = 0.0;
+  for (int i = 0; i < w; ++i) {
+    recent += history[n - 1 - i].terms.elbo_per_entry();
+    previous += history[n - 1 - w - i].terms.elbo_per_entry();
+  }
+  recent /= w;
+  previous /= w;
+  return recent - previous < settings.tolerance * std::max(1.0, std::abs(recent));
+}
+
+FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vector<RangeOfFrames>& ranges,
+                     const RoundSettings& settings, std::mt19937_64* rng, GenerativeParams* params,
+                     std::vector<VariationalParams>* posteriors) {
+  const auto start = Clock::now();
+  const int k = params->config.latent_dim;
+  std::vector<RowMatrix> noise;
+  std::vector<SequenceTerms> terms;
+  for (size_t n = 0; n < data.size(); ++n) noise.push_back(RowMatrix::Zero(data[n]->rows(), k));
+  for (size_t n = 0; n < data.size(); ++n) {
+    terms.push_back({data[n], &(*posteriors)[n], &noise[n], ranges[n].first_free, ranges[n].end});
+  }
+  ElboProblem elbo(params, terms, {settings.kl_weight, settings.sampled_reconstruction, settings.learn_initial_priors});
+  if (!settings.train) elbo.hold_generative(true);
+
+  std::normal_distribution<double> normal(0.0, 1.0);
+  auto update_states = [&](bool at_means) {
+    for (size_t n = 0; n < data.size(); ++n) {
+      const auto& range = ranges[n];
+      for (int t = range.first_free; t < range.end; ++t) {
+        for (int i = 0; i < k; ++i) noise[n](t, i) = at_means ? 0.0 : normal(*rng);
+      }
+      const RowMatrix z = sample_latents((*posteriors)[n], noise[n]);
+      update_state_posteriors(*params, z, &(*posteriors)[n], range.first_free, range.end);
+    }
+  };
+  auto evaluate = [&]() {
+    ElboTerms total;
+    for (size_t n = 0; n < data.size(); ++n) {
+      const RowMatrix z = sample_latents((*posteriors)[n], noise[n]);
+      total += evaluate_elbo(*params, *data[n], (*posteriors)[n], z, ranges[n].first_free, ranges[n].end);
+    }
+    return total;
+  };
+
+  FitReport report;
+  SolveMemory memory;
+  GenerativeParams last_good_params = *params;
+  std::vector<VariationalParams> last_good_posteriors = *posteriors;
+  constexpr int kMaxConsecutiveFailures = 5;
+  int failures = 0;
+  for (int round = 1; round <= settings.max_rounds; ++round) {
+    update_states(false);
+    solve_round(&elbo, settings, &memory);
+    if (settings.train) update_observation_noise(data, *posteriors, settings.min_obs_sd, params);
+    const ElboTerms terms_now = evaluate();
+    if (!std::isfinite(terms_now.elbo())) {
+      // Numerical safety: roll back to the last good round and try again with fresh noise.
+      *params = last_good_params;
+      *posteriors = last_good_posteriors;
+      if (++failures >= kMaxConsecutiveFailures) {
+        throw std::runtime_error("fit: the ELBO became non-finite in " + std::to_string(failures) +
+                                 " consecutive rounds (round " + std::to_string(round) +
+                                 "); try a larger --min-obs-sd or a smaller --latent");
+      }
+      continue;
+    }
+    failures = 0;
+    last_good_params = *params;
+    last_good_posteriors = *posteriors;
+    const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    report.history.push_back({round, terms_now, params->obs_sd, seconds});
+    report.rounds = round;
+    if (settings.on_round) settings.on_round(round, terms_now, seconds);
+    if (converged(report.history, settings)) {
+      report.converged = true;
+      break;
+    }
+  }
+  // Report q(s) and the ELBO at the posterior means, so outputs do not depend on the last draw.
+  update_states(true);
+  report.final_terms = evaluate();
+  report.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  return report;
+}
+
+std::vector<const RowMatrix*> pointers(const std::vector<RowMatrix>& data) {
+  std::vector<const RowMatrix*> out;
+  for (const auto& x : data) out.push_back(&x);
+  return out;
+}
+
+}  // namespace
+
+void validate_training_data(const std::vector<Sequence>& sequences, const ModelConfig& config) {
+  config.validate();
+  if (sequences.empty()) throw InputError("--data: no sequences given");
+  const Sequence& first = sequences.front();
+  long frames = 0;
+  for (const Sequence& s : sequences) {
+    const std::string where = s.source.empty() ? s.name : s.source;
+    if (s.columns != first.columns) {
+      throw InputError(where + ": columns differ from those of " + (first.source.empty() ? first.name : first.source) +
+                       " (" + std::to_string(s.columns.size()) + " vs " + std::to_string(first.columns.size()) +
+                       " columns); every sequence of a fit must have the same channels in the same order");
+    }
+    if (s.num_frames() < config.max_lag() + 1) {
+      throw InputError(where + ": " + std::to_string(s.num_frames()) + " frames, but lags up to " +
+                       std::to_string(config.max_lag()) + " need at least " + std::to_string(config.max_lag() + 1));
+    }
+    if (s.values.array().isNaN().all()) throw InputError(where + ": every value is missing");
+    frames += s.num_frames();
+  }
+  for (int c = 0; c < first.num_channels(); ++c) {
+    bool any = false;
+    for (const Sequence& s : sequences) any = any || !s.values.col(c).array().isNaN().all();
+    if (!any) throw InputError("channel '" + first.columns[c] + "' is missing in every frame of every sequence; drop it");
+  }
+  if (frames < config.num_states) {
+    throw InputError("--states " + std::to_string(config.num_states) + " is more than the " + std::to_string(frames) +
+                     " frames of data");
+  }
+}
+
+FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& config, const FitOptions& options) {
+  validate_training_data(sequences, config);
+  FitResult result;
+  Model& model = result.model;
+  model.columns = sequences.front().columns;
+  model.seed = options.seed;
+  model.fit_options = options.describe();
+  model.library_version = library_version();
+
+  std::vector<const RowMatrix*> raw;
+  for (const Sequence& s : sequences) raw.push_back(&s.values);
+  model.normalization = Normalization::compute(raw, options.normalization);
+  std::vector<RowMatrix> data;
+  std::vector<RangeOfFrames> ranges;
+  for (const Sequence& s : sequences) {
+    data.push_back(model.normalization.apply(s.values));
+    ranges.push_back({0, s.num_frames()});
+    model.training_frames += s.num_frames();
+  }
+
+  std::mt19937_64 rng(options.seed);
+  model.params = GenerativeParams::zeros(config, sequences.front().num_channels());
+  InitializationOptions init;
+  init.min_obs_sd = options.min_obs_sd;
+  initialize_model(pointers(data), init, &rng, &model.params, &result.posteriors);
+
+  const RoundSettings settings{options.max_rounds, options.min_rounds, options.iterations_per_round,
+                               options.convergence_window, options.elbo_tolerance, options.kl_weight,
+                               options.sampled_reconstruction, options.learn_initial_priors, true, options.strategy, options.num_threads,
+                               options.min_obs_sd, options.on_round};
+  result.report = run_rounds(pointers(data), ranges, settings, &rng, &model.params, &result.posteriors);
+  return result;
+}
+
+std::vector<RowMatrix> normalise_for_model(const Model& model, const std::vector<Sequence>& sequences) {
+  std::vector<RowMatrix> out;
+  for (const Sequence& s : sequences) {
+    const std::string where = s.source.empty() ? s.name : s.source;
+    if (s.columns != model.columns) {
+      std::string detail = std::to_string(s.num_channels()) + " columns, the model has " + std::to_string(model.columns.size());
+      for (size_t c = 0; c < std::min(s.columns.size(), model.columns.size()); ++c) {
+        if (s.columns[c] != model.columns[c]) {
+          detail = "column " + std::to_string(c + 1) + " is '" + s.columns[c] + "', the model expects '" + model.columns[c] + "'";
+          break;
+        }
+      }
+      throw InputError(where + ": channels do not match the model (" + detail + ")");
+    }
+    if (s.num_frames() < model.config().max_lag() + 1) {
+      throw InputError(where + ": " + std::to_string(s.num_frames()) + " frames, but the model's lags need at least " +
+                       std::to_string(model.config().max_lag() + 1));
+    }
+    out.push_back(model.normalization.apply(s.values));
+  }
+  return out;
+}
+
+std::vector<VariationalParams> infer_posteriors(const Model& model, const std::vector<RowMatrix>& normalised,
+                                                const InferOptions& options, FitReport* report) {
+  GenerativeParams params = model.params;  // held constant; a copy keeps the model untouched
+  std::vector<VariationalParams> posteriors;
+  std::vector<RangeOfFrames> ranges;
+  for (const RowMatrix& x : normalised) {
+    posteriors.push_back(project_onto_emission(params, x));
+    const RowMatrix z = posteriors.back().mean;
+    update_state_posteriors(params, z, &posteriors.back());
+    ranges.push_back({0, static_cast<int>(x.rows())});
+  }
+  std::mt19937_64 rng(options.seed);
+  const RoundSettings settings{options.max_rounds, options.min_rounds, options.iterations_per_round,
+                               options.convergence_window, options.elbo_tolerance, options.kl_weight,
+                               options.sampled_reconstruction, false, false, SolveStrategy::kJoint, options.num_threads,
+                               0.0, nullptr};
+  FitReport r = run_rounds(pointers(normalised), ranges, settings, &rng, &params, &posteriors);
+  if (report) *report = r;
+  return posteriors;
+}
+
+void refine_posterior_range(const Model& model, const RowMatrix& normalised, int first_free, int end,
+                            const InferOptions& options, VariationalParams* posterior) {
+  GenerativeParams params = model.params;
+  std::vector<VariationalParams> posteriors{*posterior};
+  std::mt19937_64 rng(options.seed + static_cast<uint64_t>(end));
+  const RoundSettings settings{options.max_rounds, options.min_rounds, options.iterations_per_round,
+                               options.convergence_window, options.elbo_tolerance, options.kl_weight,
+                               options.sampled_reconstruction, false, false, SolveStrategy::kJoint, options.num_threads,
+                               0.0, nullptr};
+  run_rounds({&normalised}, {{first_free, end}}, settings, &rng, &params, &posteriors);
+  *posterior = std::move(posteriors.front());
+}
+
+}  // namespace switchdyn

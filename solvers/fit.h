@@ -1,0 +1,102 @@
+#pragma once
+// Fitting and inference by alternating stochastic rounds: each round draws reparameterisation
+// noise, updates q(s) in closed form (eq. 7), and takes a few Ceres iterations on the negative
+// ELBO; a convergence rule on the ELBO (or a maximum number of rounds) ends it.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "ceres_model/model_config.h"
+#include "ceres_model/parameters.h"
+#include "datasets/sequence.h"
+#include "solvers/elbo.h"
+#include "solvers/model.h"
+#include "solvers/normalization.h"
+
+namespace switchdyn {
+
+enum class SolveStrategy {
+  kAlternating,  // variational blocks with the generative ones held, then the reverse
+  kJoint,        // all blocks in one solve
+};
+
+std::string to_string(SolveStrategy strategy);
+SolveStrategy parse_solve_strategy(const std::string& text);
+
+struct FitOptions {
+  int max_rounds = 150;
+  int min_rounds = 20;
+  int iterations_per_round = 3;      // Ceres iterations per sub-solve
+  int convergence_window = 10;       // rounds averaged by the convergence rule
+  double elbo_tolerance = 1e-4;      // stop when the windowed mean ELBO per entry improves less
+  double kl_weight = 1.0;            // beta on the KL terms (1 = the ELBO; the authors use 0.001)
+  bool sampled_reconstruction = false;
+  bool learn_initial_priors = false;  // see ElboProblemOptions
+  double min_obs_sd = 1e-2;          // floor of the observation noise sd (normalised units)
+  SolveStrategy strategy = SolveStrategy::kAlternating;
+  NormalizationMode normalization = NormalizationMode::kChannelMeanGlobalScale;
+  int num_threads = 1;
+  uint64_t seed = 0;
+  // Called after each round (progress display); may be empty.
+  std::function<void(int round, const ElboTerms& terms, double seconds)> on_round;
+
+  std::string describe() const;  // "key=value ..." for the model file
+};
+
+struct RoundRecord {
+  int round = 0;
+  ElboTerms terms;
+  double obs_sd = 0.0;
+  double seconds = 0.0;  // since the fit started
+};
+
+struct FitReport {
+  int rounds = 0;
+  bool converged = false;
+  double seconds = 0.0;
+  ElboTerms final_terms;
+  std::vector<RoundRecord> history;
+
+  std::string BriefReport() const;
+};
+
+struct FitResult {
+  Model model;
+  std::vector<VariationalParams> posteriors;  // of the training sequences
+  FitReport report;
+};
+
+// Options of inference on new data (generative blocks held constant).
+struct InferOptions {
+  int max_rounds = 60;
+  int min_rounds = 10;
+  int iterations_per_round = 5;
+  int convergence_window = 5;
+  double elbo_tolerance = 1e-4;
+  double kl_weight = 1.0;
+  bool sampled_reconstruction = false;
+  int num_threads = 1;
+  uint64_t seed = 0;
+};
+
+// Checks that sequences agree in channels and are long enough for the lags (InputError).
+void validate_training_data(const std::vector<Sequence>& sequences, const ModelConfig& config);
+
+FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& config, const FitOptions& options);
+
+// Posterior of each (normalised) sequence under the fixed model.
+std::vector<VariationalParams> infer_posteriors(const Model& model, const std::vector<RowMatrix>& normalised,
+                                                const InferOptions& options, FitReport* report = nullptr);
+
+// Inference on the frames [first_free, end) of one sequence, frames before first_free held as
+// they are in *posterior (used by the filtered protocol). Frames in the range are refined
+// in place from their current values.
+void refine_posterior_range(const Model& model, const RowMatrix& normalised, int first_free, int end,
+                            const InferOptions& options, VariationalParams* posterior);
+
+// Normalises sequences with the model's normalisation, checking the channels match.
+std::vector<RowMatrix> normalise_for_model(const Model& model, const std::vector<Sequence>& sequences);
+
+}  // namespace switchdyn

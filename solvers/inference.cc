@@ -1,0 +1,135 @@
+#include "solvers/inference.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "datasets/csv.h"
+
+namespace switchdyn {
+namespace fs = std::filesystem;
+
+InferenceRun run_inference(const Model& model, const std::vector<Sequence>& sequences, PredictionProtocol protocol,
+                           const InferOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  const std::vector<RowMatrix> data = normalise_for_model(model, sequences);
+  const std::vector<VariationalParams> posteriors = infer_posteriors(model, data, options);
+  const int lag = model.config().max_lag();
+  const Normalization& norm = model.normalization;
+  InferenceRun run;
+  run.protocol = protocol;
+  for (size_t n = 0; n < sequences.size(); ++n) {
+    SequenceInference out;
+    out.name = sequences[n].name;
+    out.columns = sequences[n].columns;
+    out.posterior = posteriors[n];
+    Prediction normalised_prediction;
+    if (protocol == PredictionProtocol::kSmoothed) {
+      normalised_prediction = predict_one_step(model.params, posteriors[n]);
+    } else {
+      FilteredOptions filtered;
+      filtered.infer.seed = options.seed;
+      filtered.infer.num_threads = options.num_threads;
+      normalised_prediction = predict_filtered(model, data[n], filtered);
+    }
+    out.prediction = {norm.invert(normalised_prediction.mean), norm.invert_sd(normalised_prediction.sd)};
+    const Prediction recon = reconstruct(model.params, posteriors[n]);
+    out.reconstruction = {norm.invert(recon.mean), norm.invert_sd(recon.sd)};
+    const RowMatrix& truth = sequences[n].values;
+    out.prediction_error = error_sums(truth, out.prediction.mean, lag);
+    out.reconstruction_error = error_sums(truth, out.reconstruction.mean, 0);
+    out.persistence_error = error_sums(truth, persistence_forecast(truth), lag);
+    run.prediction_error += out.prediction_error;
+    run.reconstruction_error += out.reconstruction_error;
+    run.persistence_error += out.persistence_error;
+    run.sequences.push_back(std::move(out));
+  }
+  run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return run;
+}
+
+namespace {
+
+std::string json_number(double v) {
+  if (!std::isfinite(v)) return "null";
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.6g", v);
+  return buffer;
+}
+
+std::string json_string(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (static_cast<unsigned char>(c) < 0x20) continue;
+    out += c;
+  }
+  return out + "\"";
+}
+
+void write_states(const SequenceInference& s, const std::string& path) {
+  const RowMatrix& q = s.posterior.state_prob;
+  std::vector<std::string> header{"frame", "state"};
+  for (long k = 0; k < q.cols(); ++k) header.push_back("p_state" + std::to_string(k));
+  RowMatrix table(q.rows(), q.cols() + 2);
+  const std::vector<int> states = most_likely_states(q);
+  for (long t = 0; t < q.rows(); ++t) {
+    table(t, 0) = static_cast<double>(t);
+    table(t, 1) = states[t];
+    table.row(t).tail(q.cols()) = q.row(t);
+  }
+  write_csv(path, header, table);
+}
+
+void write_latents(const SequenceInference& s, const std::string& path) {
+  const long k = s.posterior.mean.cols();
+  std::vector<std::string> header{"frame"};
+  for (long i = 0; i < k; ++i) header.push_back("z" + std::to_string(i) + "_mean");
+  for (long i = 0; i < k; ++i) header.push_back("z" + std::to_string(i) + "_sd");
+  RowMatrix table(s.posterior.mean.rows(), 2 * k + 1);
+  for (long t = 0; t < table.rows(); ++t) table(t, 0) = static_cast<double>(t);
+  table.middleCols(1, k) = s.posterior.mean;
+  table.rightCols(k) = s.posterior.log_sd.array().exp().matrix();
+  write_csv(path, header, table);
+}
+
+}  // namespace
+
+std::string metrics_json(const InferenceRun& run) {
+  std::ostringstream out;
+  out << "{\n  \"protocol\": " << json_string(to_string(run.protocol)) << ",\n";
+  out << "  \"nrmse_definition\": \"100*sqrt(mean((x-xhat)^2))/sqrt(mean(x^2)) over observed entries, data units; "
+         "prediction and persistence over frames >= max lag\",\n";
+  out << "  \"overall\": {\"prediction_nrmse\": " << json_number(run.prediction_error.nrmse_percent())
+      << ", \"reconstruction_nrmse\": " << json_number(run.reconstruction_error.nrmse_percent())
+      << ", \"persistence_nrmse\": " << json_number(run.persistence_error.nrmse_percent())
+      << ", \"prediction_rmse\": " << json_number(run.prediction_error.rmse()) << "},\n";
+  out << "  \"sequences\": {";
+  for (size_t i = 0; i < run.sequences.size(); ++i) {
+    const auto& s = run.sequences[i];
+    out << (i ? "," : "") << "\n    " << json_string(s.name) << ": {\"frames\": " << s.posterior.num_frames()
+        << ", \"prediction_nrmse\": " << json_number(s.prediction_error.nrmse_percent())
+        << ", \"reconstruction_nrmse\": " << json_number(s.reconstruction_error.nrmse_percent())
+        << ", \"persistence_nrmse\": " << json_number(s.persistence_error.nrmse_percent()) << "}";
+  }
+  out << "\n  },\n  \"seconds\": " << json_number(run.seconds) << "\n}\n";
+  return out.str();
+}
+
+void write_inference_outputs(const InferenceRun& run, const std::string& dir) {
+  fs::create_directories(dir);
+  for (const SequenceInference& s : run.sequences) {
+    const std::string folder = (fs::path(dir) / s.name).string();
+    fs::create_directories(folder);
+    write_csv(folder + "/prediction.csv", s.columns, s.prediction.mean);
+    write_csv(folder + "/prediction_sd.csv", s.columns, s.prediction.sd);
+    write_csv(folder + "/reconstruction.csv", s.columns, s.reconstruction.mean);
+    write_states(s, folder + "/states.csv");
+    write_latents(s, folder + "/latents.csv");
+  }
+  write_file_atomically((fs::path(dir) / "metrics.json").string(), metrics_json(run));
+}
+
+}  // namespace switchdyn

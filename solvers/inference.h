@@ -1,0 +1,40 @@
+#pragma once
+// Inference on new data with a fitted model, its predictions in the data's own units, the
+// scores beside the persistence baseline, and the files `switchdyn infer` writes.
+
+#include <string>
+#include <vector>
+
+#include "datasets/sequence.h"
+#include "solvers/fit.h"
+#include "solvers/metrics.h"
+#include "solvers/predict.h"
+
+namespace switchdyn {
+
+struct SequenceInference {
+  std::string name;
+  std::vector<std::string> columns;
+  Prediction prediction;      // one-step-ahead, original units (rows < max lag: reconstruction)
+  Prediction reconstruction;  // W m_t + b, original units
+  VariationalParams posterior;
+  ErrorSums prediction_error;      // rows >= max lag
+  ErrorSums reconstruction_error;  // all rows
+  ErrorSums persistence_error;     // x^_t = x_{t-1}, same rows as prediction_error
+};
+
+struct InferenceRun {
+  PredictionProtocol protocol = PredictionProtocol::kSmoothed;
+  std::vector<SequenceInference> sequences;
+  ErrorSums prediction_error, reconstruction_error, persistence_error;
+  double seconds = 0.0;
+};
+
+InferenceRun run_inference(const Model& model, const std::vector<Sequence>& sequences, PredictionProtocol protocol,
+                           const InferOptions& options);
+
+// DIR/NAME/{prediction,prediction_sd,reconstruction,states,latents}.csv and DIR/metrics.json.
+void write_inference_outputs(const InferenceRun& run, const std::string& dir);
+std::string metrics_json(const InferenceRun& run);
+
+}  // namespace switchdyn

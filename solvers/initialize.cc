@@ -1,0 +1,323 @@
+#include "solvers/initialize.h"
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <limits>
+
+namespace switchdyn {
+namespace {
+
+constexpr double kProjectionRidge = 1e-6;
+constexpr double kInitialStickiness = 0.9;  // q(s) of the assigned state at initialisation
+
+// Top-K principal directions of the observed data, scaled so latents have unit variance.
+void fit_pca(const std::vector<const RowMatrix*>& data, const InitializationOptions& options, std::mt19937_64* rng,
+             GenerativeParams* params) {
+  const int d = params->num_channels, k = params->config.latent_dim;
+  long total = 0;
+  for (const RowMatrix* x : data) total += x->rows();
+  RowMatrix stacked(total, d);
+  RowMatrix observed(total, d);
+  long row = 0;
+  for (const RowMatrix* x : data) {
+    stacked.middleRows(row, x->rows()) = *x;
+    row += x->rows();
+  }
+  observed = stacked.unaryExpr([](double v) { return std::isnan(v) ? 0.0 : 1.0; });
+  const bool has_missing = observed.minCoeff() < 1.0;
+  stacked = stacked.unaryExpr([](double v) { return std::isnan(v) ? 0.0 : v; });
+  RowMatrix filled = stacked;
+
+  std::normal_distribution<double> normal(0.0, 1.0);
+  Eigen::MatrixXd w(d, k);
+  Eigen::VectorXd b(d);
+  const int sweeps = has_missing ? options.pca_iterations : 1;
+  for (int sweep = 0; sweep < sweeps; ++sweep) {
+    b = filled.colwise().mean().transpose();
+    const RowMatrix centred = filled.rowwise() - b.transpose();
+    const Eigen::MatrixXd cov = (centred.transpose() * centred) / static_cast<double>(std::max<long>(total - 1, 1));
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(cov);
+    for (int c = 0; c < k; ++c) {
+      if (c < d) {
+        const double lambda = std::max(eig.eigenvalues()(d - 1 - c), 1e-6);
+        w.col(c) = eig.eigenvectors().col(d - 1 - c) * std::sqrt(lambda);
+      } else {  // more latent dimensions than channels: small random directions
+        for (int r = 0; r < d; ++r) w(r, c) = 1e-2 * normal(*rng);
+      }
+    }
+    if (!has_missing) break;
+    // EM step: impute missing entries from the current low-rank reconstruction.
+    params->set_emission(w, b);
+    long offset = 0;
+    for (const RowMatrix* x : data) {
+      const VariationalParams q = project_onto_emission(*params, *x);
+      const RowMatrix recon = (q.mean * w.transpose()).rowwise() + b.transpose();
+      for (long t = 0; t < x->rows(); ++t) {
+        for (int c = 0; c < d; ++c) {
+          if (observed(offset + t, c) == 0.0) filled(offset + t, c) = recon(t, c);
+        }
+      }
+      offset += x->rows();
+    }
+  }
+  params->set_emission(w, b);
+}
+
+double observation_sd(const GenerativeParams& params, const std::vector<const RowMatrix*>& data,
+                      const std::vector<VariationalParams>& posteriors, double floor) {
+  const Eigen::MatrixXd w = params.emission_matrix();
+  const Eigen::VectorXd b = params.emission_bias();
+  double sum = 0.0;
+  long count = 0;
+  for (size_t n = 0; n < data.size(); ++n) {
+    const RowMatrix recon = (posteriors[n].mean * w.transpose()).rowwise() + b.transpose();
+    for (long t = 0; t < data[n]->rows(); ++t) {
+      for (int c = 0; c < params.num_channels; ++c) {
+        const double x = (*data[n])(t, c);
+        if (std::isnan(x)) continue;
+        sum += (x - recon(t, c)) * (x - recon(t, c));
+        ++count;
+      }
+    }
+  }
+  return std::max(std::sqrt(sum / std::max<long>(count, 1)), floor);
+}
+
+// Hard k-means (k-means++ seeding, best of several restarts) on rows of features.
+std::vector<int> kmeans(const RowMatrix& features, int clusters, const InitializationOptions& options,
+                        std::mt19937_64* rng) {
+  const long n = features.rows();
+  std::vector<int> best(n, 0);
+  double best_inertia = std::numeric_limits<double>::infinity();
+  for (int restart = 0; restart < options.kmeans_restarts; ++restart) {
+    RowMatrix centres(clusters, features.cols());
+    std::uniform_int_distribution<long> pick(0, n - 1);
+    centres.row(0) = features.row(pick(*rng));
+    Eigen::VectorXd dist2 = Eigen::VectorXd::Constant(n, std::numeric_limits<double>::infinity());
+    for (int c = 1; c < clusters; ++c) {
+      for (long i = 0; i < n; ++i) dist2(i) = std::min(dist2(i), (features.row(i) - centres.row(c - 1)).squaredNorm());
+      std::discrete_distribution<long> weighted(dist2.data(), dist2.data() + n);
+      centres.row(c) = features.row(dist2.sum() > 0 ? weighted(*rng) : pick(*rng));
+    }
+    std::vector<int> label(n, 0);
+    double inertia = 0.0;
+    for (int iteration = 0; iteration < options.kmeans_iterations; ++iteration) {
+      inertia = 0.0;
+      for (long i = 0; i < n; ++i) {
+        Eigen::Index nearest;
+        inertia += (centres.rowwise() - features.row(i)).rowwise().squaredNorm().minCoeff(&nearest);
+        label[i] = static_cast<int>(nearest);
+      }
+      RowMatrix sums = RowMatrix::Zero(clusters, features.cols());
+      Eigen::VectorXd counts = Eigen::VectorXd::Zero(clusters);
+      for (long i = 0; i < n; ++i) {
+        sums.row(label[i]) += features.row(i);
+        counts(label[i]) += 1;
+      }
+      for (int c = 0; c < clusters; ++c) {
+        if (counts(c) > 0) centres.row(c) = sums.row(c) / counts(c);
+      }
+    }
+    if (inertia < best_inertia) {
+      best_inertia = inertia;
+      best = label;
+    }
+  }
+  return best;
+}
+
+void assign_initial_states(const std::vector<VariationalParams>& init_latents, int num_states, const InitializationOptions& options,
+                           std::mt19937_64* rng, std::vector<VariationalParams>* posteriors) {
+  const int s = num_states;
+  std::vector<int> labels;
+  if (s > 1) {
+    long rows = 0;
+    for (const auto& q : init_latents) rows += q.num_frames() - 1;
+    RowMatrix increments(rows, init_latents.front().mean.cols());
+    long r = 0;
+    for (const auto& q : init_latents) {
+      for (int t = 1; t < q.num_frames(); ++t) increments.row(r++) = q.mean.row(t) - q.mean.row(t - 1);
+    }
+    const Eigen::RowVectorXd sd = ((increments.rowwise() - increments.colwise().mean()).array().square().colwise().mean()).sqrt();
+    for (long i = 0; i < rows; ++i) increments.row(i).array() /= sd.array().max(1e-12);
+    labels = kmeans(increments, s, options, rng);
+  }
+  long r = 0;
+  for (auto& q : *posteriors) {
+    const int t_count = q.num_frames();
+    q.state_prob = RowMatrix::Constant(t_count, s, s > 1 ? (1.0 - kInitialStickiness) / (s - 1) : 1.0);
+    if (s == 1) continue;
+    for (int t = 1; t < t_count; ++t) {
+      q.state_prob.row(t).setConstant((1.0 - kInitialStickiness) / (s - 1));
+      q.state_prob(t, labels[r++]) = kInitialStickiness;
+    }
+    q.state_prob.row(0) = q.state_prob.row(std::min(1, t_count - 1));
+  }
+}
+
+// Weighted least squares z_t ~ sum_j L_j z_{t-lags[j]} + c for one state; returns the
+// stacked coefficients [L_1 ... L_J c] (K x (J K + 1)) and the residual sd per dimension.
+void fit_state_autoregression(const ModelConfig& config, const std::vector<VariationalParams>& posteriors, int state,
+                              Eigen::MatrixXd* coefficients, Eigen::VectorXd* residual_sd) {
+  const int k = config.latent_dim, lags = static_cast<int>(config.lags.size());
+  const int p = lags * k + 1;
+  Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(p, p), cross = Eigen::MatrixXd::Zero(p, k);
+  Eigen::VectorXd features(p);
+  double weight_sum = 0.0;
+  for (const auto& q : posteriors) {
+    for (int t = config.max_lag(); t < q.num_frames(); ++t) {
+      for (int j = 0; j < lags; ++j) features.segment(j * k, k) = q.mean.row(t - config.lags[j]).transpose();
+      features(p - 1) = 1.0;
+      const double w = q.state_prob(t, state);
+      gram += w * features * features.transpose();
+      cross += w * features * q.mean.row(t);
+      weight_sum += w;
+    }
+  }
+  gram.diagonal().array() += 1e-6 * (gram.trace() / p + 1e-12);
+  const Eigen::MatrixXd beta = gram.ldlt().solve(cross);  // p x K
+  *coefficients = beta.transpose();
+  Eigen::VectorXd sq = Eigen::VectorXd::Zero(k);
+  for (const auto& q : posteriors) {
+    for (int t = config.max_lag(); t < q.num_frames(); ++t) {
+      for (int j = 0; j < lags; ++j) features.segment(j * k, k) = q.mean.row(t - config.lags[j]).transpose();
+      features(p - 1) = 1.0;
+      const Eigen::VectorXd residual = q.mean.row(t).transpose() - *coefficients * features;
+      sq += q.state_prob(t, state) * residual.cwiseAbs2();
+    }
+  }
+  constexpr double kMinTransitionSd = 1e-2;
+  *residual_sd = (sq / std::max(weight_sum, 1e-12)).cwiseSqrt().cwiseMax(kMinTransitionSd);
+}
+
+void set_square(double* block, const Eigen::MatrixXd& m) {
+  const long k = m.rows();
+  for (long r = 0; r < k; ++r) {
+    for (long c = 0; c < k; ++c) block[r * k + c] = m(r, c);
+  }
+}
+
+// Plants a linear autoregression into one state's transition weights.
+void plant_transition(const TransitionLayout& layout, const Eigen::MatrixXd& coefficients, const Eigen::VectorXd& sd,
+                      double* w) {
+  const int k = layout.latent_dim();
+  const Eigen::VectorXd bias = coefficients.col(coefficients.cols() - 1);
+  const Eigen::VectorXd log_sd = sd.array().log();
+  auto lag_matrix = [&](int j) { return Eigen::MatrixXd(coefficients.block(0, j * k, k, k)); };
+  if (layout.type() == TransitionType::kLinear) {
+    for (int j = 0; j < layout.num_lags(); ++j) set_square(w + layout.linear(j), lag_matrix(j));
+    Eigen::Map<Eigen::VectorXd>(w + layout.linear_bias(), k) = bias;
+    Eigen::Map<Eigen::VectorXd>(w + layout.log_sd_head(), k) = log_sd;
+    return;
+  }
+  // MLP: FC_{s,l} = L_l, FC_s = identity with bias c; with PReLU slope 1 it is exactly the
+  // linear model, and the slope and biases are free to bend it during the fit.
+  for (int j = 0; j < layout.num_lags(); ++j) set_square(w + layout.lag_hidden(j), lag_matrix(j));
+  set_square(w + layout.output(), Eigen::MatrixXd::Identity(k, k));
+  Eigen::Map<Eigen::VectorXd>(w + layout.output() + k * k, k) = bias;
+  Eigen::Map<Eigen::VectorXd>(w + layout.log_sd_head() + k * k, k) = log_sd;
+  w[layout.hidden_slope()] = 1.0;
+  w[layout.head_slope()] = 0.25;
+  if (layout.type() == TransitionType::kGated) {
+    for (int j = 0; j < layout.num_lags(); ++j) set_square(w + layout.linear(j), lag_matrix(j));
+    Eigen::Map<Eigen::VectorXd>(w + layout.linear_bias(), k) = bias;
+    Eigen::Map<Eigen::VectorXd>(w + layout.gate() + k * k, k).setConstant(-2.0);  // gate starts mostly linear
+    w[layout.hidden_slope()] = 0.25;
+  }
+}
+
+void initialize_switching(const std::vector<VariationalParams>& posteriors, GenerativeParams* params) {
+  const int s = params->config.num_states;
+  Eigen::MatrixXd counts = Eigen::MatrixXd::Ones(s, s);  // add-one smoothing
+  Eigen::VectorXd first = Eigen::VectorXd::Ones(s);
+  for (const auto& q : posteriors) {
+    first += q.state_prob.row(0).transpose();
+    for (int t = 1; t < q.num_frames(); ++t) counts += q.state_prob.row(t - 1).transpose() * q.state_prob.row(t);
+  }
+  for (int from = 0; from < s; ++from) {
+    for (int to = 0; to < s; ++to) params->switch_bias[from][to] = std::log(counts(from, to) / counts.row(from).sum());
+  }
+  for (int i = 0; i < s; ++i) params->initial_state_logits[i] = std::log(first(i) / first.sum());
+}
+
+// The prior of the first max(lags) latents starts at the latents' marginal distribution
+// (about N(0, I) after PCA): broad enough for any sequence start.
+void initialize_latent_prior(const std::vector<VariationalParams>& posteriors, GenerativeParams* params) {
+  const int k = params->config.latent_dim;
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(k), sum_sq = Eigen::VectorXd::Zero(k);
+  long count = 0;
+  for (const auto& q : posteriors) {
+    sum += q.mean.colwise().sum().transpose();
+    sum_sq += q.mean.array().square().colwise().sum().matrix().transpose();
+    count += q.num_frames();
+  }
+  const Eigen::VectorXd mean = sum / static_cast<double>(count);
+  const Eigen::VectorXd sd = (sum_sq / static_cast<double>(count) - mean.cwiseAbs2()).cwiseMax(1e-4).cwiseSqrt();
+  for (int t = 0; t < params->config.max_lag(); ++t) {
+    for (int i = 0; i < k; ++i) {
+      params->initial_latent[t][i] = mean(i);
+      params->initial_latent[t][k + i] = std::log(sd(i));
+    }
+  }
+}
+
+}  // namespace
+
+VariationalParams project_onto_emission(const GenerativeParams& params, const RowMatrix& data) {
+  const Eigen::MatrixXd w = params.emission_matrix();
+  const Eigen::VectorXd b = params.emission_bias();
+  const int k = params.config.latent_dim, d = params.num_channels;
+  const double ridge = kProjectionRidge * (w.squaredNorm() / std::max(k, 1) + 1e-12);
+  VariationalParams q;
+  q.mean = RowMatrix::Zero(data.rows(), k);
+  q.log_sd = RowMatrix::Zero(data.rows(), k);
+  q.state_prob = RowMatrix::Constant(data.rows(), params.config.num_states, 1.0 / params.config.num_states);
+  const Eigen::MatrixXd full_gram = w.transpose() * w;
+  for (long t = 0; t < data.rows(); ++t) {
+    Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(k, k);
+    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(k);
+    bool all_observed = true;
+    for (int c = 0; c < d; ++c) {
+      if (std::isnan(data(t, c))) {
+        all_observed = false;
+        continue;
+      }
+      rhs += w.row(c).transpose() * (data(t, c) - b(c));
+    }
+    if (all_observed) {
+      gram = full_gram;
+    } else {
+      for (int c = 0; c < d; ++c) {
+        if (!std::isnan(data(t, c))) gram += w.row(c).transpose() * w.row(c);
+      }
+    }
+    gram.diagonal().array() += ridge;
+    q.mean.row(t) = gram.ldlt().solve(rhs).transpose();
+    // Posterior sd under a flat prior: obs_sd / sqrt(diag(W_o^T W_o)), capped at 1 (the prior scale).
+    for (int i = 0; i < k; ++i) q.log_sd(t, i) = std::min(0.0, std::log(params.obs_sd) - 0.5 * std::log(gram(i, i)));
+  }
+  return q;
+}
+
+void initialize_model(const std::vector<const RowMatrix*>& data, const InitializationOptions& options, std::mt19937_64* rng,
+                      GenerativeParams* params, std::vector<VariationalParams>* posteriors) {
+  fit_pca(data, options, rng, params);
+  posteriors->clear();
+  params->obs_sd = 1.0;
+  for (const RowMatrix* x : data) posteriors->push_back(project_onto_emission(*params, *x));
+  params->obs_sd = observation_sd(*params, data, *posteriors, options.min_obs_sd);
+  for (size_t n = 0; n < data.size(); ++n) (*posteriors)[n] = project_onto_emission(*params, *data[n]);
+
+  assign_initial_states(*posteriors, params->config.num_states, options, rng, posteriors);
+  const TransitionLayout layout = params->layout();
+  for (int s = 0; s < params->config.num_states; ++s) {
+    Eigen::MatrixXd coefficients;
+    Eigen::VectorXd sd;
+    fit_state_autoregression(params->config, *posteriors, s, &coefficients, &sd);
+    plant_transition(layout, coefficients, sd, params->transition[s].data());
+  }
+  initialize_switching(*posteriors, params);
+  initialize_latent_prior(*posteriors, params);
+}
+
+}  // namespace switchdyn

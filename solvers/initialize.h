@@ -1,0 +1,33 @@
+#pragma once
+// Data-driven initialisation, so that fits start near a good solution and agree across seeds:
+//  1. emission W, b and latent means by PCA (EM-PCA when entries are missing);
+//  2. a first state assignment by k-means on latent increments z_t - z_{t-1} (for motion, the
+//     direction of movement is what tells states apart: the pendulum's swing direction);
+//  3. per-state linear autoregressions fitted by weighted least squares, planted into the
+//     transition network so that it starts as exactly that linear model;
+//  4. switching logits from the assignment's transition counts.
+
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include "ceres_model/parameters.h"
+
+namespace switchdyn {
+
+struct InitializationOptions {
+  double min_obs_sd = 1e-2;  // floor of the observation noise sd, in normalised units
+  int pca_iterations = 10;   // EM-PCA sweeps when entries are missing
+  int kmeans_restarts = 5;
+  int kmeans_iterations = 50;
+};
+
+// Fills params (already shaped by GenerativeParams::zeros) and one posterior per sequence.
+void initialize_model(const std::vector<const RowMatrix*>& data, const InitializationOptions& options,
+                      std::mt19937_64* rng, GenerativeParams* params, std::vector<VariationalParams>* posteriors);
+
+// Latent means and log-scales of new data under a fixed emission: per frame, the masked least
+// squares projection onto W (ridge-regularised), and the posterior sd of a flat prior.
+VariationalParams project_onto_emission(const GenerativeParams& params, const RowMatrix& data);
+
+}  // namespace switchdyn

@@ -1,0 +1,36 @@
+#pragma once
+// Scores, as defined in ../shared/datasets/README.md:
+//   NRMSE% = 100 sqrt(mean (x - x^)^2) / sqrt(mean x^2) over the observed entries,
+// in the units the data was given in.
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "datasets/sequence.h"
+
+namespace switchdyn {
+
+struct ErrorSums {
+  double squared_error = 0.0;
+  double squared_truth = 0.0;
+  long count = 0;
+
+  ErrorSums& operator+=(const ErrorSums& other);
+  double nrmse_percent() const;
+  double rmse() const;
+};
+
+// Over rows [first_row, T) where the truth is observed and the estimate finite.
+ErrorSums error_sums(const RowMatrix& truth, const RowMatrix& estimate, int first_row = 0);
+
+// Persistence baseline x^_t = x_{t-1} (the last observed value of the channel), rows >= first_row.
+RowMatrix persistence_forecast(const RowMatrix& truth);
+
+// Accuracy of predicted state labels against true labels under the best one-to-one matching
+// of states to labels (exhaustive over permutations for up to 8 states, greedy beyond).
+double matched_accuracy(const std::vector<int>& predicted, const std::vector<int>& truth, int num_states, int num_labels);
+
+// Most likely state per row of a T x S probability matrix.
+std::vector<int> most_likely_states(const RowMatrix& state_prob);
+
+}  // namespace switchdyn

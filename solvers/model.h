@@ -1,0 +1,29 @@
+#pragma once
+// A fitted model: everything needed to run inference and prediction on new data.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "ceres_model/parameters.h"
+#include "solvers/normalization.h"
+
+namespace switchdyn {
+
+struct Model {
+  GenerativeParams params;             // includes the ModelConfig
+  Normalization normalization;
+  std::vector<std::string> columns;    // the channels the model was fitted on, in order
+  // Provenance, recorded in the model file.
+  uint64_t seed = 0;
+  std::string fit_options;             // one line, "key=value ..." of the options used
+  std::string library_version;
+  long training_frames = 0;
+
+  const ModelConfig& config() const { return params.config; }
+};
+
+// The library's version string (from CMake's project version).
+std::string library_version();
+
+}  // namespace switchdyn

@@ -1,0 +1,255 @@
+#include "solvers/model_io.h"
+
+#include <cinttypes>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "datasets/csv.h"
+#include "datasets/errors.h"
+
+namespace switchdyn {
+namespace {
+
+constexpr const char* kMagic = "switchdyn-model";
+
+uint64_t fnv1a64(const std::string& text) {
+  uint64_t hash = 1469598103934665603ULL;
+  for (unsigned char c : text) {
+    hash ^= c;
+    hash *= 1099511628211ULL;
+  }
+  return hash;
+}
+
+std::string format_double(double v) {
+  char buffer[40];
+  std::snprintf(buffer, sizeof buffer, "%.17g", v);
+  return buffer;
+}
+
+void write_block(std::ostringstream& out, const std::string& key, int index, const std::vector<double>& values) {
+  out << key << ' ' << index << ' ' << values.size();
+  for (double v : values) out << ' ' << format_double(v);
+  out << '\n';
+}
+
+void write_vector(std::ostringstream& out, const std::string& key, const Eigen::VectorXd& values) {
+  out << key << ' ' << values.size();
+  for (double v : values) out << ' ' << format_double(v);
+  out << '\n';
+}
+
+// Reads the model text line by line, reporting errors as "FILE:LINE: ...".
+class ModelReader {
+ public:
+  ModelReader(const std::string& text, std::string source) : source_(std::move(source)) {
+    std::istringstream in(text);
+    std::string line;
+    while (std::getline(in, line)) lines_.push_back(line);
+  }
+
+  [[noreturn]] void fail(long line, const std::string& message) const { throw InputError(located(source_, line, message)); }
+
+  const std::vector<std::string>& lines() const { return lines_; }
+
+  static std::vector<std::string> words(const std::string& line) {
+    std::istringstream in(line);
+    std::vector<std::string> out;
+    std::string w;
+    while (in >> w) out.push_back(w);
+    return out;
+  }
+
+  double number(const std::string& word, long line) const {
+    char* end = nullptr;
+    const double v = std::strtod(word.c_str(), &end);
+    if (end == word.c_str() || *end != '\0' || !std::isfinite(v)) fail(line, "expected a finite number, found '" + word + "'");
+    return v;
+  }
+
+  long integer(const std::string& word, long line) const {
+    char* end = nullptr;
+    const long v = std::strtol(word.c_str(), &end, 10);
+    if (end == word.c_str() || *end != '\0') fail(line, "expected an integer, found '" + word + "'");
+    return v;
+  }
+
+  std::vector<double> numbers(const std::vector<std::string>& w, size_t from, long line) const {
+    std::vector<double> out;
+    for (size_t i = from; i < w.size(); ++i) out.push_back(number(w[i], line));
+    return out;
+  }
+
+ private:
+  std::string source_;
+  std::vector<std::string> lines_;
+};
+
+}  // namespace
+
+std::string serialize_model(const Model& model) {
+  const GenerativeParams& p = model.params;
+  const ModelConfig& c = p.config;
+  std::ostringstream out;
+  out << kMagic << ' ' << kModelFormatVersion << '\n';
+  out << "library_version " << model.library_version << '\n';
+  out << "seed " << model.seed << '\n';
+  out << "fit_options " << model.fit_options << '\n';
+  out << "training_frames " << model.training_frames << '\n';
+  out << "states " << c.num_states << '\n';
+  out << "latent " << c.latent_dim << '\n';
+  out << "lags " << format_lags(c.lags) << '\n';
+  out << "transition " << to_string(c.transition) << '\n';
+  out << "switching " << to_string(c.switching) << '\n';
+  out << "emission_group_size " << c.emission_group_size << '\n';
+  out << "channels " << p.num_channels << '\n';
+  for (const std::string& name : model.columns) out << "column " << name << '\n';
+  write_vector(out, "normalization_offset", model.normalization.offset);
+  write_vector(out, "normalization_scale", model.normalization.scale);
+  out << "obs_sd " << format_double(p.obs_sd) << '\n';
+  for (int g = 0; g < p.num_groups(); ++g) write_block(out, "emission", g, p.emission[g]);
+  for (int s = 0; s < c.num_states; ++s) write_block(out, "transition_weights", s, p.transition[s]);
+  for (int s = 0; s < c.num_states; ++s) write_block(out, "switch_weights", s, p.switch_weights[s]);
+  for (int s = 0; s < c.num_states; ++s) write_block(out, "switch_bias", s, p.switch_bias[s]);
+  write_block(out, "initial_state_logits", 0, p.initial_state_logits);
+  for (int t = 0; t < c.max_lag(); ++t) write_block(out, "initial_latent", t, p.initial_latent[t]);
+  std::string body = out.str();
+  char checksum[64];
+  std::snprintf(checksum, sizeof checksum, "checksum %016" PRIx64 "\n", fnv1a64(body));
+  return body + checksum;
+}
+
+Model deserialize_model(const std::string& text, const std::string& source) {
+  ModelReader reader(text, source);
+  const auto& lines = reader.lines();
+  if (lines.empty()) reader.fail(0, "empty file, expected a switchdyn model");
+  const auto header = ModelReader::words(lines[0]);
+  if (header.size() != 2 || header[0] != kMagic) reader.fail(1, "not a switchdyn model file (first line should be '" + std::string(kMagic) + " N')");
+  const long version = reader.integer(header[1], 1);
+  if (version > kModelFormatVersion) {
+    reader.fail(1, "model format version " + std::to_string(version) + " is newer than this switchdyn reads (" +
+                       std::to_string(kModelFormatVersion) + "); upgrade switchdyn");
+  }
+  if (version < 1) reader.fail(1, "invalid model format version " + std::to_string(version));
+
+  // Checksum: the last line covers every byte before it.
+  const size_t checksum_at = text.rfind("checksum ");
+  if (checksum_at == std::string::npos || lines.back().rfind("checksum ", 0) != 0) {
+    reader.fail(static_cast<long>(lines.size()), "no checksum line at the end: the file is truncated");
+  }
+  const std::string expected = text.substr(checksum_at + 9, 16);
+  char actual[32];
+  std::snprintf(actual, sizeof actual, "%016" PRIx64, fnv1a64(text.substr(0, checksum_at)));
+  if (expected != actual) reader.fail(static_cast<long>(lines.size()), "checksum mismatch: the file is corrupted or was edited");
+
+  std::map<std::string, std::pair<std::string, long>> scalars;
+  std::vector<std::pair<std::vector<std::string>, long>> blocks;
+  Model model;
+  for (size_t i = 1; i + 1 < lines.size(); ++i) {
+    const long line = static_cast<long>(i) + 1;
+    const auto w = ModelReader::words(lines[i]);
+    if (w.empty()) continue;
+    if (w[0] == "column") {
+      model.columns.push_back(lines[i].substr(7));
+    } else if (w[0] == "fit_options") {
+      model.fit_options = lines[i].size() > 12 ? lines[i].substr(12) : "";
+    } else if (w.size() == 2) {
+      scalars[w[0]] = {w[1], line};
+    } else {
+      blocks.push_back({w, line});
+    }
+  }
+  auto scalar = [&](const std::string& key) -> std::pair<std::string, long> {
+    auto it = scalars.find(key);
+    if (it == scalars.end()) reader.fail(0, "missing field '" + key + "'");
+    return it->second;
+  };
+  auto integer = [&](const std::string& key) {
+    const auto [word, line] = scalar(key);
+    return reader.integer(word, line);
+  };
+
+  ModelConfig c;
+  c.num_states = static_cast<int>(integer("states"));
+  c.latent_dim = static_cast<int>(integer("latent"));
+  c.emission_group_size = static_cast<int>(integer("emission_group_size"));
+  try {
+    c.lags = parse_lags(scalar("lags").first);
+    c.transition = parse_transition_type(scalar("transition").first);
+    c.switching = parse_switch_type(scalar("switching").first);
+    c.validate();
+  } catch (const InputError& e) {
+    reader.fail(0, std::string("invalid configuration: ") + e.what());
+  }
+  const int channels = static_cast<int>(integer("channels"));
+  if (channels < 1) reader.fail(scalar("channels").second, "channels must be >= 1");
+  if (static_cast<int>(model.columns.size()) != channels) {
+    reader.fail(0, "declares " + std::to_string(channels) + " channels but names " + std::to_string(model.columns.size()));
+  }
+  model.library_version = scalar("library_version").first;
+  model.seed = std::strtoull(scalar("seed").first.c_str(), nullptr, 10);
+  model.training_frames = integer("training_frames");
+  model.params = GenerativeParams::zeros(c, channels);
+  model.params.obs_sd = reader.number(scalar("obs_sd").first, scalar("obs_sd").second);
+  GenerativeParams& p = model.params;
+
+  auto assign = [&](const std::vector<std::string>& w, long line, std::vector<std::vector<double>>& target) {
+    if (w.size() < 3) reader.fail(line, "block '" + w[0] + "' is missing its index and size");
+    const long index = reader.integer(w[1], line), size = reader.integer(w[2], line);
+    if (index < 0 || index >= static_cast<long>(target.size())) {
+      reader.fail(line, "block '" + w[0] + "' index " + w[1] + " out of range (0.." + std::to_string(target.size() - 1) + ")");
+    }
+    if (size != static_cast<long>(target[index].size()) || static_cast<long>(w.size()) != 3 + size) {
+      reader.fail(line, "block '" + w[0] + " " + w[1] + "' should hold " + std::to_string(target[index].size()) +
+                            " values, found " + std::to_string(w.size() - 3));
+    }
+    target[index] = reader.numbers(w, 3, line);
+  };
+  std::vector<std::vector<double>> initial_state{p.initial_state_logits};
+  std::map<std::string, int> seen;
+  for (const auto& [w, line] : blocks) {
+    const std::string& key = w[0];
+    ++seen[key];
+    if (key == "emission") assign(w, line, p.emission);
+    else if (key == "transition_weights") assign(w, line, p.transition);
+    else if (key == "switch_weights") assign(w, line, p.switch_weights);
+    else if (key == "switch_bias") assign(w, line, p.switch_bias);
+    else if (key == "initial_state_logits") assign(w, line, initial_state);
+    else if (key == "initial_latent") assign(w, line, p.initial_latent);
+    else if (key == "normalization_offset" || key == "normalization_scale") {
+      const long size = reader.integer(w[1], line);
+      if (size != channels || static_cast<long>(w.size()) != 2 + size) reader.fail(line, key + " should hold " + std::to_string(channels) + " values");
+      const auto values = reader.numbers(w, 2, line);
+      (key == "normalization_offset" ? model.normalization.offset : model.normalization.scale) =
+          Eigen::Map<const Eigen::VectorXd>(values.data(), size);
+    } else {
+      reader.fail(line, "unknown field '" + key + "'");
+    }
+  }
+  p.initial_state_logits = initial_state[0];
+  const std::map<std::string, int> expected_counts = {
+      {"emission", p.num_groups()}, {"transition_weights", c.num_states}, {"switch_weights", c.num_states},
+      {"switch_bias", c.num_states}, {"initial_state_logits", 1}, {"initial_latent", c.max_lag()},
+      {"normalization_offset", 1}, {"normalization_scale", 1}};
+  for (const auto& [key, count] : expected_counts) {
+    if (seen[key] != count) reader.fail(0, "expected " + std::to_string(count) + " '" + key + "' lines, found " + std::to_string(seen[key]));
+  }
+  if (!(p.obs_sd > 0) || (model.normalization.scale.array() <= 0).any()) reader.fail(0, "obs_sd and normalization_scale must be positive");
+  return model;
+}
+
+void save_model(const Model& model, const std::string& path) { write_file_atomically(path, serialize_model(model)); }
+
+Model load_model(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open the model file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return deserialize_model(text.str(), path);
+}
+
+}  // namespace switchdyn

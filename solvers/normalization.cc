@@ -1,0 +1,86 @@
+#include "solvers/normalization.h"
+
+#include <cmath>
+
+#include "datasets/errors.h"
+
+namespace switchdyn {
+
+std::string to_string(NormalizationMode mode) {
+  switch (mode) {
+    case NormalizationMode::kChannelMeanGlobalScale: return "channel-mean";
+    case NormalizationMode::kGlobal: return "global";
+    case NormalizationMode::kChannel: return "channel";
+    case NormalizationMode::kNone: return "none";
+  }
+  return "?";
+}
+
+NormalizationMode parse_normalization_mode(const std::string& text) {
+  if (text == "channel-mean") return NormalizationMode::kChannelMeanGlobalScale;
+  if (text == "global") return NormalizationMode::kGlobal;
+  if (text == "channel") return NormalizationMode::kChannel;
+  if (text == "none") return NormalizationMode::kNone;
+  throw InputError("--normalize: expected channel-mean, global, channel or none, got '" + text + "'");
+}
+
+Normalization Normalization::compute(const std::vector<const RowMatrix*>& data, NormalizationMode mode) {
+  const long d = data.front()->cols();
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(d), sum_sq = Eigen::VectorXd::Zero(d), count = Eigen::VectorXd::Zero(d);
+  for (const RowMatrix* x : data) {
+    for (long t = 0; t < x->rows(); ++t) {
+      for (long c = 0; c < d; ++c) {
+        const double v = (*x)(t, c);
+        if (std::isnan(v)) continue;
+        sum(c) += v;
+        sum_sq(c) += v * v;
+        count(c) += 1;
+      }
+    }
+  }
+  Normalization n;
+  n.offset = Eigen::VectorXd::Zero(d);
+  n.scale = Eigen::VectorXd::Ones(d);
+  if (mode == NormalizationMode::kNone) return n;
+  const double total = count.sum();
+  const Eigen::VectorXd safe_count = count.cwiseMax(1.0);
+  const Eigen::VectorXd channel_mean = sum.cwiseQuotient(safe_count);
+  const Eigen::VectorXd channel_var = (sum_sq.cwiseQuotient(safe_count) - channel_mean.cwiseAbs2()).cwiseMax(0.0);
+  constexpr double kTinyScale = 1e-12;  // a constant channel keeps scale 1 rather than dividing by 0
+  auto safe = [](double sd) { return sd > kTinyScale ? sd : 1.0; };
+  switch (mode) {
+    case NormalizationMode::kGlobal: {
+      const double mean = sum.sum() / total;
+      const double sd = std::sqrt(std::max(sum_sq.sum() / total - mean * mean, 0.0));
+      n.offset.setConstant(mean);
+      n.scale.setConstant(safe(sd));
+      break;
+    }
+    case NormalizationMode::kChannelMeanGlobalScale: {
+      n.offset = channel_mean;
+      const double pooled_var = channel_var.cwiseProduct(count).sum() / total;
+      n.scale.setConstant(safe(std::sqrt(pooled_var)));
+      break;
+    }
+    case NormalizationMode::kChannel:
+      n.offset = channel_mean;
+      for (long c = 0; c < d; ++c) n.scale(c) = safe(std::sqrt(channel_var(c)));
+      break;
+    case NormalizationMode::kNone: break;
+  }
+  return n;
+}
+
+RowMatrix Normalization::apply(const RowMatrix& raw) const {
+  return ((raw.rowwise() - offset.transpose()).array().rowwise() / scale.transpose().array()).matrix();
+}
+
+RowMatrix Normalization::invert(const RowMatrix& normalised) const {
+  return ((normalised.array().rowwise() * scale.transpose().array()).matrix().rowwise() + offset.transpose());
+}
+
+RowMatrix Normalization::invert_sd(const RowMatrix& normalised_sd) const {
+  return (normalised_sd.array().rowwise() * scale.transpose().array()).matrix();
+}
+
+}  // namespace switchdyn

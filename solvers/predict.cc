@@ -1,0 +1,108 @@
+#include "solvers/predict.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "datasets/errors.h"
+#include "solvers/initialize.h"
+#include "solvers/state_posterior.h"
+
+namespace switchdyn {
+
+std::string to_string(PredictionProtocol protocol) {
+  return protocol == PredictionProtocol::kFiltered ? "filtered" : "smoothed";
+}
+
+PredictionProtocol parse_prediction_protocol(const std::string& text) {
+  if (text == "smoothed") return PredictionProtocol::kSmoothed;
+  if (text == "filtered") return PredictionProtocol::kFiltered;
+  throw InputError("--protocol: expected smoothed or filtered, got '" + text + "'");
+}
+
+Prediction reconstruct(const GenerativeParams& params, const VariationalParams& q) {
+  const Eigen::MatrixXd w = params.emission_matrix();
+  const Eigen::VectorXd b = params.emission_bias();
+  Prediction out;
+  out.mean = (q.mean * w.transpose()).rowwise() + b.transpose();
+  const RowMatrix variance = (2.0 * q.log_sd.array()).exp().matrix() * w.array().square().matrix().transpose();
+  out.sd = (variance.array() + params.obs_sd * params.obs_sd).sqrt().matrix();
+  return out;
+}
+
+Eigen::VectorXd predictive_state_weights(const GenerativeParams& params, const VariationalParams& q, int t) {
+  if (t == 0) {
+    const Eigen::VectorXd logits = Eigen::Map<const Eigen::VectorXd>(params.initial_state_logits.data(), params.config.num_states);
+    const Eigen::VectorXd e = (logits.array() - logits.maxCoeff()).exp();
+    return e / e.sum();
+  }
+  return (q.state_prob.row(t - 1) * switch_probabilities(params, q.mean.row(t - 1).data())).transpose();
+}
+
+namespace {
+
+// Mean and sd of the predictive mixture for frame t, from posterior means of frames < t.
+void predict_frame(const GenerativeParams& params, const VariationalParams& q, int t, const Eigen::MatrixXd& w,
+                   const Eigen::VectorXd& b, double* mean_out, double* sd_out) {
+  const ModelConfig& c = params.config;
+  const int k = c.latent_dim, d = params.num_channels;
+  std::vector<const double*> lagged;
+  for (int lag : c.lags) lagged.push_back(q.mean.row(t - lag).data());
+  const Eigen::VectorXd weights = predictive_state_weights(params, q, t);
+  Eigen::VectorXd mean = Eigen::VectorXd::Zero(d), second = Eigen::VectorXd::Zero(d);
+  Eigen::VectorXd mu(k), log_sd(k);
+  const Eigen::MatrixXd w_sq = w.array().square().matrix();
+  for (int s = 0; s < c.num_states; ++s) {
+    transition_moments(params.layout(), params.transition[s].data(), lagged.data(), mu.data(), log_sd.data());
+    const Eigen::VectorXd x = w * mu + b;
+    const Eigen::VectorXd var = w_sq * (2.0 * log_sd.array()).exp().matrix();
+    mean += weights(s) * x;
+    second += weights(s) * (x.cwiseAbs2() + var);
+  }
+  const double obs_var = params.obs_sd * params.obs_sd;
+  for (int i = 0; i < d; ++i) {
+    mean_out[i] = mean(i);
+    sd_out[i] = std::sqrt(std::max(second(i) - mean(i) * mean(i), 0.0) + obs_var);
+  }
+}
+
+}  // namespace
+
+Prediction predict_one_step(const GenerativeParams& params, const VariationalParams& q) {
+  Prediction out = reconstruct(params, q);
+  const Eigen::MatrixXd w = params.emission_matrix();
+  const Eigen::VectorXd b = params.emission_bias();
+  for (int t = params.config.max_lag(); t < q.num_frames(); ++t) {
+    predict_frame(params, q, t, w, b, out.mean.row(t).data(), out.sd.row(t).data());
+  }
+  return out;
+}
+
+InferOptions FilteredOptions::quick_infer_options() {
+  InferOptions o;
+  o.max_rounds = 8;
+  o.min_rounds = 3;
+  o.convergence_window = 2;
+  o.iterations_per_round = 3;
+  return o;
+}
+
+Prediction predict_filtered(const Model& model, const RowMatrix& x, const FilteredOptions& options) {
+  const GenerativeParams& params = model.params;
+  const int lag = params.config.max_lag();
+  const int window = options.window > 0 ? options.window : 2 * lag + 8;
+  const int frames = static_cast<int>(x.rows());
+  // Warm starts: every frame begins at its projection onto the emission.
+  VariationalParams q = project_onto_emission(params, x);
+  refine_posterior_range(model, x, 0, lag, options.infer, &q);
+  Prediction out = reconstruct(params, q);
+  const Eigen::MatrixXd w = params.emission_matrix();
+  const Eigen::VectorXd b = params.emission_bias();
+  for (int t = lag; t < frames; ++t) {
+    if (t > lag) refine_posterior_range(model, x, std::max(0, t - window), t, options.infer, &q);
+    predict_frame(params, q, t, w, b, out.mean.row(t).data(), out.sd.row(t).data());
+  }
+  return out;
+}
+
+}  // namespace switchdyn

@@ -1,0 +1,44 @@
+#pragma once
+// One-step-ahead prediction (paper §5): x^_t = W z^_t + b with
+//   z^_t = sum_s p(s_t = s | s_{t-1}, z_{t-1}) mu_s(z_{t-lags}),
+// and the sd of the predictive mixture of N(W mu_s + b, W diag(sd_s^2) W^T + obs_sd^2 I).
+// Two protocols:
+//  - smoothed: the past latents come from inference on the whole sequence (the authors' code);
+//  - filtered: frame t is predicted from inference on frames < t only (a true online roll:
+//    a fixed window of recent frames is refined at each step, warm-started, older frames held).
+// All in normalised units; the model's Normalization converts back.
+
+#include <string>
+
+#include "solvers/fit.h"
+
+namespace switchdyn {
+
+enum class PredictionProtocol { kSmoothed, kFiltered };
+std::string to_string(PredictionProtocol protocol);
+PredictionProtocol parse_prediction_protocol(const std::string& text);
+
+struct Prediction {
+  RowMatrix mean;  // T x D
+  RowMatrix sd;    // T x D
+};
+
+// Posterior-mean reconstruction W m_t + b and its sd sqrt(W v_t W^T + obs_sd^2) per channel.
+Prediction reconstruct(const GenerativeParams& params, const VariationalParams& posterior);
+
+// Mixture weights p(s_t | q(s_{t-1}), m_{t-1}) used by the predictions.
+Eigen::VectorXd predictive_state_weights(const GenerativeParams& params, const VariationalParams& posterior, int t);
+
+// Row t >= max(lags): prediction of frame t from the posterior of frames < t; rows before hold
+// the reconstruction.
+Prediction predict_one_step(const GenerativeParams& params, const VariationalParams& posterior);
+
+struct FilteredOptions {
+  int window = 0;  // frames refined at each step; 0 = 2 * max(lags) + 8
+  InferOptions infer = quick_infer_options();
+  static InferOptions quick_infer_options();
+};
+
+Prediction predict_filtered(const Model& model, const RowMatrix& normalised, const FilteredOptions& options);
+
+}  // namespace switchdyn

@@ -1,0 +1,27 @@
+#pragma once
+// Closed-form discrete posterior (eq. 7) and the switching probabilities it is built from.
+
+#include <Eigen/Core>
+
+#include "ceres_model/parameters.h"
+
+namespace switchdyn {
+
+// Row s' holds p(s_t = . | s_{t-1} = s', z_{t-1} = z_prev) (eq. 2, or softmax(c_{s'}) when
+// non-recurrent).
+Eigen::MatrixXd switch_probabilities(const GenerativeParams& params, const double* z_prev);
+
+// log N(z; mean_s, sd_s^2) of the transition of state s, given the lagged latents.
+double transition_log_density(const GenerativeParams& params, int state, const double* z, const double* const* lagged);
+
+// Latent samples z~_t = m_t + e^{ls_t} eps_t for every frame (eps = 0 gives the means).
+RowMatrix sample_latents(const VariationalParams& posterior, const RowMatrix& noise);
+
+// eq. 7, a forward sweep over frames [first, end):
+//   q(s_t) ∝ [sum_{s'} q(s_{t-1} = s') p(s_t | s', z~_{t-1})] * N(z~_t; mu_{s_t}(z~_{t-lags}), sd_{s_t}^2)
+// with q(s_0) ∝ softmax(pi) and the latent factor left out for t < max(lags), where the latent
+// prior does not depend on the state. Everything in log space, normalised by log-sum-exp.
+void update_state_posteriors(const GenerativeParams& params, const RowMatrix& latents, VariationalParams* posterior,
+                             int first = 0, int end = -1);
+
+}  // namespace switchdyn

@@ -1,0 +1,153 @@
+#include "tools/commands.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "datasets/csv.h"
+#include "datasets/errors.h"
+#include "datasets/pendulum.h"
+#include "solvers/fit.h"
+#include "solvers/inference.h"
+#include "solvers/model_io.h"
+#include "tools/arguments.h"
+
+namespace switchdyn {
+namespace {
+
+const std::set<std::string> kFitOptions = {"--data", "--states", "--latent", "--lags", "--seed", "--threads", "--model",
+                                           "--transition", "--switching", "--kl-weight", "--max-rounds", "--min-rounds",
+                                           "--iterations", "--tolerance", "--min-obs-sd", "--strategy", "--normalize",
+                                           "--sampled-reconstruction", "--learn-initial-priors"};
+const std::set<std::string> kInferOptions = {"--model", "--data", "--out", "--protocol", "--seed", "--threads"};
+
+std::vector<Sequence> load_sequences(const std::vector<std::string>& paths) {
+  if (paths.empty()) throw UsageError("missing required option --data");
+  std::vector<Sequence> sequences;
+  for (const std::string& file : expand_data_paths(paths)) sequences.push_back(read_csv_sequence(file));
+  return sequences;
+}
+
+ModelConfig model_config_from(const Arguments& a) {
+  ModelConfig c;
+  c.num_states = static_cast<int>(a.integer_or("--states", c.num_states, 1, 64));
+  c.latent_dim = static_cast<int>(a.integer_or("--latent", c.latent_dim, 1, 256));
+  if (a.has("--lags")) c.lags = parse_lags(a.text("--lags"));
+  if (a.has("--transition")) c.transition = parse_transition_type(a.text("--transition"));
+  if (a.has("--switching")) c.switching = parse_switch_type(a.text("--switching"));
+  c.validate();
+  return c;
+}
+
+FitOptions fit_options_from(const Arguments& a) {
+  FitOptions o;
+  o.seed = static_cast<uint64_t>(a.integer_or("--seed", 0, 0, 1L << 62));
+  o.num_threads = static_cast<int>(a.integer_or("--threads", 1, 1, 256));
+  o.kl_weight = a.number_or("--kl-weight", o.kl_weight, 1e-9, 1e6);
+  o.max_rounds = static_cast<int>(a.integer_or("--max-rounds", o.max_rounds, 1, 1000000));
+  o.min_rounds = static_cast<int>(a.integer_or("--min-rounds", std::min(o.min_rounds, o.max_rounds), 1, o.max_rounds));
+  o.iterations_per_round = static_cast<int>(a.integer_or("--iterations", o.iterations_per_round, 1, 1000));
+  o.elbo_tolerance = a.number_or("--tolerance", o.elbo_tolerance, 0.0, 1.0);
+  o.min_obs_sd = a.number_or("--min-obs-sd", o.min_obs_sd, 1e-8, 1e3);
+  o.sampled_reconstruction = a.has("--sampled-reconstruction");
+  o.learn_initial_priors = a.has("--learn-initial-priors");
+  if (a.has("--strategy")) o.strategy = parse_solve_strategy(a.text("--strategy"));
+  if (a.has("--normalize")) o.normalization = parse_normalization_mode(a.text("--normalize"));
+  return o;
+}
+
+InferOptions infer_options_from(const Arguments& a) {
+  InferOptions o;
+  o.seed = static_cast<uint64_t>(a.integer_or("--seed", 0, 0, 1L << 62));
+  o.num_threads = static_cast<int>(a.integer_or("--threads", 1, 1, 256));
+  return o;
+}
+
+void print_inference_summary(const InferenceRun& run) {
+  std::printf("%-24s %8s %18s %18s %18s\n", "sequence", "frames", "prediction NRMSE%", "recon NRMSE%", "persistence NRMSE%");
+  for (const auto& s : run.sequences) {
+    std::printf("%-24s %8d %18.3f %18.3f %18.3f\n", s.name.c_str(), s.posterior.num_frames(),
+                s.prediction_error.nrmse_percent(), s.reconstruction_error.nrmse_percent(),
+                s.persistence_error.nrmse_percent());
+  }
+  std::printf("%-24s %8s %18.3f %18.3f %18.3f   (%s protocol, %.3f s)\n", "overall", "", run.prediction_error.nrmse_percent(),
+              run.reconstruction_error.nrmse_percent(), run.persistence_error.nrmse_percent(),
+              to_string(run.protocol).c_str(), run.seconds);
+}
+
+}  // namespace
+
+int run_fit(const std::vector<std::string>& args) {
+  const Arguments a(args, kFitOptions, {"--sampled-reconstruction", "--learn-initial-priors"});
+  const std::string model_path = a.text("--model");
+  const ModelConfig config = model_config_from(a);
+  const FitOptions options = fit_options_from(a);
+  const std::vector<Sequence> sequences = load_sequences(a.list("--data"));
+  const FitResult result = fit_model(sequences, config, options);
+  save_model(result.model, model_path);
+  std::printf("fit: %zu sequences, %ld frames, S=%d K=%d lags {%s} %s: %s\n", sequences.size(), result.model.training_frames,
+              config.num_states, config.latent_dim, format_lags(config.lags).c_str(), to_string(config.transition).c_str(),
+              result.report.BriefReport().c_str());
+  std::printf("model written to %s\n", model_path.c_str());
+  return 0;
+}
+
+int run_infer(const std::vector<std::string>& args) {
+  const Arguments a(args, kInferOptions, {});
+  const Model model = load_model(a.text("--model"));
+  const std::string out = a.text("--out");
+  const PredictionProtocol protocol = parse_prediction_protocol(a.text_or("--protocol", "smoothed"));
+  const std::vector<Sequence> sequences = load_sequences(a.list("--data"));
+  const InferenceRun run = run_inference(model, sequences, protocol, infer_options_from(a));
+  write_inference_outputs(run, out);
+  print_inference_summary(run);
+  std::printf("outputs written to %s\n", out.c_str());
+  return 0;
+}
+
+int run_demo(const std::vector<std::string>& args) {
+  const Arguments a(args, {"--out", "--frames", "--seed", "--threads", "--noise"}, {});
+  const std::string out = a.text_or("--out", "demo_out");
+  PendulumOptions pendulum;
+  pendulum.num_frames = static_cast<int>(a.integer_or("--frames", 400, 20, 1000000));
+  pendulum.noise_sd = a.number_or("--noise", 0.0, 0.0, 10.0);
+  const Sequence all = simulate_pendulum(pendulum);
+  const int half = all.num_frames() / 2;
+  Sequence train = all, test = all;
+  train.name = "pendulum_train";
+  train.values = all.values.topRows(half);
+  test.name = "pendulum_test";
+  test.values = all.values.bottomRows(all.num_frames() - half);
+
+  std::filesystem::create_directories(out);
+  write_csv(out + "/pendulum_train.csv", all.columns, train.values);
+  write_csv(out + "/pendulum_test.csv", all.columns, test.values);
+  FitOptions options;
+  options.seed = static_cast<uint64_t>(a.integer_or("--seed", 0, 0, 1L << 62));
+  options.num_threads = static_cast<int>(a.integer_or("--threads", 1, 1, 256));
+  const ModelConfig config;  // S=2, K=2, lags {1,2}: the paper's pendulum settings
+  std::printf("demo: simulated pendulum, %d frames (theta0 = %.2f rad, dt = %.3f s); fit on the first %d, test on the last %d\n",
+              all.num_frames(), pendulum.initial_angle, pendulum.time_step, half, all.num_frames() - half);
+  const FitResult fit = fit_model({train}, config, options);
+  save_model(fit.model, out + "/model.sdm");
+  std::printf("fit: %s\n", fit.report.BriefReport().c_str());
+  InferOptions infer;
+  infer.seed = options.seed;
+  for (PredictionProtocol protocol : {PredictionProtocol::kSmoothed, PredictionProtocol::kFiltered}) {
+    const InferenceRun run = run_inference(fit.model, {test}, protocol, infer);
+    write_inference_outputs(run, out + "/" + to_string(protocol));
+    print_inference_summary(run);
+    if (protocol == PredictionProtocol::kSmoothed) {
+      // The pendulum's true state is its swing direction: the sign of the angular velocity.
+      const Eigen::VectorXd velocity = pendulum_angular_velocity(test);
+      std::vector<int> truth(velocity.size());
+      for (long t = 0; t < velocity.size(); ++t) truth[t] = velocity(t) > 0 ? 1 : 0;
+      const std::vector<int> states = most_likely_states(run.sequences[0].posterior.state_prob);
+      std::printf("segmentation accuracy vs swing direction: %.3f\n", matched_accuracy(states, truth, config.num_states, 2));
+    }
+  }
+  std::printf("outputs written to %s (model.sdm, smoothed/, filtered/)\n", out.c_str());
+  return 0;
+}
+
+}  // namespace switchdyn

@@ -1,0 +1,64 @@
+// switchdyn: the command-line tool. Dispatches to a subcommand and reports errors once:
+// exit 2 for bad usage or input, 1 for failures at run time.
+
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "datasets/errors.h"
+#include "tools/arguments.h"
+#include "tools/commands.h"
+
+namespace {
+
+constexpr const char* kUsage = R"(switchdyn: switching dynamical latent models of 3D skeletal motion
+
+usage:
+  switchdyn fit   --data PATH [PATH...] --model OUT [--states S] [--latent K] [--lags 1,2]
+                  [--transition mlp|gated|linear] [--switching recurrent|nonrecurrent]
+                  [--seed N] [--threads N] [--kl-weight B] [--max-rounds N] [--min-rounds N]
+                  [--iterations N] [--tolerance T] [--min-obs-sd SD] [--strategy alternating|joint]
+                  [--normalize channel-mean|global|channel|none] [--sampled-reconstruction]
+  switchdyn infer --model MODEL --data PATH [PATH...] --out DIR [--protocol smoothed|filtered]
+                  [--seed N] [--threads N]
+  switchdyn demo  [--out DIR] [--frames T] [--noise SD] [--seed N] [--threads N]
+                  simulate a pendulum, fit its first half, predict its second half
+
+PATH is a CSV file (header row of column names, one row per frame, empty or NaN = missing)
+or a folder of them; each file is one sequence named by its file stem.
+)";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "help")) {
+    std::fputs(kUsage, argc < 2 ? stderr : stdout);
+    return argc < 2 ? 2 : 0;
+  }
+  const std::string command = argv[1];
+  const std::vector<std::string> args(argv + 2, argv + argc);
+  for (const std::string& arg : args) {
+    if (arg == "--help" || arg == "-h") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+  }
+  try {
+    if (command == "fit") return switchdyn::run_fit(args);
+    if (command == "infer") return switchdyn::run_infer(args);
+    if (command == "demo") return switchdyn::run_demo(args);
+    std::fprintf(stderr, "switchdyn: unknown command '%s' (commands: fit, infer, demo; see --help)\n", command.c_str());
+    return 2;
+  } catch (const switchdyn::UsageError& e) {
+    std::fprintf(stderr, "switchdyn %s: %s\n", command.c_str(), e.what());
+    return 2;
+  } catch (const switchdyn::InputError& e) {
+    std::fprintf(stderr, "switchdyn %s: %s\n", command.c_str(), e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "switchdyn %s: error: %s\n", command.c_str(), e.what());
+    return 1;
+  }
+}
