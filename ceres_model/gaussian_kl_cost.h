@@ -11,6 +11,7 @@
 
 #include <ceres/dynamic_autodiff_cost_function.h>
 
+#include <array>
 #include <vector>
 
 #include "ceres_model/kl_terms.h"
@@ -33,16 +34,17 @@ class TransitionKlCost {
     using std::exp;
     const int k = layout_.latent_dim();
     const int lags = layout_.num_lags();
-    std::vector<T> samples(static_cast<size_t>(lags) * k);
-    std::vector<const T*> lagged(lags);
+    transition_detail::Scratch<T> samples(lags * k), mu(k), log_sd(k);
+    std::array<const T*, 16> lagged_inline;
+    std::vector<const T*> lagged_heap(lags > 16 ? lags : 0);
+    const T** lagged = lags > 16 ? lagged_heap.data() : lagged_inline.data();
     for (int j = 0; j < lags; ++j) {
       const T* mean = p[2 + 2 * j];
       const T* log_sd = p[3 + 2 * j];
       for (int i = 0; i < k; ++i) samples[j * k + i] = mean[i] + exp(log_sd[i]) * lag_noise_[j][i];
       lagged[j] = samples.data() + j * k;
     }
-    std::vector<T> mu(k), log_sd(k);
-    transition_moments(layout_, p[2 + 2 * lags], lagged.data(), mu.data(), log_sd.data());
+    transition_moments(layout_, p[2 + 2 * lags], lagged, mu.data(), log_sd.data());
     gaussian_kl_residuals(k, p[0], p[1], mu.data(), log_sd.data(), *state_weight_ * kl_weight_, residuals);
     return true;
   }

@@ -2,7 +2,9 @@
 // The per-state latent transition p(z_t | z_{t-lags}, s_t = s) = N(mu_s, diag sd_s^2): the
 // layout of one state's weight block and a scalar-generic evaluation (double or ceres::Jet).
 
+#include <array>
 #include <cmath>
+#include <vector>
 
 #include "ceres_model/model_config.h"
 
@@ -43,6 +45,23 @@ class TransitionLayout {
 
 namespace transition_detail {
 
+// Scratch vector of K scalars: on the stack for the usual small K (Jets are large and
+// zero-initialised, so a fixed worst-case array would dominate the cost), on the heap beyond.
+template <typename T>
+class Scratch {
+ public:
+  explicit Scratch(int size) {
+    if (size > kInline) heap_.resize(size);
+  }
+  T* data() { return heap_.empty() ? inline_.data() : heap_.data(); }
+  T& operator[](int i) { return data()[i]; }
+
+ private:
+  static constexpr int kInline = 16;
+  std::array<T, kInline> inline_;
+  std::vector<T> heap_;
+};
+
 template <typename T>
 T prelu(const T& x, const T& slope) {
   return x > T(0) ? x : slope * x;
@@ -71,14 +90,14 @@ template <typename T>
 void transition_moments(const TransitionLayout& layout, const T* w, const T* const* lagged, T* mean, T* log_sd) {
   using transition_detail::affine;
   using transition_detail::prelu;
-  constexpr int kStackLimit = 256;  // ModelConfig caps K at 256
+  using transition_detail::Scratch;
   const int k = layout.latent_dim();
-  T hidden[kStackLimit], scratch[kStackLimit];
+  Scratch<T> hidden(k), scratch(k);
 
   if (layout.type() == TransitionType::kLinear) {
     for (int i = 0; i < k; ++i) mean[i] = w[layout.linear_bias() + i];
     for (int j = 0; j < layout.num_lags(); ++j) {
-      affine(k, w + layout.linear(j), lagged[j], false, scratch);
+      affine(k, w + layout.linear(j), lagged[j], false, scratch.data());
       for (int i = 0; i < k; ++i) mean[i] += scratch[i];
     }
     for (int i = 0; i < k; ++i) log_sd[i] = soft_clamp_log_sd(w[layout.log_sd_head() + i]);
@@ -89,20 +108,20 @@ void transition_moments(const TransitionLayout& layout, const T* w, const T* con
   const T hidden_slope = w[layout.hidden_slope()];
   for (int i = 0; i < k; ++i) hidden[i] = T(0);
   for (int j = 0; j < layout.num_lags(); ++j) {
-    affine(k, w + layout.lag_hidden(j), lagged[j], true, scratch);
+    affine(k, w + layout.lag_hidden(j), lagged[j], true, scratch.data());
     for (int i = 0; i < k; ++i) hidden[i] += prelu(scratch[i], hidden_slope);
   }
-  affine(k, w + layout.output(), hidden, true, mean);
+  affine(k, w + layout.output(), hidden.data(), true, mean);
 
   if (layout.type() == TransitionType::kGated) {
     // mean = (1 - g) * (sum_l L_l z_{t-l} + c) + g * MLP, g = sigmoid(G hidden + g0).
-    T linear_part[kStackLimit], gate[kStackLimit];
+    Scratch<T> linear_part(k), gate(k);
     for (int i = 0; i < k; ++i) linear_part[i] = w[layout.linear_bias() + i];
     for (int j = 0; j < layout.num_lags(); ++j) {
-      affine(k, w + layout.linear(j), lagged[j], false, scratch);
+      affine(k, w + layout.linear(j), lagged[j], false, scratch.data());
       for (int i = 0; i < k; ++i) linear_part[i] += scratch[i];
     }
-    affine(k, w + layout.gate(), hidden, true, gate);
+    affine(k, w + layout.gate(), hidden.data(), true, gate.data());
     for (int i = 0; i < k; ++i) {
       using std::exp;
       const T g = T(1) / (T(1) + exp(-gate[i]));
@@ -113,7 +132,7 @@ void transition_moments(const TransitionLayout& layout, const T* w, const T* con
   // log sd = FC'_s(PReLU(mean)).
   const T head_slope = w[layout.head_slope()];
   for (int i = 0; i < k; ++i) scratch[i] = prelu(mean[i], head_slope);
-  affine(k, w + layout.log_sd_head(), scratch, true, log_sd);
+  affine(k, w + layout.log_sd_head(), scratch.data(), true, log_sd);
   for (int i = 0; i < k; ++i) log_sd[i] = soft_clamp_log_sd(log_sd[i]);
 }
 

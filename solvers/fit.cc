@@ -132,7 +132,7 @@ void solve_round(ElboProblem* elbo, const RoundSettings& settings, SolveMemory* 
   solve_part(&elbo->problem(), settings, true, &memory->variational);
   elbo->hold_generative(false);
   elbo->hold_variational(true);
-  solve_part(&elbo->problem(), settings, false, &memory->generative);
+  solve_part(&elbo->problem(), settings, std::getenv("GEN_SPARSE") != nullptr, &memory->generative);
   elbo->hold_variational(false);
 }
 

@@ -1,0 +1,150 @@
+// Masking, model files and the fitted model end to end.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <random>
+
+#include "ceres_model/reconstruction_cost.h"
+#include "datasets/errors.h"
+#include "datasets/pendulum.h"
+#include "solvers/elbo.h"
+#include "solvers/elbo_problem.h"
+#include "solvers/fit.h"
+#include "solvers/inference.h"
+#include "solvers/initialize.h"
+#include "solvers/model_io.h"
+#include "solvers/predict.h"
+
+namespace switchdyn {
+namespace {
+
+Sequence short_pendulum(int frames, uint64_t seed = 0) {
+  PendulumOptions o;
+  o.num_frames = frames;
+  o.noise_sd = 0.01;
+  o.seed = seed;
+  return simulate_pendulum(o);
+}
+
+FitOptions quick_fit() {
+  FitOptions o;
+  o.max_rounds = 15;
+  o.min_rounds = 5;
+  return o;
+}
+
+// Cost of an ElboProblem at its current parameters (0.5 sum r^2).
+double problem_cost(ElboProblem& elbo) {
+  double cost = 0.0;
+  elbo.problem().Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, nullptr);
+  return cost;
+}
+
+TEST(Masking, MissingEntryRemovesExactlyItsOwnReconstructionTerms) {
+  const Sequence s = short_pendulum(40);
+  const FitResult fit = fit_model({s}, ModelConfig(), quick_fit());
+  RowMatrix full = fit.model.normalization.apply(s.values);
+  RowMatrix masked = full;
+  const int t = 17, d = 1;
+  masked(t, d) = std::nan("");
+  GenerativeParams params = fit.model.params;
+  VariationalParams q = fit.posteriors[0];
+  const RowMatrix noise = RowMatrix::Zero(full.rows(), 2);
+
+  ElboProblem with_full(&params, {{&full, &q, &noise, 0, -1}}, {});
+  ElboProblem with_mask(&params, {{&masked, &q, &noise, 0, -1}}, {});
+  // The entry's own terms: the mean residual and its K variance residuals, by hand.
+  const Eigen::MatrixXd w = params.emission_matrix();
+  const Eigen::VectorXd b = params.emission_bias();
+  const double sd = params.obs_sd;
+  double own = 0.5 * std::pow((full(t, d) - w.row(d).dot(q.mean.row(t)) - b(d)) / sd, 2);
+  for (int c = 0; c < 2; ++c) own += 0.5 * std::pow(std::exp(q.log_sd(t, c)) * w(d, c) / sd, 2);
+  EXPECT_NEAR(problem_cost(with_full) - problem_cost(with_mask), own, 1e-9 * (1 + own));
+
+  const ElboTerms a = evaluate_elbo(params, full, q, q.mean), m = evaluate_elbo(params, masked, q, q.mean);
+  EXPECT_EQ(a.observed - m.observed, 1);
+  EXPECT_NEAR(a.gaussian_kl, m.gaussian_kl, 1e-12);
+}
+
+TEST(Masking, MissingValuesNeverReachTheFit) {
+  // Two copies of the data that differ only in entries that are missing in both: the fits are
+  // bit-identical, and the missing entries are filled close to the truth.
+  Sequence truth = short_pendulum(120);
+  Sequence a = truth;
+  std::mt19937_64 rng(3);
+  std::uniform_int_distribution<int> frame(5, 115);
+  std::vector<std::pair<int, int>> hidden;
+  for (int i = 0; i < 12; ++i) hidden.push_back({frame(rng), i % 2});
+  for (auto [t, d] : hidden) a.values(t, d) = std::nan("");
+  const FitResult fit = fit_model({a}, ModelConfig(), quick_fit());
+  const FitResult again = fit_model({a}, ModelConfig(), quick_fit());
+  EXPECT_EQ(serialize_model(fit.model), serialize_model(again.model));
+
+  const Prediction recon = reconstruct(fit.model.params, fit.posteriors[0]);
+  const RowMatrix filled = fit.model.normalization.invert(recon.mean);
+  double worst = 0.0;
+  for (auto [t, d] : hidden) worst = std::max(worst, std::abs(filled(t, d) - truth.values(t, d)));
+  EXPECT_LT(worst, 0.1) << "missing entries filled far from the truth (pendulum of length 1)";
+}
+
+TEST(ModelFile, SaveLoadRoundTripReproducesPredictionsExactly) {
+  const Sequence s = short_pendulum(60);
+  const FitResult fit = fit_model({s}, ModelConfig(), quick_fit());
+  const std::string path = std::string(SWITCHDYN_TEST_TMP) + "/roundtrip.sdm";
+  std::filesystem::create_directories(SWITCHDYN_TEST_TMP);
+  save_model(fit.model, path);
+  const Model loaded = load_model(path);
+  EXPECT_EQ(serialize_model(loaded), serialize_model(fit.model));
+  const Sequence test = short_pendulum(50, 9);
+  const InferOptions options;
+  const InferenceRun before = run_inference(fit.model, {test}, PredictionProtocol::kSmoothed, options);
+  const InferenceRun after = run_inference(loaded, {test}, PredictionProtocol::kSmoothed, options);
+  EXPECT_EQ(before.sequences[0].prediction.mean, after.sequences[0].prediction.mean);
+  EXPECT_EQ(before.sequences[0].prediction.sd, after.sequences[0].prediction.sd);
+  EXPECT_EQ(before.sequences[0].posterior.state_prob, after.sequences[0].posterior.state_prob);
+}
+
+TEST(ModelFile, CorruptedTruncatedAndFutureFilesAreRejectedClearly) {
+  const FitResult fit = fit_model({short_pendulum(40)}, ModelConfig(), quick_fit());
+  const std::string text = serialize_model(fit.model);
+  auto message = [](const std::string& contents) {
+    try {
+      deserialize_model(contents, "m.sdm");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  std::string corrupted = text;
+  corrupted[text.find("obs_sd ") + 8] ^= 1;  // flip one digit
+  EXPECT_NE(message(corrupted).find("checksum mismatch"), std::string::npos) << message(corrupted);
+  EXPECT_NE(message(text.substr(0, text.size() / 2)).find("truncated"), std::string::npos);
+  std::string future = text;
+  future.replace(future.find("switchdyn-model 1"), 17, "switchdyn-model 9");
+  EXPECT_NE(message(future).find("newer"), std::string::npos) << message(future);
+  EXPECT_NE(message("hello\n").find("not a switchdyn model"), std::string::npos);
+  EXPECT_NE(message("").find("empty"), std::string::npos);
+}
+
+TEST(Inference, RejectsDataWhoseChannelsDoNotMatchTheModel) {
+  const FitResult fit = fit_model({short_pendulum(40)}, ModelConfig(), quick_fit());
+  Sequence other = short_pendulum(40);
+  other.columns = {"x", "z"};
+  try {
+    run_inference(fit.model, {other}, PredictionProtocol::kSmoothed, InferOptions());
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("'z'"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Fit, RejectsSequencesTooShortForTheLags) {
+  ModelConfig config;
+  config.lags = {1, 12};
+  EXPECT_THROW(fit_model({short_pendulum(10)}, config, quick_fit()), InputError);
+}
+
+}  // namespace
+}  // namespace switchdyn

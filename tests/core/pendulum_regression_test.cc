@@ -1,0 +1,62 @@
+// Regression test on the authors' pendulum series with the paper's half/half split:
+// S = 2, K = 2, lags {1, 2}, smoothed protocol, seeds 0-4. The bounds sit well above what the
+// defaults reach (median ~0.7%, worst ~0.8%) and well below the authors' code (median 5.3%,
+// worst 6.8%), so an accuracy regression fails here.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+
+#include "datasets/csv.h"
+#include "solvers/inference.h"
+
+namespace switchdyn {
+namespace {
+
+const std::string kPendulum = std::string(SWITCHDYN_SHARED_DATASETS) + "/pendulum";
+
+std::vector<double> test_nrmse_over_seeds(const std::vector<int>& lags, PredictionProtocol protocol) {
+  const Sequence train = read_csv_sequence(kPendulum + "/train.csv");
+  const Sequence test = read_csv_sequence(kPendulum + "/test.csv");
+  ModelConfig config;
+  config.lags = lags;
+  std::vector<double> scores;
+  for (uint64_t seed = 0; seed < 5; ++seed) {
+    FitOptions options;
+    options.seed = seed;
+    const FitResult fit = fit_model({train}, config, options);
+    InferOptions infer;
+    infer.seed = seed;
+    scores.push_back(run_inference(fit.model, {test}, protocol, infer).prediction_error.nrmse_percent());
+  }
+  std::sort(scores.begin(), scores.end());
+  return scores;
+}
+
+class PendulumRegression : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!std::filesystem::exists(kPendulum + "/train.csv")) GTEST_SKIP() << "reference data not found at " << kPendulum;
+  }
+};
+
+TEST_F(PendulumRegression, SmoothedOneStepNrmseOverSeeds) {
+  const std::vector<double> lags12 = test_nrmse_over_seeds({1, 2}, PredictionProtocol::kSmoothed);
+  const double median = lags12[2], worst = lags12[4];
+  RecordProperty("median_nrmse", std::to_string(median));
+  EXPECT_LE(median, 2.0) << "issue floor 5.0%; the defaults reach about 0.7%";
+  EXPECT_LE(worst, 3.0) << "issue floor 7.0%";
+  const std::vector<double> lag1 = test_nrmse_over_seeds({1}, PredictionProtocol::kSmoothed);
+  EXPECT_GT(lag1[2], median) << "the paper's ablation: lags {1} predict worse than {1, 2}";
+  // Beats persistence (20.7%) by far on every seed.
+  EXPECT_LT(worst, 20.0);
+}
+
+TEST_F(PendulumRegression, FilteredProtocolStaysClose) {
+  const std::vector<double> filtered = test_nrmse_over_seeds({1, 2}, PredictionProtocol::kFiltered);
+  EXPECT_LE(filtered[2], 3.0);
+}
+
+}  // namespace
+}  // namespace switchdyn
