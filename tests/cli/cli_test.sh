@@ -1,0 +1,73 @@
+#!/usr/bin/env bash
+# End-to-end checks of the CLI contract: outputs, their shapes, exit codes and messages.
+# usage: cli_test.sh SWITCHDYN_BINARY SHARED_DATASETS WORK_DIR
+set -u
+bin=$1; shared=$2; work=$3
+rm -rf "$work"; mkdir -p "$work"
+failures=0; passed=0
+check() {  # check NAME COMMAND... : the command must succeed
+  local name=$1; shift
+  if "$@" >"$work/last.log" 2>&1; then passed=$((passed + 1)); else echo "FAIL: $name"; cat "$work/last.log"; failures=$((failures + 1)); fi
+}
+expect_error() {  # expect_error NAME CODE PATTERN COMMAND... : exit code CODE and stderr matching PATTERN
+  local name=$1 code=$2 pattern=$3; shift 3
+  "$@" >"$work/out.log" 2>"$work/err.log"; local rc=$?
+  if [ "$rc" -eq "$code" ] && grep -q -- "$pattern" "$work/err.log"; then passed=$((passed + 1));
+  else echo "FAIL: $name (exit $rc, want $code; stderr: $(cat "$work/err.log"))"; failures=$((failures + 1)); fi
+}
+
+# The default example runs without any download.
+check "demo" "$bin" demo --out "$work/demo"
+check "demo wrote a model" test -s "$work/demo/model.sdm"
+check "demo wrote smoothed metrics" grep -q '"protocol": "smoothed"' "$work/demo/smoothed/metrics.json"
+
+# fit / infer on CSV files written by the demo.
+train="$work/demo/pendulum_train.csv"; test_csv="$work/demo/pendulum_test.csv"
+check "fit" "$bin" fit --data "$train" --states 2 --latent 2 --lags 1,2 --seed 0 --model "$work/m.sdm"
+check "infer" "$bin" infer --model "$work/m.sdm" --data "$test_csv" --out "$work/out"
+for f in prediction prediction_sd reconstruction states latents; do
+  check "infer wrote $f.csv" test -s "$work/out/pendulum_test/$f.csv"
+done
+rows_in=$(wc -l < "$test_csv"); rows_out=$(wc -l < "$work/out/pendulum_test/prediction.csv")
+check "prediction has the input's rows" test "$rows_in" -eq "$rows_out"
+check "prediction has the input's header" test "$(head -1 "$test_csv")" = "$(head -1 "$work/out/pendulum_test/prediction.csv")"
+check "states header" grep -q '^frame,state,p_state0,p_state1$' "$work/out/pendulum_test/states.csv"
+check "metrics.json" grep -q '"prediction_nrmse"' "$work/out/metrics.json"
+check "filtered protocol" "$bin" infer --model "$work/m.sdm" --data "$test_csv" --out "$work/outf" --protocol filtered
+check "filtered named in metrics" grep -q '"protocol": "filtered"' "$work/outf/metrics.json"
+
+# A folder of CSVs is a set of sequences.
+mkdir -p "$work/folder"; cp "$train" "$work/folder/a.csv"; cp "$test_csv" "$work/folder/b.csv"
+check "fit on a folder" "$bin" fit --data "$work/folder" --model "$work/mf.sdm" --max-rounds 10
+check "infer on a folder" "$bin" infer --model "$work/mf.sdm" --data "$work/folder" --out "$work/outfolder"
+check "one output folder per sequence" test -d "$work/outfolder/a" -a -d "$work/outfolder/b"
+
+# The reference split, when present.
+if [ -f "$shared/pendulum/train.csv" ]; then
+  check "fit on the shared pendulum" "$bin" fit --data "$shared/pendulum/train.csv" --model "$work/ms.sdm"
+  check "infer on the shared pendulum" "$bin" infer --model "$work/ms.sdm" --data "$shared/pendulum/test.csv" --out "$work/outs"
+fi
+
+# Errors: exit code 2, a message naming the file, line or option, and no output written.
+printf 'x,y\n1,2\n3\n' > "$work/short.csv"
+expect_error "row too short" 2 "short.csv:3: expected 2 values" "$bin" fit --data "$work/short.csv" --model "$work/bad.sdm"
+check "no model written on error" test ! -e "$work/bad.sdm"
+printf 'x,y\n1,2\n3,abc\n' > "$work/word.csv"
+expect_error "non-numeric cell" 2 "word.csv:3: column 'y'" "$bin" fit --data "$work/word.csv" --model "$work/bad.sdm"
+expect_error "missing file" 2 "nope.csv: no such file" "$bin" fit --data "$work/nope.csv" --model "$work/bad.sdm"
+expect_error "lag 0" 2 "\-\-lags" "$bin" fit --data "$train" --lags 0,1 --model "$work/bad.sdm"
+expect_error "duplicate lag" 2 "listed twice" "$bin" fit --data "$train" --lags 1,1 --model "$work/bad.sdm"
+expect_error "states not a number" 2 "\-\-states: expected an integer" "$bin" fit --data "$train" --states two --model "$work/bad.sdm"
+expect_error "unknown option" 2 "unknown option --bogus" "$bin" fit --data "$train" --bogus 1 --model "$work/bad.sdm"
+expect_error "missing --model" 2 "missing required option --model" "$bin" fit --data "$train"
+expect_error "unknown command" 2 "unknown command" "$bin" frobnicate
+printf 'a,b,c\n1,2,3\n4,5,6\n7,8,9\n' > "$work/three.csv"
+expect_error "columns differ from the model" 2 "channels do not match the model" "$bin" infer --model "$work/m.sdm" --data "$work/three.csv" --out "$work/bad_out"
+check "no outputs on error" test ! -e "$work/bad_out"
+printf 'garbage\n' > "$work/garbage.sdm"
+expect_error "not a model" 2 "not a switchdyn model" "$bin" infer --model "$work/garbage.sdm" --data "$test_csv" --out "$work/bad_out"
+head -c 300 "$work/m.sdm" > "$work/truncated.sdm"
+expect_error "truncated model" 2 "truncated" "$bin" infer --model "$work/truncated.sdm" --data "$test_csv" --out "$work/bad_out"
+
+echo "$passed passed, $failures failed"
+[ "$failures" -eq 0 ]
