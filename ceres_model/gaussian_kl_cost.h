@@ -1,7 +1,9 @@
 #pragma once
 // Gaussian KL terms of the ELBO as Ceres autodiff costs.
 //
-// TransitionKlCost, for frame t >= max(lags) and state s:
+// TransitionKlCost (analytic Jacobians, the one fits use) and TransitionKlAutodiff (the same
+// residuals through Ceres' Jets, kept as an independent check), for frame t >= max(lags) and
+// state s:
 //   q_t(s) * beta * KL( N(m_t, v_t) || N(mu_s(z~_{t-lags}), sd_s(z~_{t-lags})^2) ),
 // with z~_{t-l} = m_{t-l} + e^{ls_{t-l}} eps_{t-l} the reparameterised samples of the round.
 // Parameter blocks: [m_t, ls_t, (m_{t-l}, ls_{t-l}) for each lag l, transition weights of s].
@@ -21,12 +23,12 @@ namespace switchdyn {
 
 constexpr int kAutodiffStride = 10;
 
-class TransitionKlCost {
+class TransitionKlAutodiff {
  public:
   // lag_noise[j] points at eps_{t - lags[j]} (K values); state_weight at q_t(s). Both are read at
   // every evaluation: the fitting rounds rewrite them in place between solves.
-  TransitionKlCost(TransitionLayout layout, std::vector<const double*> lag_noise, const double* state_weight,
-                   double kl_weight)
+  TransitionKlAutodiff(TransitionLayout layout, std::vector<const double*> lag_noise, const double* state_weight,
+                       double kl_weight)
       : layout_(layout), lag_noise_(std::move(lag_noise)), state_weight_(state_weight), kl_weight_(kl_weight) {}
 
   template <typename T>
@@ -52,8 +54,8 @@ class TransitionKlCost {
   static ceres::CostFunction* Create(const TransitionLayout& layout, std::vector<const double*> lag_noise,
                                      const double* state_weight, double kl_weight) {
     const int k = layout.latent_dim();
-    auto* cost = new ceres::DynamicAutoDiffCostFunction<TransitionKlCost, kAutodiffStride>(
-        new TransitionKlCost(layout, std::move(lag_noise), state_weight, kl_weight));
+    auto* cost = new ceres::DynamicAutoDiffCostFunction<TransitionKlAutodiff, kAutodiffStride>(
+        new TransitionKlAutodiff(layout, std::move(lag_noise), state_weight, kl_weight));
     cost->AddParameterBlock(k);
     cost->AddParameterBlock(k);
     for (int j = 0; j < layout.num_lags(); ++j) {
@@ -64,6 +66,19 @@ class TransitionKlCost {
     cost->SetNumResiduals(2 * k);
     return cost;
   }
+
+ private:
+  TransitionLayout layout_;
+  std::vector<const double*> lag_noise_;
+  const double* state_weight_;
+  double kl_weight_;
+};
+
+class TransitionKlCost : public ceres::CostFunction {
+ public:
+  TransitionKlCost(TransitionLayout layout, std::vector<const double*> lag_noise, const double* state_weight,
+                   double kl_weight);
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
 
  private:
   TransitionLayout layout_;

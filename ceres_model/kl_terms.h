@@ -15,6 +15,17 @@ T excess_ratio(const T& a) {
   return (exp(a) - T(1) - a) / (a * a);
 }
 
+// f(a) = a sqrt(g(a)), so that f^2 = e^a - 1 - a, and its derivative (e^a - 1) / (2 f),
+// by series near 0 where both numerator and denominator vanish.
+inline double excess_root_derivative(double a) {
+  if (std::abs(a) < 1e-3) {
+    const double g = excess_ratio(a);
+    const double g_prime = 1.0 / 6 + a * (1.0 / 12 + a / 40.0);
+    return std::sqrt(g) + a * g_prime / (2 * std::sqrt(g));
+  }
+  return std::expm1(a) / (2 * a * std::sqrt(excess_ratio(a)));
+}
+
 // Residuals for w * KL(N(m, e^{2 ls}) || N(mu, e^{2 lsp})), 2K of them:
 //   r_k     = sqrt(w) (m_k - mu_k) / sd_k                       -> 0.5 r^2 = w (m-mu)^2 / (2 sd^2)
 //   r_{K+k} = sqrt(w) a sqrt(g(a)),  a = 2 (ls_k - lsp_k)        -> 0.5 r^2 = w (u - 1 - log u) / 2

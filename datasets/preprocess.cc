@@ -56,7 +56,8 @@ std::vector<std::string> triplet_names(const Sequence& s) {
 }
 
 bool is_skeleton(const Sequence& s) {
-  return !s.joints.empty() && s.joints.size() == s.joint_parent.size() && s.columns.size() == 3 * s.joints.size();
+  return !s.joints.empty() && s.joints.size() == s.joint_parent.size() && s.columns.size() == 3 * s.joints.size() &&
+         std::find(s.joint_parent.begin(), s.joint_parent.end(), -1) != s.joint_parent.end();
 }
 
 void crop(Sequence& s, const PreprocessOptions& o) {

@@ -91,8 +91,8 @@ void ElboProblem::add_latent_kl(const SequenceTerms& terms, int t) {
   for (int s = 0; s < config.num_states; ++s) {
     std::vector<double*> state_blocks = blocks;
     state_blocks.push_back(params_->transition[s].data());
-    problem_->AddResidualBlock(TransitionKlCost::Create(layout, lag_noise, &q.state_prob(t, s), options_.kl_weight),
-                               nullptr, state_blocks);
+    problem_->AddResidualBlock(new TransitionKlCost(layout, lag_noise, &q.state_prob(t, s), options_.kl_weight), nullptr,
+                               state_blocks);
   }
 }
 

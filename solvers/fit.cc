@@ -107,11 +107,14 @@ struct SolveMemory {
   TrustRegionMemory variational, generative;
 };
 
-void solve_part(ceres::Problem* problem, const RoundSettings& settings, bool sparse, TrustRegionMemory* memory) {
+// Both halves use sparse normal Cholesky: the variational half is banded (frames couple only
+// through the lags), and the generative half's Jacobian is block-sparse too (each residual
+// touches one or two weight blocks); measured faster than dense on the pendulum.
+void solve_part(ceres::Problem* problem, const RoundSettings& settings, TrustRegionMemory* memory) {
   ceres::Solver::Options options;
   options.minimizer_type = ceres::TRUST_REGION;
   options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  options.linear_solver_type = sparse ? ceres::SPARSE_NORMAL_CHOLESKY : ceres::DENSE_NORMAL_CHOLESKY;
+  options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   options.max_num_iterations = settings.iterations;
   options.num_threads = settings.num_threads;
   options.logging_type = ceres::SILENT;
@@ -120,34 +123,44 @@ void solve_part(ceres::Problem* problem, const RoundSettings& settings, bool spa
   options.callbacks.push_back(memory);
   ceres::Solver::Summary summary;
   ceres::Solve(options, problem, &summary);
-  if (std::getenv("SWITCHDYN_DEBUG")) std::fprintf(stderr, "%s: %s\n", sparse ? "var" : "gen", summary.BriefReport().c_str());
 }
 
 void solve_round(ElboProblem* elbo, const RoundSettings& settings, SolveMemory* memory) {
   if (!settings.train || settings.strategy == SolveStrategy::kJoint) {
-    solve_part(&elbo->problem(), settings, true, &memory->variational);
+    solve_part(&elbo->problem(), settings, &memory->variational);
     return;
   }
   elbo->hold_generative(true);
-  solve_part(&elbo->problem(), settings, true, &memory->variational);
+  solve_part(&elbo->problem(), settings, &memory->variational);
   elbo->hold_generative(false);
   elbo->hold_variational(true);
-  solve_part(&elbo->problem(), settings, std::getenv("GEN_SPARSE") != nullptr, &memory->generative);
+  solve_part(&elbo->problem(), settings, &memory->generative);
   elbo->hold_variational(false);
 }
 
+// Stops when the mean ELBO per entry of the last `window` rounds is no better than that of
+// the window before by more than the tolerance or than one standard error of the difference:
+// the per-round ELBO is a noisy (reparameterised) estimate, and once the steps are smaller than
+// that noise, more rounds only redraw it.
 bool converged(const std::vector<RoundRecord>& history, const RoundSettings& settings) {
   const int n = static_cast<int>(history.size());
   const int w = settings.window;
   if (n < settings.min_rounds || n < 2 * w) return false;
-  double recent = 0.0, previous = 0.0;
-  for (int i = 0; i < w; ++i) {
-    recent += history[n - 1 - i].terms.elbo_per_entry();
-    previous += history[n - 1 - w - i].terms.elbo_per_entry();
-  }
-  recent /= w;
-  previous /= w;
-  return recent - previous < settings.tolerance * std::max(1.0, std::abs(recent));
+  auto window_stats = [&](int end, double* mean, double* variance) {
+    double sum = 0.0, sum_sq = 0.0;
+    for (int i = end - w; i < end; ++i) {
+      const double v = history[i].terms.elbo_per_entry();
+      sum += v;
+      sum_sq += v * v;
+    }
+    *mean = sum / w;
+    *variance = w > 1 ? std::max(sum_sq / w - *mean * *mean, 0.0) * w / (w - 1) : 0.0;
+  };
+  double recent, recent_var, previous, previous_var;
+  window_stats(n, &recent, &recent_var);
+  window_stats(n - w, &previous, &previous_var);
+  const double standard_error = std::sqrt((recent_var + previous_var) / w);
+  return recent - previous < std::max(settings.tolerance * std::max(1.0, std::abs(recent)), standard_error);
 }
 
 FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vector<RangeOfFrames>& ranges,
@@ -271,6 +284,7 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
   model.seed = options.seed;
   model.fit_options = options.describe();
   model.library_version = library_version();
+  model.frame_rate = sequences.front().frame_rate;
 
   std::vector<const RowMatrix*> raw;
   for (const Sequence& s : sequences) raw.push_back(&s.values);

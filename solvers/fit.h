@@ -27,9 +27,9 @@ SolveStrategy parse_solve_strategy(const std::string& text);
 
 struct FitOptions {
   int max_rounds = 150;
-  int min_rounds = 20;
+  int min_rounds = 12;
   int iterations_per_round = 3;      // Ceres iterations per sub-solve
-  int convergence_window = 10;       // rounds averaged by the convergence rule
+  int convergence_window = 6;        // rounds averaged by the convergence rule
   double elbo_tolerance = 1e-4;      // stop when the windowed mean ELBO per entry improves less
   double kl_weight = 1.0;            // beta on the KL terms (1 = the ELBO; the authors use 0.001)
   bool sampled_reconstruction = false;

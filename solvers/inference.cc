@@ -50,6 +50,17 @@ InferenceRun run_inference(const Model& model, const std::vector<Sequence>& sequ
   return run;
 }
 
+void score_imputation(const std::vector<Sequence>& originals, const std::vector<HiddenMask>& masks, InferenceRun* run) {
+  run->scored_imputation = true;
+  for (size_t n = 0; n < run->sequences.size(); ++n) {
+    SequenceInference& s = run->sequences[n];
+    const RowMatrix truth = masks[n].select(originals[n].values, RowMatrix::Constant(originals[n].values.rows(),
+                                                                                      originals[n].values.cols(), std::nan("")));
+    s.imputation_error = error_sums(truth, s.reconstruction.mean, 0);
+    run->imputation_error += s.imputation_error;
+  }
+}
+
 namespace {
 
 std::string json_number(double v) {
@@ -105,14 +116,22 @@ std::string metrics_json(const InferenceRun& run) {
   out << "  \"overall\": {\"prediction_nrmse\": " << json_number(run.prediction_error.nrmse_percent())
       << ", \"reconstruction_nrmse\": " << json_number(run.reconstruction_error.nrmse_percent())
       << ", \"persistence_nrmse\": " << json_number(run.persistence_error.nrmse_percent())
-      << ", \"prediction_rmse\": " << json_number(run.prediction_error.rmse()) << "},\n";
+      << ", \"prediction_rmse\": " << json_number(run.prediction_error.rmse());
+  if (run.scored_imputation) {
+    out << ", \"imputation_rmse\": " << json_number(run.imputation_error.rmse())
+        << ", \"imputation_nrmse\": " << json_number(run.imputation_error.nrmse_percent())
+        << ", \"hidden_entries\": " << run.imputation_error.count;
+  }
+  out << "},\n";
   out << "  \"sequences\": {";
   for (size_t i = 0; i < run.sequences.size(); ++i) {
     const auto& s = run.sequences[i];
     out << (i ? "," : "") << "\n    " << json_string(s.name) << ": {\"frames\": " << s.posterior.num_frames()
         << ", \"prediction_nrmse\": " << json_number(s.prediction_error.nrmse_percent())
         << ", \"reconstruction_nrmse\": " << json_number(s.reconstruction_error.nrmse_percent())
-        << ", \"persistence_nrmse\": " << json_number(s.persistence_error.nrmse_percent()) << "}";
+        << ", \"persistence_nrmse\": " << json_number(s.persistence_error.nrmse_percent());
+    if (run.scored_imputation) out << ", \"imputation_rmse\": " << json_number(s.imputation_error.rmse());
+    out << "}";
   }
   out << "\n  },\n  \"seconds\": " << json_number(run.seconds) << "\n}\n";
   return out.str();

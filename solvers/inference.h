@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "datasets/hide.h"
 #include "datasets/sequence.h"
 #include "solvers/fit.h"
 #include "solvers/metrics.h"
@@ -21,17 +22,23 @@ struct SequenceInference {
   ErrorSums prediction_error;      // rows >= max lag
   ErrorSums reconstruction_error;  // all rows
   ErrorSums persistence_error;     // x^_t = x_{t-1}, same rows as prediction_error
+  ErrorSums imputation_error;      // reconstruction on entries hidden by --hide (score_imputation)
 };
 
 struct InferenceRun {
   PredictionProtocol protocol = PredictionProtocol::kSmoothed;
   std::vector<SequenceInference> sequences;
-  ErrorSums prediction_error, reconstruction_error, persistence_error;
+  ErrorSums prediction_error, reconstruction_error, persistence_error, imputation_error;
+  bool scored_imputation = false;
   double seconds = 0.0;
 };
 
 InferenceRun run_inference(const Model& model, const std::vector<Sequence>& sequences, PredictionProtocol protocol,
                            const InferOptions& options);
+
+// Scores the reconstruction on the entries that were hidden (masks[n] true) against the
+// values before hiding.
+void score_imputation(const std::vector<Sequence>& originals, const std::vector<HiddenMask>& masks, InferenceRun* run);
 
 // DIR/NAME/{prediction,prediction_sd,reconstruction,states,latents}.csv and DIR/metrics.json.
 void write_inference_outputs(const InferenceRun& run, const std::string& dir);

@@ -19,6 +19,7 @@ struct Model {
   std::string fit_options;             // one line, "key=value ..." of the options used
   std::string library_version;
   long training_frames = 0;
+  double frame_rate = 0.0;             // of the training data after preprocessing; 0 = unknown
 
   const ModelConfig& config() const { return params.config; }
 };

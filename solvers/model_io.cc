@@ -100,6 +100,7 @@ std::string serialize_model(const Model& model) {
   out << "seed " << model.seed << '\n';
   out << "fit_options " << model.fit_options << '\n';
   out << "training_frames " << model.training_frames << '\n';
+  out << "frame_rate " << format_double(model.frame_rate) << '\n';
   out << "states " << c.num_states << '\n';
   out << "latent " << c.latent_dim << '\n';
   out << "lags " << format_lags(c.lags) << '\n';
@@ -193,6 +194,7 @@ Model deserialize_model(const std::string& text, const std::string& source) {
   model.library_version = scalar("library_version").first;
   model.seed = std::strtoull(scalar("seed").first.c_str(), nullptr, 10);
   model.training_frames = integer("training_frames");
+  model.frame_rate = reader.number(scalar("frame_rate").first, scalar("frame_rate").second);
   model.params = GenerativeParams::zeros(c, channels);
   model.params.obs_sd = reader.number(scalar("obs_sd").first, scalar("obs_sd").second);
   GenerativeParams& p = model.params;

@@ -18,6 +18,7 @@ Arguments::Arguments(const std::vector<std::string>& tokens, const std::set<std:
         name = name.substr(0, name.find('='));
       }
       if (!valued.count(name) && !flags.count(name)) throw UsageError("unknown option " + name + " (see --help)");
+      if (valued.count(name) && flags.count(name)) throw std::logic_error("option " + name + " is both valued and a flag");
       if (values_.count(name)) throw UsageError("option " + name + " given twice");
       values_[name];
       current = flags.count(name) ? "" : name;

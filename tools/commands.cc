@@ -11,21 +11,25 @@
 #include "solvers/inference.h"
 #include "solvers/model_io.h"
 #include "tools/arguments.h"
+#include "tools/data_options.h"
 
 namespace switchdyn {
 namespace {
 
-const std::set<std::string> kFitOptions = {"--data", "--states", "--latent", "--lags", "--seed", "--threads", "--model",
+const std::set<std::string> kFitOptions = {"--states", "--latent", "--lags", "--seed", "--threads", "--model",
                                            "--transition", "--switching", "--kl-weight", "--max-rounds", "--min-rounds",
-                                           "--iterations", "--window", "--tolerance", "--min-obs-sd", "--strategy", "--normalize",
-                                           "--sampled-reconstruction", "--learn-initial-priors"};
-const std::set<std::string> kInferOptions = {"--model", "--data", "--out", "--protocol", "--seed", "--threads"};
+                                           "--iterations", "--window", "--tolerance", "--min-obs-sd", "--strategy", "--normalize"};
+const std::set<std::string> kFitFlags = {"--sampled-reconstruction", "--learn-initial-priors", "--verbose"};
+const std::set<std::string> kInferOptions = {"--model", "--out", "--protocol", "--seed", "--threads"};
 
-std::vector<Sequence> load_sequences(const std::vector<std::string>& paths) {
-  if (paths.empty()) throw UsageError("missing required option --data");
-  std::vector<Sequence> sequences;
-  for (const std::string& file : expand_data_paths(paths)) sequences.push_back(read_csv_sequence(file));
-  return sequences;
+std::set<std::string> with_data_options(std::set<std::string> own) {
+  own.insert(data_valued_options().begin(), data_valued_options().end());
+  return own;
+}
+
+std::set<std::string> with_data_flags(std::set<std::string> own) {
+  own.insert(data_flag_options().begin(), data_flag_options().end());
+  return own;
 }
 
 ModelConfig model_config_from(const Arguments& a) {
@@ -79,11 +83,16 @@ void print_inference_summary(const InferenceRun& run) {
 }  // namespace
 
 int run_fit(const std::vector<std::string>& args) {
-  const Arguments a(args, kFitOptions, {"--sampled-reconstruction", "--learn-initial-priors"});
+  const Arguments a(args, with_data_options(kFitOptions), with_data_flags(kFitFlags));
   const std::string model_path = a.text("--model");
   const ModelConfig config = model_config_from(a);
-  const FitOptions options = fit_options_from(a);
-  const std::vector<Sequence> sequences = load_sequences(a.list("--data"));
+  FitOptions options = fit_options_from(a);
+  if (a.has("--verbose")) {
+    options.on_round = [](int round, const ElboTerms& terms, double seconds) {
+      std::fprintf(stderr, "round %4d  %.3f s  ELBO/entry %.6f  %s\n", round, seconds, terms.elbo_per_entry(), terms.brief().c_str());
+    };
+  }
+  const std::vector<Sequence> sequences = load_data(a).sequences;
   const FitResult result = fit_model(sequences, config, options);
   save_model(result.model, model_path);
   std::printf("fit: %zu sequences, %ld frames, S=%d K=%d lags {%s} %s: %s\n", sequences.size(), result.model.training_frames,
@@ -94,15 +103,45 @@ int run_fit(const std::vector<std::string>& args) {
 }
 
 int run_infer(const std::vector<std::string>& args) {
-  const Arguments a(args, kInferOptions, {});
+  const Arguments a(args, with_data_options(kInferOptions), with_data_flags({}));
   const Model model = load_model(a.text("--model"));
   const std::string out = a.text("--out");
   const PredictionProtocol protocol = parse_prediction_protocol(a.text_or("--protocol", "smoothed"));
-  const std::vector<Sequence> sequences = load_sequences(a.list("--data"));
-  const InferenceRun run = run_inference(model, sequences, protocol, infer_options_from(a));
+  // Data at the model's frame rate unless --fps says otherwise.
+  const LoadedData data = load_data(a, model.frame_rate);
+  InferenceRun run = run_inference(model, data.sequences, protocol, infer_options_from(a));
+  if (!data.hidden.empty()) score_imputation(data.originals, data.hidden, &run);
   write_inference_outputs(run, out);
+  for (size_t n = 0; n < data.hidden.size(); ++n) {
+    write_hidden_entries(out + "/" + data.sequences[n].name + "/hidden.csv", data.originals[n], data.hidden[n]);
+  }
   print_inference_summary(run);
+  if (run.scored_imputation) {
+    std::printf("imputation of %ld hidden entries: RMSE %.6g (NRMSE %.3f%%)\n", run.imputation_error.count,
+                run.imputation_error.rmse(), run.imputation_error.nrmse_percent());
+  }
   std::printf("outputs written to %s\n", out.c_str());
+  return 0;
+}
+
+int run_convert(const std::vector<std::string>& args) {
+  const Arguments a(args, with_data_options({"--in", "--out"}), with_data_flags({}));
+  if (a.has("--data")) throw UsageError("convert reads one file: use --in FILE, not --data");
+  const std::string in = a.text("--in"), out = a.text("--out");
+  PreprocessReport report;
+  Sequence s = load_motion_file(in, load_options_from(a), &report);
+  std::fprintf(stderr, "%s: %s\n", in.c_str(), report.BriefReport().c_str());
+  if (a.has("--hide")) {
+    // Write the data with the hidden entries missing, and which they were beside it.
+    const HiddenSequence hidden = hide_with_options(a, s, 0);
+    const std::string hidden_path = out.substr(0, out.rfind('.')) + ".hidden.csv";
+    write_hidden_entries(hidden_path, s, hidden.mask);
+    std::fprintf(stderr, "hid %ld of %ld observed entries; their values are in %s\n", hidden.num_hidden,
+                 hidden.num_observed, hidden_path.c_str());
+    s = hidden.sequence;
+  }
+  write_csv(out, s.columns, s.values);
+  std::printf("wrote %d frames x %d channels to %s\n", s.num_frames(), s.num_channels(), out.c_str());
   return 0;
 }
 

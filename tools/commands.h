@@ -9,6 +9,7 @@ namespace switchdyn {
 
 int run_fit(const std::vector<std::string>& args);
 int run_infer(const std::vector<std::string>& args);
+int run_convert(const std::vector<std::string>& args);
 int run_demo(const std::vector<std::string>& args);
 
 }  // namespace switchdyn

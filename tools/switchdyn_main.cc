@@ -10,6 +10,7 @@
 #include "datasets/errors.h"
 #include "tools/arguments.h"
 #include "tools/commands.h"
+#include "tools/data_options.h"
 
 namespace {
 
@@ -23,11 +24,14 @@ usage:
                   [--normalize channel-mean|global|channel|none] [--sampled-reconstruction]
   switchdyn infer --model MODEL --data PATH [PATH...] --out DIR [--protocol smoothed|filtered]
                   [--seed N] [--threads N]
+  switchdyn convert --in FILE [--skeleton ASF] --out FILE.csv [data options]
+                  write a motion file's joint/marker coordinates as CSV (<joint>_x,_y,_z)
   switchdyn demo  [--out DIR] [--frames T] [--noise SD] [--seed N] [--threads N]
                   simulate a pendulum, fit its first half, predict its second half
 
-PATH is a CSV file (header row of column names, one row per frame, empty or NaN = missing)
-or a folder of them; each file is one sequence named by its file stem.
+PATH is a motion file (.bvh, .amc with --skeleton, .c3d, .csv, .npy) or a folder of them; each
+file is one sequence named by its file stem. A CSV has a header row of column names and one
+row per frame; an empty cell or NaN is a missing value.
 )";
 
 }  // namespace
@@ -35,6 +39,7 @@ or a folder of them; each file is one sequence named by its file stem.
 int main(int argc, char** argv) {
   if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "help")) {
     std::fputs(kUsage, argc < 2 ? stderr : stdout);
+    std::fputs(switchdyn::kDataOptionsUsage, argc < 2 ? stderr : stdout);
     return argc < 2 ? 2 : 0;
   }
   const std::string command = argv[1];
@@ -42,6 +47,7 @@ int main(int argc, char** argv) {
   for (const std::string& arg : args) {
     if (arg == "--help" || arg == "-h") {
       std::fputs(kUsage, stdout);
+      std::fputs(switchdyn::kDataOptionsUsage, stdout);
       return 0;
     }
   }
@@ -49,7 +55,8 @@ int main(int argc, char** argv) {
     if (command == "fit") return switchdyn::run_fit(args);
     if (command == "infer") return switchdyn::run_infer(args);
     if (command == "demo") return switchdyn::run_demo(args);
-    std::fprintf(stderr, "switchdyn: unknown command '%s' (commands: fit, infer, demo; see --help)\n", command.c_str());
+    if (command == "convert") return switchdyn::run_convert(args);
+    std::fprintf(stderr, "switchdyn: unknown command '%s' (commands: fit, infer, convert, demo; see --help)\n", command.c_str());
     return 2;
   } catch (const switchdyn::UsageError& e) {
     std::fprintf(stderr, "switchdyn %s: %s\n", command.c_str(), e.what());

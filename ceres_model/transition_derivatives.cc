@@ -1,0 +1,160 @@
+#include "ceres_model/transition_derivatives.h"
+
+#include <cmath>
+
+namespace switchdyn {
+namespace {
+
+using RowMap = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
+
+RowMap square_at(const double* w, int offset, int k) { return RowMap(w + offset, k, k); }
+Eigen::Map<const Eigen::VectorXd> vector_at(const double* w, int offset, int k) {
+  return Eigen::Map<const Eigen::VectorXd>(w + offset, k);
+}
+
+// Soft clamp of the log sd and its derivative.
+template <typename Vector>
+void clamp_log_sd(const Vector& raw, Vector* log_sd, Vector* slope) {
+  const Vector t = (raw.array() / kLogSdLimit).tanh();
+  *log_sd = kLogSdLimit * t;
+  *slope = 1.0 - t.array().square();
+}
+
+void linear_transition(const TransitionLayout& layout, const double* w, const double* const* z, bool want_inputs,
+                       bool want_weights, TransitionDerivatives* out) {
+  const int k = layout.latent_dim();
+  out->mean = vector_at(w, layout.linear_bias(), k);
+  for (int j = 0; j < layout.num_lags(); ++j) out->mean += square_at(w, layout.linear(j), k) * vector_at(z[j], 0, k);
+  Eigen::VectorXd clamp_slope, raw = vector_at(w, layout.log_sd_head(), k);
+  clamp_log_sd(raw, &out->log_sd, &clamp_slope);
+  if (want_inputs) {
+    for (int j = 0; j < layout.num_lags(); ++j) {
+      out->mean_by_input[j] = square_at(w, layout.linear(j), k);
+      out->log_sd_by_input[j].setZero();
+    }
+  }
+  if (!want_weights) return;
+  for (int p = 0; p < k; ++p) {
+    for (int j = 0; j < layout.num_lags(); ++j) {
+      for (int q = 0; q < k; ++q) out->mean_by_weights(p, layout.linear(j) + p * k + q) = z[j][q];
+    }
+    out->mean_by_weights(p, layout.linear_bias() + p) = 1.0;
+    out->log_sd_by_weights(p, layout.log_sd_head() + p) = clamp_slope(p);
+  }
+}
+
+// MaxK bounds K and the number of lags at compile time so that every temporary lives on the
+// stack (this runs once per frame, state and solver iteration); Eigen::Dynamic lifts the bound.
+template <int MaxK>
+void network_transition(const TransitionLayout& layout, const double* w, const double* const* lagged, bool want_inputs,
+                        bool want_weights, TransitionDerivatives* out) {
+  using Vector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, MaxK, 1>;
+  using Matrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, MaxK, MaxK>;
+  const int k = layout.latent_dim(), lags = layout.num_lags();
+  const bool gated = layout.type() == TransitionType::kGated;
+  const double alpha = w[layout.hidden_slope()], alpha_head = w[layout.head_slope()];
+
+  // Forward pass, keeping what the backward pass needs (column j belongs to lag j).
+  Matrix z(k, lags), pre(k, lags), unit_slope(k, lags);
+  Vector hidden = Vector::Zero(k), hidden_by_alpha = Vector::Zero(k);
+  for (int j = 0; j < lags; ++j) {
+    z.col(j) = vector_at(lagged[j], 0, k);
+    pre.col(j) = square_at(w, layout.lag_hidden(j), k) * z.col(j) + vector_at(w, layout.lag_hidden(j) + k * k, k);
+    unit_slope.col(j) = pre.col(j).unaryExpr([alpha](double v) { return v > 0 ? 1.0 : alpha; });
+    hidden += pre.col(j).cwiseProduct(unit_slope.col(j));
+    hidden_by_alpha += pre.col(j).cwiseMin(0.0);
+  }
+  const Vector mlp = square_at(w, layout.output(), k) * hidden + vector_at(w, layout.output() + k * k, k);
+  Matrix mean_by_hidden = square_at(w, layout.output(), k);  // d mean / d hidden
+  Vector mean_by_mlp = Vector::Ones(k);                      // d mean_p / d mlp_p
+  Vector linear, gate, mix_slope;
+  if (gated) {
+    linear = vector_at(w, layout.linear_bias(), k);
+    for (int j = 0; j < lags; ++j) linear += square_at(w, layout.linear(j), k) * z.col(j);
+    gate = (-(square_at(w, layout.gate(), k) * hidden + vector_at(w, layout.gate() + k * k, k))).array().exp();
+    gate = (1.0 / (1.0 + gate.array())).matrix();
+    out->mean = ((1.0 - gate.array()) * linear.array() + gate.array() * mlp.array()).matrix();
+    mix_slope = ((mlp - linear).array() * gate.array() * (1.0 - gate.array())).matrix();  // d mean / d gate logit
+    mean_by_hidden = gate.asDiagonal() * mean_by_hidden + mix_slope.asDiagonal() * Matrix(square_at(w, layout.gate(), k));
+    mean_by_mlp = gate;
+  } else {
+    out->mean = mlp;
+  }
+  const Vector mean = out->mean;
+  const Vector head_slope = mean.unaryExpr([alpha_head](double v) { return v > 0 ? 1.0 : alpha_head; });
+  const Vector head_input = mean.cwiseProduct(head_slope);
+  Vector clamp_slope, log_sd;
+  const Vector raw = square_at(w, layout.log_sd_head(), k) * head_input + vector_at(w, layout.log_sd_head() + k * k, k);
+  clamp_log_sd(raw, &log_sd, &clamp_slope);
+  out->log_sd = log_sd;
+  // d log sd / d mean.
+  const Matrix log_sd_by_mean = clamp_slope.asDiagonal() * Matrix(square_at(w, layout.log_sd_head(), k)) * head_slope.asDiagonal();
+
+  if (want_inputs) {
+    for (int j = 0; j < lags; ++j) {
+      Matrix d = mean_by_hidden * unit_slope.col(j).asDiagonal() * Matrix(square_at(w, layout.lag_hidden(j), k));
+      if (gated) d += (1.0 - gate.array()).matrix().asDiagonal() * Matrix(square_at(w, layout.linear(j), k));
+      out->mean_by_input[j] = d;
+      out->log_sd_by_input[j] = log_sd_by_mean * d;
+    }
+  }
+  if (!want_weights) return;
+  Eigen::MatrixXd& dm = out->mean_by_weights;
+  for (int j = 0; j < lags; ++j) {
+    for (int p = 0; p < k; ++p) {
+      const Vector column = mean_by_hidden.col(p) * unit_slope(p, j);
+      for (int q = 0; q < k; ++q) dm.col(layout.lag_hidden(j) + p * k + q) = column * z(q, j);
+      dm.col(layout.lag_hidden(j) + k * k + p) = column;
+    }
+  }
+  dm.col(layout.hidden_slope()) = mean_by_hidden * hidden_by_alpha;
+  for (int p = 0; p < k; ++p) {
+    for (int q = 0; q < k; ++q) dm(p, layout.output() + p * k + q) = mean_by_mlp(p) * hidden(q);
+    dm(p, layout.output() + k * k + p) = mean_by_mlp(p);
+    if (!gated) continue;
+    for (int j = 0; j < lags; ++j) {
+      for (int q = 0; q < k; ++q) dm(p, layout.linear(j) + p * k + q) = (1.0 - gate(p)) * z(q, j);
+    }
+    dm(p, layout.linear_bias() + p) = 1.0 - gate(p);
+    for (int q = 0; q < k; ++q) dm(p, layout.gate() + p * k + q) = mix_slope(p) * hidden(q);
+    dm(p, layout.gate() + k * k + p) = mix_slope(p);
+  }
+  Eigen::MatrixXd& ds = out->log_sd_by_weights;
+  ds.noalias() = log_sd_by_mean * dm;
+  const Vector head_by_alpha = mean.cwiseMin(0.0);
+  for (int p = 0; p < k; ++p) {
+    for (int q = 0; q < k; ++q) ds(p, layout.log_sd_head() + p * k + q) += clamp_slope(p) * head_input(q);
+    ds(p, layout.log_sd_head() + k * k + p) += clamp_slope(p);
+  }
+  ds.col(layout.head_slope()) += clamp_slope.cwiseProduct(square_at(w, layout.log_sd_head(), k) * head_by_alpha);
+}
+
+}  // namespace
+
+void transition_with_derivatives(const TransitionLayout& layout, const double* weights, const double* const* lagged,
+                                 bool want_inputs, bool want_weights, TransitionDerivatives* out) {
+  const int k = layout.latent_dim(), lags = layout.num_lags();
+  // Sizes change only when *out is reused for another shape, so a reused out allocates nothing.
+  if (want_inputs) {
+    out->mean_by_input.resize(lags);
+    out->log_sd_by_input.resize(lags);
+    for (int j = 0; j < lags; ++j) {
+      out->mean_by_input[j].setZero(k, k);
+      out->log_sd_by_input[j].setZero(k, k);
+    }
+  }
+  if (want_weights) {
+    out->mean_by_weights.setZero(k, layout.size());
+    out->log_sd_by_weights.setZero(k, layout.size());
+  }
+  constexpr int kStackBound = 16;
+  if (layout.type() == TransitionType::kLinear) {
+    linear_transition(layout, weights, lagged, want_inputs, want_weights, out);
+  } else if (k <= kStackBound && lags <= kStackBound) {
+    network_transition<kStackBound>(layout, weights, lagged, want_inputs, want_weights, out);
+  } else {
+    network_transition<Eigen::Dynamic>(layout, weights, lagged, want_inputs, want_weights, out);
+  }
+}
+
+}  // namespace switchdyn

@@ -1,0 +1,99 @@
+#include <cmath>
+
+#include "ceres_model/gaussian_kl_cost.h"
+#include "ceres_model/transition_derivatives.h"
+
+namespace switchdyn {
+
+TransitionKlCost::TransitionKlCost(TransitionLayout layout, std::vector<const double*> lag_noise,
+                                   const double* state_weight, double kl_weight)
+    : layout_(layout), lag_noise_(std::move(lag_noise)), state_weight_(state_weight), kl_weight_(kl_weight) {
+  const int k = layout_.latent_dim();
+  std::vector<int32_t>& sizes = *mutable_parameter_block_sizes();
+  sizes.assign(2 + 2 * layout_.num_lags(), k);
+  sizes.push_back(layout_.size());
+  set_num_residuals(2 * k);
+}
+
+bool TransitionKlCost::Evaluate(double const* const* p, double* residuals, double** jacobians) const {
+  const int k = layout_.latent_dim(), lags = layout_.num_lags();
+  const int weights_block = 2 + 2 * lags;
+  // Per-thread scratch reused across evaluations (Ceres evaluates residual blocks from several
+  // threads): an allocation cache, not state; every field is overwritten before it is read.
+  struct Workspace {
+    Eigen::MatrixXd samples, sample_by_log_sd;  // K x lags
+    std::vector<const double*> lagged;
+    TransitionDerivatives derivatives;
+    Eigen::MatrixXd by_mean, by_log_sd, by_input;
+    Eigen::VectorXd by_own_log_sd;
+  };
+  thread_local Workspace ws;
+  // Reparameterised lagged samples z~_j = m_j + e^{ls_j} eps_j.
+  ws.samples.resize(k, lags);
+  ws.sample_by_log_sd.resize(k, lags);
+  ws.lagged.resize(lags);
+  for (int j = 0; j < lags; ++j) {
+    const Eigen::Map<const Eigen::VectorXd> mean(p[2 + 2 * j], k), log_sd(p[3 + 2 * j], k), noise(lag_noise_[j], k);
+    ws.sample_by_log_sd.col(j) = log_sd.array().exp() * noise.array();
+    ws.samples.col(j) = mean + ws.sample_by_log_sd.col(j);
+    ws.lagged[j] = ws.samples.col(j).data();
+  }
+  bool want_inputs = false, want_weights = false;
+  if (jacobians) {
+    for (int b = 2; b < weights_block; ++b) want_inputs = want_inputs || jacobians[b];
+    want_weights = jacobians[weights_block] != nullptr;
+  }
+  TransitionDerivatives& d = ws.derivatives;
+  transition_with_derivatives(layout_, p[weights_block], ws.lagged.data(), want_inputs, want_weights, &d);
+
+  const double root_weight = std::sqrt(*state_weight_ * kl_weight_);
+  const double* m = p[0];
+  const double* ls = p[1];
+  gaussian_kl_residuals(k, m, ls, d.mean.data(), d.log_sd.data(), *state_weight_ * kl_weight_, residuals);
+  if (!jacobians) return true;
+
+  // d r / d mean and d r / d log sd of the transition (2K x K each, diagonal blocks).
+  Eigen::MatrixXd& by_mean = ws.by_mean;
+  Eigen::MatrixXd& by_log_sd = ws.by_log_sd;
+  Eigen::VectorXd& by_own_log_sd = ws.by_own_log_sd;
+  by_mean.setZero(2 * k, k);
+  by_log_sd.setZero(2 * k, k);
+  by_own_log_sd.resize(k);
+  for (int i = 0; i < k; ++i) {
+    const double inv_sd = std::exp(-d.log_sd(i));
+    const double slope = 2 * root_weight * excess_root_derivative(2 * (ls[i] - d.log_sd(i)));
+    by_mean(i, i) = -root_weight * inv_sd;
+    by_log_sd(i, i) = -residuals[i];
+    by_log_sd(k + i, i) = -slope;
+    by_own_log_sd(i) = slope;
+  }
+  using RowJacobian = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
+  if (jacobians[0]) {
+    RowJacobian j(jacobians[0], 2 * k, k);
+    j.setZero();
+    j.topRows(k) = -by_mean.topRows(k);
+  }
+  if (jacobians[1]) {
+    RowJacobian j(jacobians[1], 2 * k, k);
+    j.setZero();
+    j.bottomRows(k).diagonal() = by_own_log_sd;
+  }
+  for (int lag = 0; lag < lags; ++lag) {
+    if (!jacobians[2 + 2 * lag] && !jacobians[3 + 2 * lag]) continue;
+    Eigen::MatrixXd& by_input = ws.by_input;
+    by_input.noalias() = by_mean * d.mean_by_input[lag];
+    by_input.noalias() += by_log_sd * d.log_sd_by_input[lag];
+    if (jacobians[2 + 2 * lag]) RowJacobian(jacobians[2 + 2 * lag], 2 * k, k) = by_input;
+    if (jacobians[3 + 2 * lag]) {
+      RowJacobian(jacobians[3 + 2 * lag], 2 * k, k) = by_input * ws.sample_by_log_sd.col(lag).asDiagonal();
+    }
+  }
+  if (jacobians[weights_block]) {
+    RowJacobian j(jacobians[weights_block], 2 * k, layout_.size());
+    j.noalias() = by_mean * d.mean_by_weights;
+    j.noalias() += by_log_sd * d.log_sd_by_weights;
+  }
+  return true;
+}
+
+}  // namespace switchdyn
