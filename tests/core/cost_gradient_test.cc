@@ -52,6 +52,34 @@ void expect_gradients_match(const ceres::CostFunction& cost, std::vector<std::ve
   }
 }
 
+// Two implementations of the same cost agree in residuals and every Jacobian entry.
+void expect_same_evaluation(const ceres::CostFunction& a, const ceres::CostFunction& b,
+                            std::vector<std::vector<double>>& blocks) {
+  const int rows = a.num_residuals();
+  ASSERT_EQ(rows, b.num_residuals());
+  std::vector<const double*> pointers;
+  std::vector<std::vector<double>> ja, jb;
+  std::vector<double*> pa, pb;
+  for (auto& block : blocks) {
+    pointers.push_back(block.data());
+    ja.emplace_back(rows * block.size());
+    jb.emplace_back(rows * block.size());
+  }
+  for (size_t i = 0; i < blocks.size(); ++i) {
+    pa.push_back(ja[i].data());
+    pb.push_back(jb[i].data());
+  }
+  std::vector<double> ra(rows), rb(rows);
+  ASSERT_TRUE(a.Evaluate(pointers.data(), ra.data(), pa.data()));
+  ASSERT_TRUE(b.Evaluate(pointers.data(), rb.data(), pb.data()));
+  for (int r = 0; r < rows; ++r) EXPECT_NEAR(ra[r], rb[r], 1e-12 * (1 + std::abs(rb[r])));
+  for (size_t i = 0; i < blocks.size(); ++i) {
+    for (size_t e = 0; e < ja[i].size(); ++e) {
+      EXPECT_NEAR(ja[i][e], jb[i][e], 1e-10 * (1 + std::abs(jb[i][e]))) << "block " << i << " entry " << e;
+    }
+  }
+}
+
 TEST(ReconstructionCost, AnalyticExpectationJacobianMatchesNumeric) {
   std::mt19937_64 rng(1);
   const int n = 3, k = 4;
@@ -81,11 +109,35 @@ TEST_P(TransitionKlCostTest, JacobianMatchesNumeric) {
   const TransitionLayout layout(GetParam(), k, 2);
   const std::vector<double> noise1 = random_vector(k, rng, 1.0), noise2 = random_vector(k, rng, 1.0);
   const double weight = 0.6;
-  std::unique_ptr<ceres::CostFunction> cost(TransitionKlCost::Create(layout, {noise1.data(), noise2.data()}, &weight, 0.5));
   std::vector<std::vector<double>> blocks;
   for (int i = 0; i < 6; ++i) blocks.push_back(random_vector(k, rng));
   blocks.push_back(random_vector(layout.size(), rng));
-  expect_gradients_match(*cost, blocks);
+  TransitionKlCost analytic(layout, {noise1.data(), noise2.data()}, &weight, 0.5);
+  expect_gradients_match(analytic, blocks);
+  std::unique_ptr<ceres::CostFunction> autodiff(
+      TransitionKlAutodiff::Create(layout, {noise1.data(), noise2.data()}, &weight, 0.5));
+  expect_gradients_match(*autodiff, blocks);
+  expect_same_evaluation(analytic, *autodiff, blocks);
+}
+
+TEST_P(TransitionKlCostTest, AnalyticMatchesAutodiffNearTheKlMinimum) {
+  // Own log sd equal to the transition's: the signed-root residual sits at its series branch.
+  std::mt19937_64 rng(8);
+  const int k = 2;
+  const TransitionLayout layout(GetParam(), k, 1);
+  const std::vector<double> noise = random_vector(k, rng, 1.0);
+  const double weight = 1.0;
+  std::vector<std::vector<double>> blocks = {random_vector(k, rng), random_vector(k, rng), random_vector(k, rng),
+                                             random_vector(k, rng), random_vector(layout.size(), rng)};
+  std::vector<double> mean(k), log_sd(k);
+  std::vector<double> sample(k);
+  for (int i = 0; i < k; ++i) sample[i] = blocks[2][i] + std::exp(blocks[3][i]) * noise[i];
+  const double* lagged[] = {sample.data()};
+  transition_moments(layout, blocks[4].data(), lagged, mean.data(), log_sd.data());
+  for (int i = 0; i < k; ++i) blocks[1][i] = log_sd[i] + 1e-6 * (i + 1);
+  TransitionKlCost analytic(layout, {noise.data()}, &weight, 1.0);
+  std::unique_ptr<ceres::CostFunction> autodiff(TransitionKlAutodiff::Create(layout, {noise.data()}, &weight, 1.0));
+  expect_same_evaluation(analytic, *autodiff, blocks);
 }
 
 INSTANTIATE_TEST_SUITE_P(AllTransitionTypes, TransitionKlCostTest,
