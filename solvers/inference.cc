@@ -12,7 +12,7 @@ namespace switchdyn {
 namespace fs = std::filesystem;
 
 InferenceRun run_inference(const Model& model, const std::vector<Sequence>& sequences, PredictionProtocol protocol,
-                           const InferOptions& options) {
+                           const InferOptions& options, Predictor predictor) {
   const auto start = std::chrono::steady_clock::now();
   const std::vector<RowMatrix> data = normalise_for_model(model, sequences);
   const std::vector<VariationalParams> posteriors = infer_posteriors(model, data, options);
@@ -20,25 +20,33 @@ InferenceRun run_inference(const Model& model, const std::vector<Sequence>& sequ
   const Normalization& norm = model.normalization;
   InferenceRun run;
   run.protocol = protocol;
+  run.predictor = predictor;
   for (size_t n = 0; n < sequences.size(); ++n) {
     SequenceInference out;
     out.name = sequences[n].name;
     out.columns = sequences[n].columns;
     out.posterior = posteriors[n];
+    const Prediction recon = reconstruct(model.params, posteriors[n]);
     Prediction normalised_prediction;
+    RowMatrix reconstruction_before = recon.mean;  // what residual-carry subtracts at row t-1
     if (protocol == PredictionProtocol::kSmoothed) {
       normalised_prediction = predict_one_step(model.params, posteriors[n]);
     } else {
       FilteredOptions filtered;
       filtered.infer.seed = options.seed;
       filtered.infer.num_threads = options.num_threads;
-      normalised_prediction = predict_filtered(model, data[n], filtered);
+      normalised_prediction = predict_filtered(model, data[n], filtered, &reconstruction_before);
     }
-    out.prediction = {norm.invert(normalised_prediction.mean), norm.invert_sd(normalised_prediction.sd)};
-    const Prediction recon = reconstruct(model.params, posteriors[n]);
+    const RowMatrix latent = norm.invert(normalised_prediction.mean);
+    const RowMatrix carried = norm.invert(carry_residual(normalised_prediction.mean, reconstruction_before, data[n], lag));
+    out.prediction = {predictor == Predictor::kLatent ? latent : carried, norm.invert_sd(normalised_prediction.sd)};
     out.reconstruction = {norm.invert(recon.mean), norm.invert_sd(recon.sd)};
     const RowMatrix& truth = sequences[n].values;
     out.prediction_error = error_sums(truth, out.prediction.mean, lag);
+    out.latent_prediction_error = error_sums(truth, latent, lag);
+    out.carry_prediction_error = error_sums(truth, carried, lag);
+    run.latent_prediction_error += out.latent_prediction_error;
+    run.carry_prediction_error += out.carry_prediction_error;
     out.reconstruction_error = error_sums(truth, out.reconstruction.mean, 0);
     out.persistence_error = error_sums(truth, persistence_forecast(truth), lag);
     run.prediction_error += out.prediction_error;
@@ -111,9 +119,12 @@ void write_latents(const SequenceInference& s, const std::string& path) {
 std::string metrics_json(const InferenceRun& run) {
   std::ostringstream out;
   out << "{\n  \"protocol\": " << json_string(to_string(run.protocol)) << ",\n";
+  out << "  \"predictor\": " << json_string(to_string(run.predictor)) << ",\n";
   out << "  \"nrmse_definition\": \"100*sqrt(mean((x-xhat)^2))/sqrt(mean(x^2)) over observed entries, data units; "
          "prediction and persistence over frames >= max lag\",\n";
   out << "  \"overall\": {\"prediction_nrmse\": " << json_number(run.prediction_error.nrmse_percent())
+      << ", \"latent_prediction_nrmse\": " << json_number(run.latent_prediction_error.nrmse_percent())
+      << ", \"residual_carry_prediction_nrmse\": " << json_number(run.carry_prediction_error.nrmse_percent())
       << ", \"reconstruction_nrmse\": " << json_number(run.reconstruction_error.nrmse_percent())
       << ", \"persistence_nrmse\": " << json_number(run.persistence_error.nrmse_percent())
       << ", \"prediction_rmse\": " << json_number(run.prediction_error.rmse());
@@ -128,6 +139,8 @@ std::string metrics_json(const InferenceRun& run) {
     const auto& s = run.sequences[i];
     out << (i ? "," : "") << "\n    " << json_string(s.name) << ": {\"frames\": " << s.posterior.num_frames()
         << ", \"prediction_nrmse\": " << json_number(s.prediction_error.nrmse_percent())
+        << ", \"latent_prediction_nrmse\": " << json_number(s.latent_prediction_error.nrmse_percent())
+        << ", \"residual_carry_prediction_nrmse\": " << json_number(s.carry_prediction_error.nrmse_percent())
         << ", \"reconstruction_nrmse\": " << json_number(s.reconstruction_error.nrmse_percent())
         << ", \"persistence_nrmse\": " << json_number(s.persistence_error.nrmse_percent());
     if (run.scored_imputation) out << ", \"imputation_rmse\": " << json_number(s.imputation_error.rmse());
@@ -135,6 +148,17 @@ std::string metrics_json(const InferenceRun& run) {
   }
   out << "\n  },\n  \"seconds\": " << json_number(run.seconds) << "\n}\n";
   return out.str();
+}
+
+void write_fit_history(const FitReport& report, const std::string& path) {
+  RowMatrix table(static_cast<long>(report.history.size()), 8);
+  for (size_t i = 0; i < report.history.size(); ++i) {
+    const RoundRecord& r = report.history[i];
+    table.row(static_cast<long>(i)) << r.round, r.seconds, r.terms.elbo(), r.terms.reconstruction, r.terms.categorical_kl,
+        r.terms.gaussian_kl, r.obs_sd, r.terms.elbo_per_entry();
+  }
+  write_csv(path, {"round", "seconds", "elbo", "reconstruction", "categorical_kl", "gaussian_kl", "obs_sd", "elbo_per_entry"},
+            table);
 }
 
 void write_inference_outputs(const InferenceRun& run, const std::string& dir) {

@@ -19,7 +19,9 @@ struct SequenceInference {
   Prediction prediction;      // one-step-ahead, original units (rows < max lag: reconstruction)
   Prediction reconstruction;  // W m_t + b, original units
   VariationalParams posterior;
-  ErrorSums prediction_error;      // rows >= max lag
+  ErrorSums prediction_error;      // rows >= max lag, of the chosen predictor
+  ErrorSums latent_prediction_error;  // the paper's x^ = W z^ + b, same rows
+  ErrorSums carry_prediction_error;   // residual-carry, same rows
   ErrorSums reconstruction_error;  // all rows
   ErrorSums persistence_error;     // x^_t = x_{t-1}, same rows as prediction_error
   ErrorSums imputation_error;      // reconstruction on entries hidden by --hide (score_imputation)
@@ -27,14 +29,16 @@ struct SequenceInference {
 
 struct InferenceRun {
   PredictionProtocol protocol = PredictionProtocol::kSmoothed;
+  Predictor predictor = Predictor::kResidualCarry;
   std::vector<SequenceInference> sequences;
-  ErrorSums prediction_error, reconstruction_error, persistence_error, imputation_error;
+  ErrorSums prediction_error, latent_prediction_error, carry_prediction_error, reconstruction_error, persistence_error,
+      imputation_error;
   bool scored_imputation = false;
   double seconds = 0.0;
 };
 
 InferenceRun run_inference(const Model& model, const std::vector<Sequence>& sequences, PredictionProtocol protocol,
-                           const InferOptions& options);
+                           const InferOptions& options, Predictor predictor = Predictor::kResidualCarry);
 
 // Scores the reconstruction on the entries that were hidden (masks[n] true) against the
 // values before hiding.
@@ -43,5 +47,9 @@ void score_imputation(const std::vector<Sequence>& originals, const std::vector<
 // DIR/NAME/{prediction,prediction_sd,reconstruction,states,latents}.csv and DIR/metrics.json.
 void write_inference_outputs(const InferenceRun& run, const std::string& dir);
 std::string metrics_json(const InferenceRun& run);
+
+// The ELBO and its terms per round of a fit, as CSV:
+// round,seconds,elbo,reconstruction,categorical_kl,gaussian_kl,obs_sd,elbo_per_entry
+void write_fit_history(const FitReport& report, const std::string& path);
 
 }  // namespace switchdyn

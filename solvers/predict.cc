@@ -20,6 +20,26 @@ PredictionProtocol parse_prediction_protocol(const std::string& text) {
   throw InputError("--protocol: expected smoothed or filtered, got '" + text + "'");
 }
 
+std::string to_string(Predictor predictor) { return predictor == Predictor::kLatent ? "latent" : "residual-carry"; }
+
+Predictor parse_predictor(const std::string& text) {
+  if (text == "latent") return Predictor::kLatent;
+  if (text == "residual-carry") return Predictor::kResidualCarry;
+  throw InputError("--predictor: expected residual-carry or latent, got '" + text + "'");
+}
+
+RowMatrix carry_residual(const RowMatrix& latent, const RowMatrix& reconstruction, const RowMatrix& data, int first_row) {
+  RowMatrix out = latent;
+  Eigen::RowVectorXd residual = Eigen::RowVectorXd::Zero(data.cols());
+  for (long t = 0; t < data.rows(); ++t) {
+    if (t >= first_row) out.row(t) += residual;
+    for (long c = 0; c < data.cols(); ++c) {
+      if (!std::isnan(data(t, c))) residual(c) = data(t, c) - reconstruction(t, c);
+    }
+  }
+  return out;
+}
+
 Prediction reconstruct(const GenerativeParams& params, const VariationalParams& q) {
   const Eigen::MatrixXd w = params.emission_matrix();
   const Eigen::VectorXd b = params.emission_bias();
@@ -87,7 +107,8 @@ InferOptions FilteredOptions::quick_infer_options() {
   return o;
 }
 
-Prediction predict_filtered(const Model& model, const RowMatrix& x, const FilteredOptions& options) {
+Prediction predict_filtered(const Model& model, const RowMatrix& x, const FilteredOptions& options,
+                            RowMatrix* filtered_reconstruction) {
   const GenerativeParams& params = model.params;
   const int lag = params.config.max_lag();
   const int window = options.window > 0 ? options.window : 2 * lag + 8;
@@ -98,9 +119,11 @@ Prediction predict_filtered(const Model& model, const RowMatrix& x, const Filter
   Prediction out = reconstruct(params, q);
   const Eigen::MatrixXd w = params.emission_matrix();
   const Eigen::VectorXd b = params.emission_bias();
+  if (filtered_reconstruction) *filtered_reconstruction = out.mean;
   for (int t = lag; t < frames; ++t) {
     if (t > lag) refine_posterior_range(model, x, std::max(0, t - window), t, options.infer, &q);
     predict_frame(params, q, t, w, b, out.mean.row(t).data(), out.sd.row(t).data());
+    if (filtered_reconstruction) filtered_reconstruction->row(t - 1) = q.mean.row(t - 1) * w.transpose() + b.transpose();
   }
   return out;
 }

@@ -15,6 +15,17 @@
 namespace switchdyn {
 
 enum class PredictionProtocol { kSmoothed, kFiltered };
+
+// How the predicted latent becomes a predicted frame.
+enum class Predictor {
+  // x^_t = W z^_t + b + (x_{t-1} - (W m_{t-1} + b)): the model's predicted change added to the
+  // last frame. What the linear emission cannot represent (poses unlike the training data)
+  // carries over from the last observed value of each channel instead of being lost.
+  kResidualCarry,
+  kLatent,  // paper §5: x^_t = W z^_t + b
+};
+std::string to_string(Predictor predictor);
+Predictor parse_predictor(const std::string& text);
 std::string to_string(PredictionProtocol protocol);
 PredictionProtocol parse_prediction_protocol(const std::string& text);
 
@@ -39,6 +50,14 @@ struct FilteredOptions {
   static InferOptions quick_infer_options();
 };
 
-Prediction predict_filtered(const Model& model, const RowMatrix& normalised, const FilteredOptions& options);
+// Filtered protocol; filtered_reconstruction (when not null) receives row t-1's reconstruction
+// from the inference of step t (frames < t), what kResidualCarry needs.
+Prediction predict_filtered(const Model& model, const RowMatrix& normalised, const FilteredOptions& options,
+                            RowMatrix* filtered_reconstruction = nullptr);
+
+// kResidualCarry from a kLatent prediction: adds to row t >= first_row the last residual
+// data - reconstruction observed before t, channel by channel (0 before any).
+RowMatrix carry_residual(const RowMatrix& latent_prediction, const RowMatrix& reconstruction, const RowMatrix& data,
+                         int first_row);
 
 }  // namespace switchdyn

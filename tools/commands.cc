@@ -18,9 +18,10 @@ namespace {
 
 const std::set<std::string> kFitOptions = {"--states", "--latent", "--lags", "--seed", "--threads", "--model",
                                            "--transition", "--switching", "--kl-weight", "--max-rounds", "--min-rounds",
-                                           "--iterations", "--window", "--tolerance", "--min-obs-sd", "--strategy", "--normalize"};
+                                           "--iterations", "--window", "--tolerance", "--min-obs-sd", "--strategy", "--normalize",
+                                           "--history"};
 const std::set<std::string> kFitFlags = {"--sampled-reconstruction", "--learn-initial-priors", "--verbose"};
-const std::set<std::string> kInferOptions = {"--model", "--out", "--protocol", "--seed", "--threads"};
+const std::set<std::string> kInferOptions = {"--model", "--out", "--protocol", "--predictor", "--seed", "--threads"};
 
 std::set<std::string> with_data_options(std::set<std::string> own) {
   own.insert(data_valued_options().begin(), data_valued_options().end());
@@ -75,9 +76,12 @@ void print_inference_summary(const InferenceRun& run) {
                 s.prediction_error.nrmse_percent(), s.reconstruction_error.nrmse_percent(),
                 s.persistence_error.nrmse_percent());
   }
-  std::printf("%-24s %8s %18.3f %18.3f %18.3f   (%s protocol, %.3f s)\n", "overall", "", run.prediction_error.nrmse_percent(),
-              run.reconstruction_error.nrmse_percent(), run.persistence_error.nrmse_percent(),
-              to_string(run.protocol).c_str(), run.seconds);
+  std::printf("%-24s %8s %18.3f %18.3f %18.3f   (%s protocol, %s predictor, %.3f s)\n", "overall", "",
+              run.prediction_error.nrmse_percent(), run.reconstruction_error.nrmse_percent(),
+              run.persistence_error.nrmse_percent(), to_string(run.protocol).c_str(), to_string(run.predictor).c_str(),
+              run.seconds);
+  std::printf("prediction NRMSE%% by predictor: residual-carry %.3f, latent (paper: W z^ + b) %.3f\n",
+              run.carry_prediction_error.nrmse_percent(), run.latent_prediction_error.nrmse_percent());
 }
 
 }  // namespace
@@ -95,6 +99,7 @@ int run_fit(const std::vector<std::string>& args) {
   const std::vector<Sequence> sequences = load_data(a).sequences;
   const FitResult result = fit_model(sequences, config, options);
   save_model(result.model, model_path);
+  if (a.has("--history")) write_fit_history(result.report, a.text("--history"));
   std::printf("fit: %zu sequences, %ld frames, S=%d K=%d lags {%s} %s: %s\n", sequences.size(), result.model.training_frames,
               config.num_states, config.latent_dim, format_lags(config.lags).c_str(), to_string(config.transition).c_str(),
               result.report.BriefReport().c_str());
@@ -109,7 +114,8 @@ int run_infer(const std::vector<std::string>& args) {
   const PredictionProtocol protocol = parse_prediction_protocol(a.text_or("--protocol", "smoothed"));
   // Data at the model's frame rate unless --fps says otherwise.
   const LoadedData data = load_data(a, model.frame_rate);
-  InferenceRun run = run_inference(model, data.sequences, protocol, infer_options_from(a));
+  const Predictor predictor = parse_predictor(a.text_or("--predictor", "residual-carry"));
+  InferenceRun run = run_inference(model, data.sequences, protocol, infer_options_from(a), predictor);
   if (!data.hidden.empty()) score_imputation(data.originals, data.hidden, &run);
   write_inference_outputs(run, out);
   for (size_t n = 0; n < data.hidden.size(); ++n) {

@@ -22,8 +22,9 @@ usage:
                   [--seed N] [--threads N] [--kl-weight B] [--max-rounds N] [--min-rounds N]
                   [--iterations N] [--window N] [--tolerance T] [--min-obs-sd SD] [--strategy alternating|joint]
                   [--normalize channel-mean|global|channel|none] [--sampled-reconstruction]
+                  [--learn-initial-priors] [--history FILE.csv] [--verbose]
   switchdyn infer --model MODEL --data PATH [PATH...] --out DIR [--protocol smoothed|filtered]
-                  [--seed N] [--threads N]
+                  [--predictor residual-carry|latent] [--seed N] [--threads N]
   switchdyn convert --in FILE [--skeleton ASF] --out FILE.csv [data options]
                   write a motion file's joint/marker coordinates as CSV (<joint>_x,_y,_z)
   switchdyn demo  [--out DIR] [--frames T] [--noise SD] [--seed N] [--threads N]

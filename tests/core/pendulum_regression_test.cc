@@ -1,5 +1,5 @@
 // Regression test on the authors' pendulum series with the paper's half/half split:
-// S = 2, K = 2, lags {1, 2}, smoothed protocol, seeds 0-4. The bounds sit well above what the
+// S = 2, K = 2, lags {1, 2}, smoothed protocol, seeds 0-4, the paper's predictor x^ = W z^ + b. The bounds sit well above what the
 // defaults reach (median ~0.7%, worst ~0.8%) and well below the authors' code (median 5.3%,
 // worst 6.8%), so an accuracy regression fails here.
 
@@ -16,7 +16,8 @@ namespace {
 
 const std::string kPendulum = std::string(SWITCHDYN_SHARED_DATASETS) + "/pendulum";
 
-std::vector<double> test_nrmse_over_seeds(const std::vector<int>& lags, PredictionProtocol protocol) {
+std::vector<double> test_nrmse_over_seeds(const std::vector<int>& lags, PredictionProtocol protocol,
+                                          Predictor predictor = Predictor::kLatent) {
   const Sequence train = read_csv_sequence(kPendulum + "/train.csv");
   const Sequence test = read_csv_sequence(kPendulum + "/test.csv");
   ModelConfig config;
@@ -28,7 +29,7 @@ std::vector<double> test_nrmse_over_seeds(const std::vector<int>& lags, Predicti
     const FitResult fit = fit_model({train}, config, options);
     InferOptions infer;
     infer.seed = seed;
-    scores.push_back(run_inference(fit.model, {test}, protocol, infer).prediction_error.nrmse_percent());
+    scores.push_back(run_inference(fit.model, {test}, protocol, infer, predictor).prediction_error.nrmse_percent());
   }
   std::sort(scores.begin(), scores.end());
   return scores;
@@ -51,6 +52,13 @@ TEST_F(PendulumRegression, SmoothedOneStepNrmseOverSeeds) {
   EXPECT_GT(lag1[2], median) << "the paper's ablation: lags {1} predict worse than {1, 2}";
   // Beats persistence (20.7%) by far on every seed.
   EXPECT_LT(worst, 20.0);
+}
+
+TEST_F(PendulumRegression, ResidualCarryPredictorIsAtLeastAsAccurate) {
+  const std::vector<double> latent = test_nrmse_over_seeds({1, 2}, PredictionProtocol::kSmoothed, Predictor::kLatent);
+  const std::vector<double> carry = test_nrmse_over_seeds({1, 2}, PredictionProtocol::kSmoothed, Predictor::kResidualCarry);
+  EXPECT_LE(carry[2], latent[2] * 1.05);
+  EXPECT_LE(carry[4], 3.0);
 }
 
 TEST_F(PendulumRegression, FilteredProtocolStaysClose) {
