@@ -126,8 +126,14 @@ std::vector<int> kmeans(const RowMatrix& features, int clusters, const Initializ
   return best;
 }
 
-void assign_initial_states(const std::vector<VariationalParams>& init_latents, int num_states, const InitializationOptions& options,
-                           std::mt19937_64* rng, std::vector<VariationalParams>* posteriors) {
+// k-means on latent increments measured in data space: with PCA's whitened latents a raw
+// increment would weigh every direction equally, so small motions (the pendulum's vertical
+// bob) would count as much as the main one (its swing); scaling each latent by its emission
+// column's norm gives the increments the geometry of W (z_t - z_{t-1}), W's columns being
+// orthogonal after PCA.
+void assign_initial_states(const std::vector<VariationalParams>& init_latents, const Eigen::VectorXd& latent_scale,
+                           int num_states, const InitializationOptions& options, std::mt19937_64* rng,
+                           std::vector<VariationalParams>* posteriors) {
   const int s = num_states;
   std::vector<int> labels;
   if (s > 1) {
@@ -136,10 +142,10 @@ void assign_initial_states(const std::vector<VariationalParams>& init_latents, i
     RowMatrix increments(rows, init_latents.front().mean.cols());
     long r = 0;
     for (const auto& q : init_latents) {
-      for (int t = 1; t < q.num_frames(); ++t) increments.row(r++) = q.mean.row(t) - q.mean.row(t - 1);
+      for (int t = 1; t < q.num_frames(); ++t) {
+        increments.row(r++) = (q.mean.row(t) - q.mean.row(t - 1)).cwiseProduct(latent_scale.transpose());
+      }
     }
-    const Eigen::RowVectorXd sd = ((increments.rowwise() - increments.colwise().mean()).array().square().colwise().mean()).sqrt();
-    for (long i = 0; i < rows; ++i) increments.row(i).array() /= sd.array().max(1e-12);
     labels = kmeans(increments, s, options, rng);
   }
   long r = 0;
@@ -308,7 +314,8 @@ void initialize_model(const std::vector<const RowMatrix*>& data, const Initializ
   params->obs_sd = observation_sd(*params, data, *posteriors, options.min_obs_sd);
   for (size_t n = 0; n < data.size(); ++n) (*posteriors)[n] = project_onto_emission(*params, *data[n]);
 
-  assign_initial_states(*posteriors, params->config.num_states, options, rng, posteriors);
+  assign_initial_states(*posteriors, params->emission_matrix().colwise().norm().transpose(), params->config.num_states,
+                        options, rng, posteriors);
   const TransitionLayout layout = params->layout();
   for (int s = 0; s < params->config.num_states; ++s) {
     Eigen::MatrixXd coefficients;

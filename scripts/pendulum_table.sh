@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Test one-step NRMSE on the authors' pendulum split over seeds 0-4 for each model variant:
+# the numbers of the README's pendulum table. usage: scripts/pendulum_table.sh [BUILD_DIR]
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+bin=${1:-$root/build}/tools/switchdyn
+data=${SWITCHDYN_SHARED_DATASETS:-$root/../shared/datasets}/pendulum
+work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
+row() {  # row LABEL PREDICTOR PROTOCOL FIT_ARGS...
+  local label=$1 predictor=$2 protocol=$3; shift 3
+  local scores=() start end
+  start=$(date +%s.%N)
+  for seed in 0 1 2 3 4; do
+    "$bin" fit --data "$data/train.csv" --seed "$seed" --model "$work/m.sdm" "$@" >/dev/null
+    "$bin" infer --model "$work/m.sdm" --data "$data/test.csv" --out "$work/o" --seed "$seed" \
+      --predictor "$predictor" --protocol "$protocol" >/dev/null
+    scores+=("$(grep -o '"prediction_nrmse": [0-9.]*' "$work/o/metrics.json" | head -1 | awk '{print $2}')")
+  done
+  end=$(date +%s.%N)
+  printf '%s\n' "${scores[@]}" | sort -g | awk -v label="$label" -v t="$(echo "($end - $start) / 5" | bc -l)" \
+    '{v[NR]=$1} END {printf "| %s | %.2f | %.2f–%.2f | %.2f s |\n", label, v[3], v[1], v[5], t}'
+}
+echo "| model | median | range | fit + infer (mean wall) |"
+echo "|---|---|---|---|"
+row "MLP (Table 1), lags {1,2}, paper's predictor" latent smoothed --transition mlp --lags 1,2
+row "MLP, lags {1,2}, residual-carry predictor" residual-carry smoothed --transition mlp --lags 1,2
+row "MLP, lags {1,2}, filtered protocol" latent filtered --transition mlp --lags 1,2
+row "gated, lags {1,2}" latent smoothed --transition gated --lags 1,2
+row "linear switching dynamics, lags {1,2}" latent smoothed --transition linear --lags 1,2
+row "MLP, non-recurrent switching, lags {1,2}" latent smoothed --transition mlp --switching nonrecurrent --lags 1,2
+row "MLP, S=1 (no switching), lags {1,2}" latent smoothed --transition mlp --states 1 --lags 1,2
+row "MLP, lags {1}" latent smoothed --transition mlp --lags 1
+row "gated, lags {1}" latent smoothed --transition gated --lags 1
