@@ -2,10 +2,13 @@ target_sources(switchdyn PRIVATE
   elbo.cc
   elbo_problem.cc
   fit.cc
+  gap_filling.cc
+  generate.cc
   inference.cc
   initialize.cc
   metrics.cc
   model_io.cc
   normalization.cc
   predict.cc
+  segment.cc
   state_posterior.cc)

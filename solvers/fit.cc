@@ -340,7 +340,7 @@ std::vector<VariationalParams> infer_posteriors(const Model& model, const std::v
   std::vector<VariationalParams> posteriors;
   std::vector<RangeOfFrames> ranges;
   for (const RowMatrix& x : normalised) {
-    posteriors.push_back(project_onto_emission(params, x));
+    posteriors.push_back(initial_posterior(params, x));
     const RowMatrix z = posteriors.back().mean;
     update_state_posteriors(params, z, &posteriors.back());
     ranges.push_back({0, static_cast<int>(x.rows())});

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "solvers/gap_filling.h"
+
 namespace switchdyn {
 namespace {
 
@@ -305,14 +307,19 @@ VariationalParams project_onto_emission(const GenerativeParams& params, const Ro
   return q;
 }
 
+VariationalParams initial_posterior(const GenerativeParams& params, const RowMatrix& data, bool causal) {
+  if (!data.array().isNaN().any()) return project_onto_emission(params, data);
+  return project_onto_emission(params, causal ? fill_hold_last(data) : fill_linear(data));
+}
+
 void initialize_model(const std::vector<const RowMatrix*>& data, const InitializationOptions& options, std::mt19937_64* rng,
                       GenerativeParams* params, std::vector<VariationalParams>* posteriors) {
   fit_pca(data, options, rng, params);
   posteriors->clear();
   params->obs_sd = 1.0;
-  for (const RowMatrix* x : data) posteriors->push_back(project_onto_emission(*params, *x));
+  for (const RowMatrix* x : data) posteriors->push_back(initial_posterior(*params, *x));
   params->obs_sd = observation_sd(*params, data, *posteriors, options.min_obs_sd);
-  for (size_t n = 0; n < data.size(); ++n) (*posteriors)[n] = project_onto_emission(*params, *data[n]);
+  for (size_t n = 0; n < data.size(); ++n) (*posteriors)[n] = initial_posterior(*params, *data[n]);
 
   assign_initial_states(*posteriors, params->emission_matrix().colwise().norm().transpose(), params->config.num_states,
                         options, rng, posteriors);

@@ -30,4 +30,10 @@ void initialize_model(const std::vector<const RowMatrix*>& data, const Initializ
 // squares projection onto W (ridge-regularised), and the posterior sd of a flat prior.
 VariationalParams project_onto_emission(const GenerativeParams& params, const RowMatrix& data);
 
+// Where to start inference: the projection of the data with its gaps filled channel by channel
+// (linear interpolation, or holding the last value when causal: the filtered protocol may not
+// look ahead). Projecting the gappy data itself would leave the latent directions that the
+// missing channels carry at zero, far from any plausible pose.
+VariationalParams initial_posterior(const GenerativeParams& params, const RowMatrix& data, bool causal = false);
+
 }  // namespace switchdyn

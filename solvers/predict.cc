@@ -114,7 +114,7 @@ Prediction predict_filtered(const Model& model, const RowMatrix& x, const Filter
   const int window = options.window > 0 ? options.window : 2 * lag + 8;
   const int frames = static_cast<int>(x.rows());
   // Warm starts: every frame begins at its projection onto the emission.
-  VariationalParams q = project_onto_emission(params, x);
+  VariationalParams q = initial_posterior(params, x, /*causal=*/true);
   refine_posterior_range(model, x, 0, lag, options.infer, &q);
   Prediction out = reconstruct(params, q);
   const Eigen::MatrixXd w = params.emission_matrix();

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "datasets/errors.h"
+#include "tools/analysis_commands.h"
 #include "tools/arguments.h"
 #include "tools/commands.h"
 #include "tools/data_options.h"
@@ -25,6 +26,15 @@ usage:
                   [--learn-initial-priors] [--history FILE.csv] [--verbose]
   switchdyn infer --model MODEL --data PATH [PATH...] --out DIR [--protocol smoothed|filtered]
                   [--predictor residual-carry|latent] [--seed N] [--threads N]
+  switchdyn segment  --model M --data PATH... --out DIR [--method marginal|viterbi] [--min-duration N]
+                  per-frame states, segments table and per-state summaries
+  switchdyn generate --model M --data SEED --out FILE.csv [--state S] [--steps H] [--samples N]
+                  roll the learned dynamics from the first max(lags) frames of SEED
+  switchdyn forecast --model M --data PATH... --out DIR [--steps H] [--samples N] [--holdout H]
+                  forecasts from the end of each sequence with sd (--holdout: score the last H frames)
+  switchdyn impute   --model M --data PATH... --out DIR [--hide F ...]
+                  fill missing entries (posterior mean and sd); with --hide, score against the
+                  truth beside linear interpolation and cubic splines
   switchdyn convert --in FILE [--skeleton ASF] --out FILE.csv [data options]
                   write a motion file's joint/marker coordinates as CSV (<joint>_x,_y,_z)
   switchdyn demo  [--out DIR] [--frames T] [--noise SD] [--seed N] [--threads N]
@@ -57,7 +67,11 @@ int main(int argc, char** argv) {
     if (command == "infer") return switchdyn::run_infer(args);
     if (command == "demo") return switchdyn::run_demo(args);
     if (command == "convert") return switchdyn::run_convert(args);
-    std::fprintf(stderr, "switchdyn: unknown command '%s' (commands: fit, infer, convert, demo; see --help)\n", command.c_str());
+    if (command == "segment") return switchdyn::run_segment(args);
+    if (command == "generate") return switchdyn::run_generate(args);
+    if (command == "forecast") return switchdyn::run_forecast(args);
+    if (command == "impute") return switchdyn::run_impute(args);
+    std::fprintf(stderr, "switchdyn: unknown command '%s' (commands: fit, infer, segment, generate, forecast, impute, convert, demo; see --help)\n", command.c_str());
     return 2;
   } catch (const switchdyn::UsageError& e) {
     std::fprintf(stderr, "switchdyn %s: %s\n", command.c_str(), e.what());

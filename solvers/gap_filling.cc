@@ -1,0 +1,105 @@
+#include "solvers/gap_filling.h"
+
+#include <cmath>
+#include <vector>
+
+namespace switchdyn {
+namespace {
+
+// Observed (frame, value) pairs of one channel.
+void observed_samples(const RowMatrix& data, long c, std::vector<double>* t, std::vector<double>* y) {
+  for (long r = 0; r < data.rows(); ++r) {
+    if (std::isnan(data(r, c))) continue;
+    t->push_back(static_cast<double>(r));
+    y->push_back(data(r, c));
+  }
+}
+
+// Second derivatives of the natural cubic spline through (t, y), by the tridiagonal system.
+std::vector<double> spline_second_derivatives(const std::vector<double>& t, const std::vector<double>& y) {
+  const size_t n = t.size();
+  std::vector<double> m(n, 0.0);
+  if (n < 3) return m;
+  std::vector<double> diag(n, 0.0), upper(n, 0.0), rhs(n, 0.0);
+  for (size_t i = 1; i + 1 < n; ++i) {
+    const double h0 = t[i] - t[i - 1], h1 = t[i + 1] - t[i];
+    diag[i] = 2.0 * (h0 + h1);
+    upper[i] = h1;
+    rhs[i] = 6.0 * ((y[i + 1] - y[i]) / h1 - (y[i] - y[i - 1]) / h0);
+  }
+  // Thomas algorithm over the interior unknowns 1..n-2 (m_0 = m_{n-1} = 0).
+  for (size_t i = 2; i + 1 < n; ++i) {
+    const double lower = t[i] - t[i - 1];
+    const double factor = lower / diag[i - 1];
+    diag[i] -= factor * upper[i - 1];
+    rhs[i] -= factor * rhs[i - 1];
+  }
+  for (size_t i = n - 2; i >= 1; --i) {
+    m[i] = (rhs[i] - upper[i] * m[i + 1]) / diag[i];
+    if (i == 1) break;
+  }
+  return m;
+}
+
+template <typename Interpolate>
+RowMatrix fill_each_channel(const RowMatrix& data, Interpolate interpolate) {
+  RowMatrix out = data;
+  for (long c = 0; c < data.cols(); ++c) {
+    std::vector<double> t, y;
+    observed_samples(data, c, &t, &y);
+    if (t.empty()) continue;
+    const std::vector<double> extra = interpolate.prepare(t, y);
+    size_t segment = 0;
+    for (long r = 0; r < data.rows(); ++r) {
+      if (!std::isnan(data(r, c))) continue;
+      const double x = static_cast<double>(r);
+      if (x < t.front()) {
+        out(r, c) = y.front();
+      } else if (x > t.back()) {
+        out(r, c) = y.back();
+      } else {
+        while (t[segment + 1] < x) ++segment;
+        out(r, c) = interpolate.at(t, y, extra, segment, x);
+      }
+    }
+  }
+  return out;
+}
+
+struct Linear {
+  std::vector<double> prepare(const std::vector<double>&, const std::vector<double>&) const { return {}; }
+  double at(const std::vector<double>& t, const std::vector<double>& y, const std::vector<double>&, size_t i, double x) const {
+    const double u = (x - t[i]) / (t[i + 1] - t[i]);
+    return (1 - u) * y[i] + u * y[i + 1];
+  }
+};
+
+struct NaturalSpline {
+  std::vector<double> prepare(const std::vector<double>& t, const std::vector<double>& y) const {
+    return spline_second_derivatives(t, y);
+  }
+  double at(const std::vector<double>& t, const std::vector<double>& y, const std::vector<double>& m, size_t i, double x) const {
+    const double h = t[i + 1] - t[i];
+    const double a = (t[i + 1] - x) / h, b = (x - t[i]) / h;
+    return a * y[i] + b * y[i + 1] + ((a * a * a - a) * m[i] + (b * b * b - b) * m[i + 1]) * h * h / 6.0;
+  }
+};
+
+}  // namespace
+
+RowMatrix fill_hold_last(const RowMatrix& data) {
+  RowMatrix out = fill_linear(data);  // leading gaps: the first observed value
+  for (long c = 0; c < data.cols(); ++c) {
+    double last = std::nan("");
+    for (long r = 0; r < data.rows(); ++r) {
+      if (!std::isnan(data(r, c))) last = data(r, c);
+      else if (!std::isnan(last)) out(r, c) = last;
+    }
+  }
+  return out;
+}
+
+RowMatrix fill_linear(const RowMatrix& data) { return fill_each_channel(data, Linear{}); }
+RowMatrix fill_cubic_spline(const RowMatrix& data) { return fill_each_channel(data, NaturalSpline{}); }
+
+}  // namespace switchdyn

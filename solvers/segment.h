@@ -1,0 +1,45 @@
+#pragma once
+// Segmentation of sequences into motion states: per-frame most likely states, the most likely
+// state *sequence* under the learned switching model (Viterbi), a minimum segment duration, the
+// segments table and per-state summaries, and scores against known labels.
+
+#include <vector>
+
+#include "ceres_model/parameters.h"
+
+namespace switchdyn {
+
+enum class SegmentMethod {
+  kMarginal,  // argmax_s q(s_t) per frame (eq. 7)
+  kViterbi,   // argmax over state sequences of p(s_0) prod p(s_t | s_{t-1}, m_{t-1}) N(m_t; mu_s, sd_s^2)
+};
+
+struct Segment {
+  int start = 0, end = 0;  // frames, inclusive
+  int state = 0;
+  double mean_posterior = 0.0;  // mean q(s_t = state) over the segment
+  int duration() const { return end - start + 1; }
+};
+
+struct StateSummary {
+  int state = 0;
+  double share = 0.0;          // fraction of frames
+  double mean_duration = 0.0;  // frames per segment
+  int visits = 0;              // number of segments
+};
+
+// Most likely state sequence under the model, given the posterior latent means.
+std::vector<int> viterbi_states(const GenerativeParams& params, const VariationalParams& posterior);
+
+// Runs shorter than min_duration frames are absorbed by a neighbouring segment (the one whose
+// state has the higher mean posterior over the run), shortest first, until none is left.
+std::vector<int> enforce_min_duration(std::vector<int> states, const RowMatrix& state_prob, int min_duration);
+
+std::vector<Segment> segments_from_states(const std::vector<int>& states, const RowMatrix& state_prob);
+std::vector<StateSummary> summarize_segments(const std::vector<std::vector<Segment>>& segments, int num_states);
+
+// Normalised mutual information between two labelings (arithmetic-mean normalisation); 1 when
+// they agree up to renaming, 0 when independent.
+double normalized_mutual_information(const std::vector<int>& a, const std::vector<int>& b);
+
+}  // namespace switchdyn

@@ -1,0 +1,272 @@
+#include "tools/analysis_commands.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "datasets/csv.h"
+#include "datasets/errors.h"
+#include "solvers/gap_filling.h"
+#include "solvers/generate.h"
+#include "solvers/inference.h"
+#include "solvers/model_io.h"
+#include "solvers/segment.h"
+#include "tools/arguments.h"
+#include "tools/data_options.h"
+
+namespace switchdyn {
+namespace fs = std::filesystem;
+namespace {
+
+std::set<std::string> valued(std::set<std::string> own) {
+  own.insert(data_valued_options().begin(), data_valued_options().end());
+  own.insert({"--model", "--seed", "--threads"});
+  return own;
+}
+
+std::set<std::string> flags(std::set<std::string> own) {
+  own.insert(data_flag_options().begin(), data_flag_options().end());
+  return own;
+}
+
+InferOptions infer_options(const Arguments& a) {
+  InferOptions o;
+  o.seed = static_cast<uint64_t>(a.integer_or("--seed", 0, 0, 1L << 62));
+  o.num_threads = static_cast<int>(a.integer_or("--threads", 1, 1, 256));
+  return o;
+}
+
+// Model, data at the model's frame rate, and the data's posteriors.
+struct ModelAndData {
+  Model model;
+  LoadedData data;
+  std::vector<RowMatrix> normalised;
+  std::vector<VariationalParams> posteriors;
+};
+
+ModelAndData load_and_infer(const Arguments& a) {
+  ModelAndData m;
+  m.model = load_model(a.text("--model"));
+  m.data = load_data(a, m.model.frame_rate);
+  m.normalised = normalise_for_model(m.model, m.data.sequences);
+  m.posteriors = infer_posteriors(m.model, m.normalised, infer_options(a));
+  return m;
+}
+
+std::string sequence_folder(const std::string& out, const std::string& name) {
+  const std::string folder = (fs::path(out) / name).string();
+  fs::create_directories(folder);
+  return folder;
+}
+
+void write_segments(const std::string& path, const std::vector<Segment>& segments) {
+  RowMatrix table(static_cast<long>(segments.size()), 5);
+  for (size_t i = 0; i < segments.size(); ++i) {
+    const Segment& s = segments[i];
+    table.row(static_cast<long>(i)) << s.start, s.end, s.state, s.mean_posterior, s.duration();
+  }
+  write_csv(path, {"start", "end", "state", "mean_posterior", "duration"}, table);
+}
+
+void write_summary(const std::string& path, const std::vector<StateSummary>& summary) {
+  RowMatrix table(static_cast<long>(summary.size()), 4);
+  for (size_t i = 0; i < summary.size(); ++i) {
+    table.row(static_cast<long>(i)) << summary[i].state, summary[i].share, summary[i].mean_duration, summary[i].visits;
+  }
+  write_csv(path, {"state", "share", "mean_duration", "visits"}, table);
+}
+
+void write_state_table(const std::string& path, const std::vector<int>& states, const RowMatrix& state_prob) {
+  std::vector<std::string> header{"frame", "state"};
+  for (long k = 0; k < state_prob.cols(); ++k) header.push_back("p_state" + std::to_string(k));
+  RowMatrix table(state_prob.rows(), state_prob.cols() + 2);
+  for (long t = 0; t < state_prob.rows(); ++t) {
+    table(t, 0) = static_cast<double>(t);
+    table(t, 1) = states[t];
+    table.row(t).tail(state_prob.cols()) = state_prob.row(t);
+  }
+  write_csv(path, header, table);
+}
+
+std::string path_stem(const std::string& path) {
+  const fs::path p(path);
+  return (p.parent_path() / p.stem()).string();
+}
+
+}  // namespace
+
+int run_segment(const std::vector<std::string>& args) {
+  const Arguments a(args, valued({"--out", "--method", "--min-duration"}), flags({}));
+  const std::string out = a.text("--out");
+  const std::string method = a.text_or("--method", "marginal");
+  if (method != "marginal" && method != "viterbi") throw UsageError("--method: expected marginal or viterbi, got '" + method + "'");
+  const int min_duration = static_cast<int>(a.integer_or("--min-duration", 1, 1, 1000000));
+  const ModelAndData m = load_and_infer(a);
+  std::vector<std::vector<Segment>> all;
+  for (size_t n = 0; n < m.posteriors.size(); ++n) {
+    const VariationalParams& q = m.posteriors[n];
+    std::vector<int> states = method == "viterbi" ? viterbi_states(m.model.params, q) : most_likely_states(q.state_prob);
+    states = enforce_min_duration(states, q.state_prob, min_duration);
+    const std::vector<Segment> segments = segments_from_states(states, q.state_prob);
+    const std::string folder = sequence_folder(out, m.data.sequences[n].name);
+    write_state_table(folder + "/states.csv", states, q.state_prob);
+    write_segments(folder + "/segments.csv", segments);
+    write_summary(folder + "/state_summary.csv", summarize_segments({segments}, m.model.config().num_states));
+    std::printf("%s: %zu segments over %d frames\n", m.data.sequences[n].name.c_str(), segments.size(), q.num_frames());
+    all.push_back(segments);
+  }
+  const std::vector<StateSummary> summary = summarize_segments(all, m.model.config().num_states);
+  write_summary((fs::path(out) / "state_summary.csv").string(), summary);
+  std::printf("%-6s %8s %14s %7s\n", "state", "share", "mean duration", "visits");
+  for (const StateSummary& s : summary) std::printf("%-6d %8.3f %14.1f %7d\n", s.state, s.share, s.mean_duration, s.visits);
+  std::printf("outputs written to %s (%s states, minimum duration %d)\n", out.c_str(), method.c_str(), min_duration);
+  return 0;
+}
+
+int run_generate(const std::vector<std::string>& args) {
+  const Arguments a(args, valued({"--out", "--state", "--steps", "--samples"}), flags({}));
+  const std::string out = a.text("--out");
+  const ModelAndData m = load_and_infer(a);
+  if (m.data.sequences.size() != 1) throw UsageError("generate: --data must name one seed sequence, got " +
+                                                     std::to_string(m.data.sequences.size()));
+  const ModelConfig& c = m.model.config();
+  GenerateOptions o;
+  o.steps = static_cast<int>(a.integer_or("--steps", 100, 1, 10000000));
+  o.fixed_state = static_cast<int>(a.integer_or("--state", -1, -1, c.num_states - 1));
+  o.samples = static_cast<int>(a.integer_or("--samples", 0, 0, 100000));
+  o.seed = static_cast<uint64_t>(a.integer_or("--seed", 0, 0, 1L << 62));
+  // Seed with the first max(lags) frames' latents; the state distribution of the last of them.
+  const VariationalParams& q = m.posteriors.front();
+  const int lag = c.max_lag();
+  const RowMatrix context = q.mean.topRows(lag);
+  const Eigen::VectorXd last_state = q.state_prob.row(lag - 1).transpose();
+  const GeneratedPaths paths = roll_dynamics(m.model.params, context, last_state, o);
+  const Normalization& norm = m.model.normalization;
+  const std::vector<std::string>& columns = m.model.columns;
+  write_csv(out, columns, norm.invert(latents_to_frames(m.model.params, paths.mean_latents)));
+  RowMatrix states(o.steps, 2 + o.samples);
+  for (int t = 0; t < o.steps; ++t) {
+    states(t, 0) = t;
+    states(t, 1) = paths.mean_states[t];
+    for (int i = 0; i < o.samples; ++i) states(t, 2 + i) = paths.sample_states[i][t];
+  }
+  std::vector<std::string> header{"step", "state"};
+  for (int i = 0; i < o.samples; ++i) {
+    header.push_back("sample" + std::to_string(i) + "_state");
+    write_csv(path_stem(out) + ".sample" + std::to_string(i) + ".csv", columns,
+              norm.invert(latents_to_frames(m.model.params, paths.sample_latents[i])));
+  }
+  write_csv(path_stem(out) + ".states.csv", header, states);
+  std::printf("generated %d steps (%s) from the first %d frames of %s: %s", o.steps,
+              o.fixed_state >= 0 ? ("state " + std::to_string(o.fixed_state) + " held").c_str() : "states switching",
+              lag, m.data.sequences.front().name.c_str(), out.c_str());
+  if (o.samples) std::printf(" and %d sampled paths %s.sampleN.csv", o.samples, path_stem(out).c_str());
+  std::printf("\n");
+  return 0;
+}
+
+int run_forecast(const std::vector<std::string>& args) {
+  const Arguments a(args, valued({"--out", "--steps", "--samples", "--holdout"}), flags({}));
+  const std::string out = a.text("--out");
+  const int samples = static_cast<int>(a.integer_or("--samples", 200, 2, 1000000));
+  const int holdout = static_cast<int>(a.integer_or("--holdout", 0, 0, 10000000));
+  const Model model = load_model(a.text("--model"));
+  const LoadedData data = load_data(a, model.frame_rate);
+  const int steps = static_cast<int>(a.integer_or("--steps", holdout > 0 ? holdout : 30, 1, 10000000));
+  const int lag = model.config().max_lag();
+  ErrorSums model_error, persistence_error;
+  for (const Sequence& full : data.sequences) {
+    Sequence context = full;
+    if (holdout > 0) {
+      if (full.num_frames() - holdout < lag + 1) {
+        throw InputError(full.name + ": " + std::to_string(full.num_frames()) + " frames leave too few before a holdout of " +
+                         std::to_string(holdout));
+      }
+      context.values = full.values.topRows(full.num_frames() - holdout);
+    }
+    const std::vector<RowMatrix> x = normalise_for_model(model, {context});
+    const VariationalParams q = infer_posteriors(model, x, infer_options(a)).front();
+    const int frames = q.num_frames();
+    const Forecast f = forecast_from(model.params, q.mean.bottomRows(lag), q.state_prob.row(frames - 1).transpose(), steps,
+                                     samples, static_cast<uint64_t>(a.integer_or("--seed", 0, 0, 1L << 62)));
+    // Residual carry: what the emission does not represent at the last frame stays.
+    RowMatrix mean = f.mean;
+    const RowMatrix last_recon = latents_to_frames(model.params, q.mean.bottomRows(1));
+    for (long c = 0; c < mean.cols(); ++c) {
+      if (!std::isnan(x[0](frames - 1, c))) mean.col(c).array() += x[0](frames - 1, c) - last_recon(0, c);
+    }
+    const std::string folder = sequence_folder(out, full.name);
+    const RowMatrix forecast_mean = model.normalization.invert(mean);
+    write_csv(folder + "/forecast.csv", model.columns, forecast_mean);
+    write_csv(folder + "/forecast_sd.csv", model.columns, model.normalization.invert_sd(f.sd));
+    if (holdout > 0) {
+      const RowMatrix truth = full.values.bottomRows(holdout).topRows(std::min(steps, holdout));
+      RowMatrix persistence(truth.rows(), truth.cols());
+      const RowMatrix filled = fill_linear(context.values);  // last value of each channel, held
+      for (long t = 0; t < truth.rows(); ++t) persistence.row(t) = filled.row(filled.rows() - 1);
+      model_error += error_sums(truth, forecast_mean.topRows(truth.rows()));
+      persistence_error += error_sums(truth, persistence);
+    }
+  }
+  std::printf("forecast %d steps ahead of %zu sequences (%d sampled paths) to %s\n", steps, data.sequences.size(), samples,
+              out.c_str());
+  if (holdout > 0) {
+    std::printf("held-out last %d frames: forecast NRMSE %.3f%%, persistence (last frame held) %.3f%%\n", holdout,
+                model_error.nrmse_percent(), persistence_error.nrmse_percent());
+    std::ostringstream json;
+    json << "{\"holdout\": " << holdout << ", \"steps\": " << steps << ", \"forecast_nrmse\": " << model_error.nrmse_percent()
+         << ", \"persistence_nrmse\": " << persistence_error.nrmse_percent() << "}\n";
+    write_file_atomically((fs::path(out) / "metrics.json").string(), json.str());
+  }
+  return 0;
+}
+
+int run_impute(const std::vector<std::string>& args) {
+  const Arguments a(args, valued({"--out"}), flags({}));
+  const std::string out = a.text("--out");
+  const ModelAndData m = load_and_infer(a);
+  ErrorSums model_error, linear_error, spline_error;
+  long filled_total = 0;
+  for (size_t n = 0; n < m.posteriors.size(); ++n) {
+    const Sequence& s = m.data.sequences[n];
+    const Prediction recon = reconstruct(m.model.params, m.posteriors[n]);
+    const RowMatrix mean = m.model.normalization.invert(recon.mean);
+    const RowMatrix sd = m.model.normalization.invert_sd(recon.sd);
+    RowMatrix imputed = s.values, imputed_sd = RowMatrix::Zero(s.values.rows(), s.values.cols());
+    for (long t = 0; t < imputed.rows(); ++t) {
+      for (long c = 0; c < imputed.cols(); ++c) {
+        if (!std::isnan(imputed(t, c))) continue;
+        imputed(t, c) = mean(t, c);
+        imputed_sd(t, c) = sd(t, c);
+        ++filled_total;
+      }
+    }
+    const std::string folder = sequence_folder(out, s.name);
+    write_csv(folder + "/imputed.csv", s.columns, imputed);
+    write_csv(folder + "/imputed_sd.csv", s.columns, imputed_sd);
+    if (!m.data.hidden.empty()) {
+      const HiddenMask& mask = m.data.hidden[n];
+      const RowMatrix truth = mask.select(m.data.originals[n].values, RowMatrix::Constant(mask.rows(), mask.cols(), std::nan("")));
+      model_error += error_sums(truth, imputed);
+      linear_error += error_sums(truth, fill_linear(s.values));
+      spline_error += error_sums(truth, fill_cubic_spline(s.values));
+      write_hidden_entries(folder + "/hidden.csv", m.data.originals[n], mask);
+    }
+  }
+  std::printf("filled %ld missing entries in %zu sequences: %s/NAME/imputed.csv\n", filled_total, m.data.sequences.size(),
+              out.c_str());
+  if (!m.data.hidden.empty()) {
+    std::printf("hidden entries (%ld): RMSE model %.6g, linear interpolation %.6g, cubic spline %.6g\n", model_error.count,
+                model_error.rmse(), linear_error.rmse(), spline_error.rmse());
+    std::ostringstream json;
+    json << "{\"hidden_entries\": " << model_error.count << ", \"rmse\": {\"model\": " << model_error.rmse()
+         << ", \"linear_interpolation\": " << linear_error.rmse() << ", \"cubic_spline\": " << spline_error.rmse()
+         << "}, \"nrmse\": {\"model\": " << model_error.nrmse_percent()
+         << ", \"linear_interpolation\": " << linear_error.nrmse_percent()
+         << ", \"cubic_spline\": " << spline_error.nrmse_percent() << "}}\n";
+    write_file_atomically((fs::path(out) / "metrics.json").string(), json.str());
+  }
+  return 0;
+}
+
+}  // namespace switchdyn
