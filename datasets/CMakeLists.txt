@@ -1,6 +1,7 @@
 target_sources(switchdyn PRIVATE
   csv.cc
   pendulum.cc
+  switching_oscillator.cc
   text_scan.cc
   bvh.cc
   asf_amc.cc
@@ -8,4 +9,5 @@ target_sources(switchdyn PRIVATE
   npy.cc
   preprocess.cc
   motion_file.cc
-  hide.cc)
+  hide.cc
+  bvh_writer.cc)

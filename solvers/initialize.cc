@@ -128,38 +128,46 @@ std::vector<int> kmeans(const RowMatrix& features, int clusters, const Initializ
   return best;
 }
 
-// k-means on latent increments measured in data space: with PCA's whitened latents a raw
-// increment would weigh every direction equally, so small motions (the pendulum's vertical
-// bob) would count as much as the main one (its swing); scaling each latent by its emission
-// column's norm gives the increments the geometry of W (z_t - z_{t-1}), W's columns being
-// orthogonal after PCA.
-void assign_initial_states(const std::vector<VariationalParams>& init_latents, const Eigen::VectorXd& latent_scale,
-                           int num_states, const InitializationOptions& options, std::mt19937_64* rng,
-                           std::vector<VariationalParams>* posteriors) {
-  const int s = num_states;
-  std::vector<int> labels;
-  if (s > 1) {
-    long rows = 0;
-    for (const auto& q : init_latents) rows += q.num_frames() - 1;
-    RowMatrix increments(rows, init_latents.front().mean.cols());
-    long r = 0;
-    for (const auto& q : init_latents) {
-      for (int t = 1; t < q.num_frames(); ++t) {
-        increments.row(r++) = (q.mean.row(t) - q.mean.row(t - 1)).cwiseProduct(latent_scale.transpose());
-      }
+// Per-frame features that a first clustering into states can use, each in the geometry of the
+// data (latents scaled by their emission column's norm: PCA's latents are whitened, so a raw
+// latent would weigh a small motion, such as the pendulum's vertical bob, as much as its swing):
+//  - increments z_t - z_{t-1}: the direction of motion (the pendulum's swing direction);
+//  - speed and acceleration magnitudes, smoothed over a few frames: the rhythm, for regimes that
+//    move alike but at different rates;
+//  - positions z_t: postures.
+std::vector<RowMatrix> candidate_state_features(const std::vector<VariationalParams>& latents,
+                                                const Eigen::VectorXd& latent_scale) {
+  long rows = 0;
+  for (const auto& q : latents) rows += q.num_frames();
+  const long k = latent_scale.size();
+  RowMatrix increments(rows, k), rhythm(rows, 2), positions(rows, k);
+  long r = 0;
+  for (const auto& q : latents) {
+    const RowMatrix z = q.mean.array().rowwise() * latent_scale.transpose().array();
+    const int frames = q.num_frames();
+    Eigen::VectorXd speed(frames), acceleration(frames);
+    for (int t = 0; t < frames; ++t) {
+      const int a = std::max(t - 1, 0), b = std::min(t + 1, frames - 1);
+      speed(t) = (z.row(b) - z.row(a)).norm() / std::max(b - a, 1);
+      acceleration(t) = (z.row(b) - 2 * z.row(t) + z.row(a)).norm();
     }
-    labels = kmeans(increments, s, options, rng);
+    constexpr int kSmooth = 3;
+    for (int t = 0; t < frames; ++t) {
+      const int a = std::max(t - kSmooth, 0), b = std::min(t + kSmooth, frames - 1);
+      increments.row(r) = z.row(std::max(t, 1)) - z.row(std::max(t, 1) - 1);
+      rhythm.row(r) << speed.segment(a, b - a + 1).mean(), acceleration.segment(a, b - a + 1).mean();
+      positions.row(r) = z.row(t);
+      ++r;
+    }
   }
+  return {increments, rhythm, positions};
+}
+
+void set_hard_states(const std::vector<int>& labels, int num_states, std::vector<VariationalParams>* posteriors) {
   long r = 0;
   for (auto& q : *posteriors) {
-    const int t_count = q.num_frames();
-    q.state_prob = RowMatrix::Constant(t_count, s, s > 1 ? (1.0 - kInitialStickiness) / (s - 1) : 1.0);
-    if (s == 1) continue;
-    for (int t = 1; t < t_count; ++t) {
-      q.state_prob.row(t).setConstant((1.0 - kInitialStickiness) / (s - 1));
-      q.state_prob(t, labels[r++]) = kInitialStickiness;
-    }
-    q.state_prob.row(0) = q.state_prob.row(std::min(1, t_count - 1));
+    q.state_prob = RowMatrix::Constant(q.num_frames(), num_states, (1.0 - kInitialStickiness) / (num_states - 1));
+    for (int t = 0; t < q.num_frames(); ++t) q.state_prob(t, labels[r++]) = kInitialStickiness;
   }
 }
 
@@ -196,6 +204,87 @@ void fit_state_autoregression(const ModelConfig& config, const std::vector<Varia
   }
   constexpr double kMinTransitionSd = 1e-2;
   *residual_sd = (sq / std::max(weight_sum, 1e-12)).cwiseSqrt().cwiseMax(kMinTransitionSd);
+}
+
+// Hard-EM over per-state linear autoregressions ("k-means for dynamics"): refit each state's
+// regression on its frames, give each frame to the state that predicts it best (the
+// Gaussian negative log-likelihood summed over a short window, so single frames do not
+// flicker), until no frame moves. k-means on increments separates motion by direction; this
+// also separates regimes that move alike but at different speeds or rhythms.
+// Returns the final negative log-likelihood of the frames under their states' regressions.
+double refine_states_by_regression(const ModelConfig& config, const InitializationOptions& options,
+                                   std::vector<VariationalParams>* posteriors) {
+  const int s = config.num_states, k = config.latent_dim, lags = static_cast<int>(config.lags.size());
+  if (s < 2) return 0.0;
+  constexpr int kWindow = 2;  // frames on each side
+  std::vector<Eigen::MatrixXd> coefficients(s);
+  std::vector<Eigen::VectorXd> sds(s);
+  double total_cost = std::numeric_limits<double>::infinity();
+  for (int iteration = 0; iteration <= options.regression_iterations; ++iteration) {
+    for (int state = 0; state < s; ++state) fit_state_autoregression(config, *posteriors, state, &coefficients[state], &sds[state]);
+    bool moved = false;
+    double cost_now = 0.0;
+    std::vector<RowMatrix> proposals;
+    Eigen::VectorXd frames_per_state = Eigen::VectorXd::Zero(s);
+    for (const VariationalParams& q : *posteriors) {
+      const int frames = q.num_frames();
+      Eigen::MatrixXd cost = Eigen::MatrixXd::Zero(frames, s);
+      Eigen::VectorXd features(lags * k + 1);
+      for (int t = config.max_lag(); t < frames; ++t) {
+        for (int j = 0; j < lags; ++j) features.segment(j * k, k) = q.mean.row(t - config.lags[j]).transpose();
+        features(lags * k) = 1.0;
+        for (int state = 0; state < s; ++state) {
+          const Eigen::VectorXd residual = q.mean.row(t).transpose() - coefficients[state] * features;
+          cost(t, state) = residual.cwiseQuotient(sds[state]).squaredNorm() + 2 * sds[state].array().log().sum();
+        }
+        Eigen::Index current;
+        q.state_prob.row(t).maxCoeff(&current);
+        cost_now += cost(t, current);
+      }
+      RowMatrix proposal = q.state_prob;
+      for (int t = 0; t < frames; ++t) {
+        const int lo = std::max(config.max_lag(), t - kWindow), hi = std::min(frames - 1, std::max(lo, t + kWindow));
+        Eigen::Index best;
+        cost.middleRows(lo, hi - lo + 1).colwise().sum().minCoeff(&best);
+        Eigen::Index previous;
+        q.state_prob.row(t).maxCoeff(&previous);
+        moved = moved || previous != best;
+        proposal.row(t).setConstant((1.0 - kInitialStickiness) / (s - 1));
+        proposal(t, best) = kInitialStickiness;
+        frames_per_state(best) += 1;
+      }
+      proposals.push_back(std::move(proposal));
+    }
+    total_cost = cost_now;
+    // Stop where a state would lose (nearly) all its frames, or nothing moves.
+    if (iteration == options.regression_iterations || !moved || frames_per_state.minCoeff() < 2 * (lags * k + 1)) break;
+    for (size_t n = 0; n < posteriors->size(); ++n) (*posteriors)[n].state_prob = proposals[n];
+  }
+  return total_cost;
+}
+
+// The first state assignment: k-means on each candidate feature set, refined by hard-EM over
+// per-state regressions; the candidate whose regressions explain the latents best wins.
+void assign_initial_states(const GenerativeParams& params, const InitializationOptions& options, std::mt19937_64* rng,
+                           std::vector<VariationalParams>* posteriors) {
+  const int s = params.config.num_states;
+  if (s == 1) {
+    for (auto& q : *posteriors) q.state_prob = RowMatrix::Ones(q.num_frames(), 1);
+    return;
+  }
+  const Eigen::VectorXd scale = params.emission_matrix().colwise().norm().transpose();
+  double best_cost = std::numeric_limits<double>::infinity();
+  std::vector<RowMatrix> best;
+  for (const RowMatrix& features : candidate_state_features(*posteriors, scale)) {
+    set_hard_states(kmeans(features, s, options, rng), s, posteriors);
+    const double cost = refine_states_by_regression(params.config, options, posteriors);
+    if (cost < best_cost) {
+      best_cost = cost;
+      best.clear();
+      for (const auto& q : *posteriors) best.push_back(q.state_prob);
+    }
+  }
+  for (size_t n = 0; n < posteriors->size(); ++n) (*posteriors)[n].state_prob = best[n];
 }
 
 void set_square(double* block, const Eigen::MatrixXd& m) {
@@ -321,8 +410,7 @@ void initialize_model(const std::vector<const RowMatrix*>& data, const Initializ
   params->obs_sd = observation_sd(*params, data, *posteriors, options.min_obs_sd);
   for (size_t n = 0; n < data.size(); ++n) (*posteriors)[n] = initial_posterior(*params, *data[n]);
 
-  assign_initial_states(*posteriors, params->emission_matrix().colwise().norm().transpose(), params->config.num_states,
-                        options, rng, posteriors);
+  assign_initial_states(*params, options, rng, posteriors);
   const TransitionLayout layout = params->layout();
   for (int s = 0; s < params->config.num_states; ++s) {
     Eigen::MatrixXd coefficients;

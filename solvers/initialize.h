@@ -20,6 +20,7 @@ struct InitializationOptions {
   int pca_iterations = 10;   // EM-PCA sweeps when entries are missing
   int kmeans_restarts = 5;
   int kmeans_iterations = 50;
+  int regression_iterations = 20;  // hard-EM sweeps over per-state autoregressions after k-means
 };
 
 // Fills params (already shaped by GenerativeParams::zeros) and one posterior per sequence.

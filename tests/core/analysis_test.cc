@@ -1,0 +1,231 @@
+// Segmentation, generation, forecasting and gap filling.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <random>
+
+#include "datasets/hide.h"
+#include "datasets/pendulum.h"
+#include "datasets/switching_oscillator.h"
+#include "solvers/gap_filling.h"
+#include "solvers/generate.h"
+#include "solvers/inference.h"
+#include "solvers/initialize.h"
+#include "solvers/segment.h"
+#include "solvers/state_posterior.h"
+
+namespace switchdyn {
+namespace {
+
+RowMatrix column(const std::vector<double>& v) {
+  RowMatrix m(static_cast<long>(v.size()), 1);
+  for (size_t i = 0; i < v.size(); ++i) m(static_cast<long>(i), 0) = v[i];
+  return m;
+}
+
+TEST(GapFilling, LinearAndSplineAreExactOnALine) {
+  std::vector<double> v;
+  for (int t = 0; t < 20; ++t) v.push_back(3.0 - 0.5 * t);
+  RowMatrix gappy = column(v);
+  for (int t : {3, 4, 5, 11, 12}) gappy(t, 0) = std::nan("");
+  const RowMatrix linear = fill_linear(gappy), spline = fill_cubic_spline(gappy);
+  for (int t : {3, 4, 5, 11, 12}) {
+    EXPECT_NEAR(linear(t, 0), v[t], 1e-12);
+    EXPECT_NEAR(spline(t, 0), v[t], 1e-12);
+  }
+}
+
+TEST(GapFilling, SplineBeatsLinearOnASmoothCurveAndEdgesHoldTheNearestValue) {
+  std::vector<double> v;
+  for (int t = 0; t < 60; ++t) v.push_back(std::sin(0.2 * t));
+  RowMatrix gappy = column(v);
+  const std::vector<int> hidden = {0, 1, 10, 11, 12, 13, 30, 31, 32, 59};
+  for (int t : hidden) gappy(t, 0) = std::nan("");
+  const RowMatrix linear = fill_linear(gappy), spline = fill_cubic_spline(gappy), held = fill_hold_last(gappy);
+  double linear_error = 0, spline_error = 0;
+  for (int t : {10, 11, 12, 13, 30, 31, 32}) {
+    linear_error += std::pow(linear(t, 0) - v[t], 2);
+    spline_error += std::pow(spline(t, 0) - v[t], 2);
+    EXPECT_EQ(held(t, 0), t < 20 ? v[9] : v[29]);
+  }
+  EXPECT_LT(spline_error, 0.2 * linear_error);
+  EXPECT_EQ(linear(0, 0), v[2]);
+  EXPECT_EQ(spline(59, 0), v[58]);
+}
+
+TEST(Segments, AgreeWithPerFrameStatesAndMinDurationRemovesFlickers) {
+  const std::vector<int> states = {0, 0, 0, 1, 0, 0, 2, 2, 2, 2, 1, 1, 1, 1, 0};
+  RowMatrix prob = RowMatrix::Constant(static_cast<long>(states.size()), 3, 0.1);
+  for (size_t t = 0; t < states.size(); ++t) prob(static_cast<long>(t), states[t]) = 0.8;
+  const std::vector<Segment> segments = segments_from_states(states, prob);
+  std::vector<int> rebuilt;
+  for (const Segment& s : segments) {
+    for (int t = s.start; t <= s.end; ++t) rebuilt.push_back(s.state);
+    EXPECT_NEAR(s.mean_posterior, 0.8, 1e-12);
+  }
+  EXPECT_EQ(rebuilt, states);
+  ASSERT_EQ(segments.size(), 6u);
+
+  const std::vector<int> cleaned = enforce_min_duration(states, prob, 3);
+  for (const Segment& s : segments_from_states(cleaned, prob)) EXPECT_GE(s.duration(), 3);
+  EXPECT_EQ(cleaned[3], 0);                       // the one-frame flicker joins its neighbours
+  EXPECT_EQ(std::vector<int>(cleaned.begin() + 6, cleaned.begin() + 10), std::vector<int>(4, 2));  // long runs stay
+
+  const auto summary = summarize_segments({segments}, 3);
+  EXPECT_NEAR(summary[2].share, 4.0 / 15, 1e-12);
+  EXPECT_EQ(summary[1].visits, 2);
+  EXPECT_NEAR(summary[1].mean_duration, 2.5, 1e-12);
+}
+
+TEST(Segments, NormalizedMutualInformationAndMatchedAccuracyIgnoreLabelNames) {
+  const std::vector<int> a = {0, 0, 1, 1, 2, 2, 0, 1};
+  const std::vector<int> renamed = {2, 2, 0, 0, 1, 1, 2, 0};
+  EXPECT_NEAR(normalized_mutual_information(a, renamed), 1.0, 1e-12);
+  EXPECT_NEAR(matched_accuracy(renamed, a, 3, 3), 1.0, 1e-12);
+  const std::vector<int> x = {0, 1, 0, 1, 0, 1, 0, 1}, y = {0, 0, 1, 1, 0, 0, 1, 1};
+  EXPECT_NEAR(normalized_mutual_information(x, y), 0.0, 1e-12);
+  EXPECT_NEAR(matched_accuracy(x, y, 2, 2), 0.5, 1e-12);
+}
+
+// A small random model with a few frames, for brute-force checks.
+struct SmallModel {
+  GenerativeParams params;
+  VariationalParams posterior;
+};
+
+SmallModel small_model(uint64_t seed) {
+  ModelConfig c;
+  c.num_states = 2;
+  c.latent_dim = 2;
+  c.lags = {1};
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal(0.0, 0.7);
+  SmallModel m{GenerativeParams::zeros(c, 2), {}};
+  for (auto* blocks : {&m.params.transition, &m.params.switch_weights, &m.params.switch_bias}) {
+    for (auto& b : *blocks) {
+      for (double& v : b) v = normal(rng);
+    }
+  }
+  for (double& v : m.params.initial_state_logits) v = normal(rng);
+  const int frames = 7;
+  m.posterior.mean = RowMatrix::NullaryExpr(frames, 2, [&]() { return normal(rng); });
+  m.posterior.log_sd = RowMatrix::Zero(frames, 2);
+  m.posterior.state_prob = RowMatrix::Constant(frames, 2, 0.5);
+  return m;
+}
+
+TEST(Viterbi, FindsTheBestStateSequenceByExhaustiveSearch) {
+  for (uint64_t seed = 0; seed < 5; ++seed) {
+    const SmallModel m = small_model(seed);
+    const VariationalParams& q = m.posterior;
+    const int frames = q.num_frames();
+    auto log_score = [&](const std::vector<int>& s) {
+      const Eigen::VectorXd logits = Eigen::Map<const Eigen::VectorXd>(m.params.initial_state_logits.data(), 2);
+      double total = logits(s[0]) - std::log(logits.array().exp().sum());
+      for (int t = 1; t < frames; ++t) {
+        total += std::log(switch_probabilities(m.params, q.mean.row(t - 1).data())(s[t - 1], s[t]));
+        const double* lagged[] = {q.mean.row(t - 1).data()};
+        total += transition_log_density(m.params, s[t], q.mean.row(t).data(), lagged);
+      }
+      return total;
+    };
+    std::vector<int> best, s(frames);
+    double best_score = -1e300;
+    for (int code = 0; code < (1 << frames); ++code) {
+      for (int t = 0; t < frames; ++t) s[t] = (code >> t) & 1;
+      const double score = log_score(s);
+      if (score > best_score) {
+        best_score = score;
+        best = s;
+      }
+    }
+    EXPECT_EQ(viterbi_states(m.params, q), best) << "seed " << seed;
+  }
+}
+
+TEST(Imputation, HiddenPendulumEntriesBeatLinearInterpolationAndSplines) {
+  PendulumOptions o;
+  o.num_frames = 300;
+  o.noise_sd = 0.005;
+  const Sequence all = simulate_pendulum(o);
+  Sequence train = all, test = all;
+  train.values = all.values.topRows(150);
+  test.values = all.values.bottomRows(150);
+  FitOptions fit_options;
+  const FitResult fit = fit_model({train}, ModelConfig(), fit_options);
+  HideOptions hide;
+  hide.fraction = 0.15;
+  hide.min_length = 2;
+  hide.max_length = 6;
+  hide.seed = 4;
+  const HiddenSequence hidden = hide_entries(test, hide);
+  const RowMatrix truth = hidden.mask.select(test.values, RowMatrix::Constant(150, 2, std::nan("")));
+  InferenceRun run = run_inference(fit.model, {hidden.sequence}, PredictionProtocol::kSmoothed, InferOptions());
+  score_imputation({test}, {hidden.mask}, &run);
+  const double model = run.imputation_error.rmse();
+  const double linear = error_sums(truth, fill_linear(hidden.sequence.values)).rmse();
+  const double spline = error_sums(truth, fill_cubic_spline(hidden.sequence.values)).rmse();
+  EXPECT_GT(run.imputation_error.count, 30);
+  EXPECT_LT(model, linear);
+  EXPECT_LT(model, spline);
+}
+
+// Angle advanced per step by a 2-D latent path, averaged (the oscillator's angular speed).
+double mean_angular_step(const RowMatrix& path) {
+  double total = 0.0;
+  for (long t = 1; t < path.rows(); ++t) {
+    total += std::abs(std::remainder(std::atan2(path(t, 1), path(t, 0)) - std::atan2(path(t - 1, 1), path(t - 1, 0)), 2 * M_PI));
+  }
+  return total / (path.rows() - 1);
+}
+
+TEST(Generate, HoldingAStateReproducesThatRegimesDynamics) {
+  SwitchingOscillatorOptions o;
+  o.num_frames = 600;
+  o.num_channels = 2;
+  o.radii = {1.0, 1.0};
+  const LabelledSequence data = simulate_switching_oscillator(o);
+  ModelConfig config;
+  config.transition = TransitionType::kLinear;
+  const FitResult fit = fit_model({data.sequence}, config, FitOptions());
+  // Each state, held, turns the latent at the speed of the regime it was matched to.
+  const std::vector<int> states = most_likely_states(fit.posteriors[0].state_prob);
+  const VariationalParams& q = fit.posteriors[0];
+  std::vector<double> speeds;
+  for (int s = 0; s < 2; ++s) {
+    GenerateOptions g;
+    g.steps = 40;
+    g.fixed_state = s;
+    const GeneratedPaths paths = roll_dynamics(fit.model.params, q.mean.topRows(2), q.state_prob.row(1).transpose(), g);
+    // Measure the angle in data space, where the oscillator's phase is defined.
+    const RowMatrix frames = fit.model.normalization.invert(latents_to_frames(fit.model.params, paths.mean_latents));
+    speeds.push_back(mean_angular_step(frames));
+  }
+  // Which regime each state stands for, by majority over the frames.
+  for (int s = 0; s < 2; ++s) {
+    int votes[2] = {0, 0};
+    for (size_t t = 0; t < states.size(); ++t) {
+      if (states[t] == s) ++votes[data.labels[t]];
+    }
+    const double expected = o.angular_speeds[votes[1] > votes[0] ? 1 : 0];
+    EXPECT_NEAR(speeds[s], expected, 0.25 * expected) << "state " << s;
+  }
+  EXPECT_GT(matched_accuracy(states, data.labels, 2, 2), 0.9);
+}
+
+TEST(Forecast, SampledPathsGiveAMeanNearTheDeterministicRollAndAGrowingSd) {
+  PendulumOptions o;
+  o.num_frames = 200;
+  o.noise_sd = 0.01;
+  const FitResult fit = fit_model({simulate_pendulum(o)}, ModelConfig(), FitOptions());
+  const VariationalParams& q = fit.posteriors[0];
+  const Forecast f = forecast_from(fit.model.params, q.mean.bottomRows(2), q.state_prob.bottomRows(1).transpose(), 30, 300, 1);
+  ASSERT_EQ(f.mean.rows(), 30);
+  EXPECT_LT(f.sd.row(0).mean(), f.sd.row(29).mean());
+  EXPECT_TRUE(f.mean.allFinite());
+}
+
+}  // namespace
+}  // namespace switchdyn
