@@ -15,11 +15,12 @@ LabelledSequence simulate_switching_oscillator(const SwitchingOscillatorOptions&
   if (o.num_frames < 2 || o.num_channels < 2 || o.min_duration < 1 || o.max_duration < o.min_duration) {
     throw InputError("switching oscillator: need >= 2 frames and channels and 1 <= min_duration <= max_duration");
   }
-  std::mt19937_64 rng(o.seed);
   std::normal_distribution<double> normal(0.0, 1.0);
-  std::uniform_int_distribution<int> duration(o.min_duration, o.max_duration);
+  std::mt19937_64 map_rng(o.map_seed);
   Eigen::MatrixXd map(o.num_channels, 2);
-  for (int r = 0; r < o.num_channels; ++r) map.row(r) << normal(rng), normal(rng);
+  for (int r = 0; r < o.num_channels; ++r) map.row(r) << normal(map_rng), normal(map_rng);
+  std::mt19937_64 rng(o.seed);
+  std::uniform_int_distribution<int> duration(o.min_duration, o.max_duration);
 
   LabelledSequence out;
   Sequence& s = out.sequence;

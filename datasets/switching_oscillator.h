@@ -19,7 +19,8 @@ struct SwitchingOscillatorOptions {
   int min_duration = 30;  // frames a regime is held, uniform in [min, max]
   int max_duration = 60;
   double noise_sd = 0.02;
-  uint64_t seed = 0;
+  uint64_t seed = 0;      // regime durations and noise
+  uint64_t map_seed = 0;  // the linear map into channels: equal across a train/test pair
 };
 
 struct LabelledSequence {

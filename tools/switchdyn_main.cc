@@ -11,6 +11,7 @@
 #include "tools/analysis_commands.h"
 #include "tools/arguments.h"
 #include "tools/commands.h"
+#include "tools/experiment_command.h"
 #include "tools/data_options.h"
 
 namespace {
@@ -35,6 +36,8 @@ usage:
   switchdyn impute   --model M --data PATH... --out DIR [--hide F ...]
                   fill missing entries (posterior mean and sd); with --hide, score against the
                   truth beside linear interpolation and cubic splines
+  switchdyn experiment --config FILE [--out FILE.md] [--seeds N] [--only NAME]
+                  the paper's tables: full model, ablations and baselines over seeds
   switchdyn convert --in FILE [--skeleton ASF] --out FILE.csv [data options]
                   write a motion file's joint/marker coordinates as CSV (<joint>_x,_y,_z)
   switchdyn demo  [--out DIR] [--frames T] [--noise SD] [--seed N] [--threads N]
@@ -71,7 +74,8 @@ int main(int argc, char** argv) {
     if (command == "generate") return switchdyn::run_generate(args);
     if (command == "forecast") return switchdyn::run_forecast(args);
     if (command == "impute") return switchdyn::run_impute(args);
-    std::fprintf(stderr, "switchdyn: unknown command '%s' (commands: fit, infer, segment, generate, forecast, impute, convert, demo; see --help)\n", command.c_str());
+    if (command == "experiment") return switchdyn::run_experiment(args);
+    std::fprintf(stderr, "switchdyn: unknown command '%s' (commands: fit, infer, segment, generate, forecast, impute, experiment, convert, demo; see --help)\n", command.c_str());
     return 2;
   } catch (const switchdyn::UsageError& e) {
     std::fprintf(stderr, "switchdyn %s: %s\n", command.c_str(), e.what());

@@ -44,7 +44,8 @@ TEST(MotionFile, ExpandsFoldersToSortedMotionFiles) {
   std::filesystem::remove_all(folder);
   std::filesystem::create_directories(folder);
   for (const char* name : {"b.c3d", "a.BVH", "notes.txt", "c.npy"}) testing_util::write_temp(std::string("motions/") + name, "");
-  const std::vector<std::string> files = expand_motion_paths({folder, shared_path("pendulum/pendulum.csv")});
+  const std::string single = testing_util::write_temp("single.csv", "x\n1\n");
+  const std::vector<std::string> files = expand_motion_paths({folder, single});
   ASSERT_EQ(files.size(), 4u);
   EXPECT_EQ(std::filesystem::path(files[0]).filename(), "a.BVH");
   EXPECT_EQ(std::filesystem::path(files[1]).filename(), "b.c3d");
@@ -55,17 +56,19 @@ TEST(MotionFile, ExpandsFoldersToSortedMotionFiles) {
   expect_input_error([&] { expand_motion_paths({folder}); }, {"holds no motion files"});
 }
 
-TEST(MotionFile, ConvertsLongFilesFast) {
+TEST(MotionFile, LoadsLongFilesWithTheirDefaultResampling) {
+  // Conversion speed is measured by the benchmark (bench/), not asserted here.
   SKIP_WITHOUT_SHARED("c3d/135_02.c3d");
   LoadOptions o;
   o.skeleton = shared_path("cmu_amc/49.asf");
-  for (const char* file : {"c3d/135_02.c3d", "cmu_amc/49_18.amc"}) {
-    const auto start = std::chrono::steady_clock::now();
-    const Sequence s = load_motion_file(shared_path(file), o);
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::printf("[ timing ] load_motion_file(%s): %.1f ms -> %d frames\n", file, 1e3 * seconds, s.num_frames());
-    EXPECT_LT(seconds, 1.0);
-  }
+  PreprocessReport report;
+  const Sequence c3d = load_motion_file(shared_path("c3d/135_02.c3d"), o, &report);
+  EXPECT_EQ(report.source_frames, 5202);
+  EXPECT_EQ(c3d.num_frames(), report.output_frames);
+  EXPECT_NEAR(c3d.frame_rate, 30.0, 1e-9);
+  const Sequence amc = load_motion_file(shared_path("cmu_amc/49_18.amc"), o, &report);
+  EXPECT_EQ(report.source_frames, 1102);
+  EXPECT_EQ(amc.num_frames(), (1102 + 3) / 4);
 }
 
 }  // namespace

@@ -1,0 +1,346 @@
+#include "tools/experiment_command.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "datasets/csv.h"
+#include "datasets/errors.h"
+#include "datasets/hide.h"
+#include "datasets/motion_file.h"
+#include "datasets/pendulum.h"
+#include "datasets/switching_oscillator.h"
+#include "solvers/gap_filling.h"
+#include "solvers/inference.h"
+#include "solvers/segment.h"
+#include "tools/arguments.h"
+
+namespace switchdyn {
+namespace fs = std::filesystem;
+namespace {
+
+// One [dataset] block of the config: "key value..." lines.
+struct DatasetSpec {
+  std::string name;
+  std::map<std::string, std::vector<std::string>> fields;
+  long line = 0;
+
+  bool has(const std::string& key) const { return fields.count(key) > 0; }
+  std::string text(const std::string& key, const std::string& fallback) const {
+    return has(key) ? fields.at(key).front() : fallback;
+  }
+  double number(const std::string& key, double fallback) const { return has(key) ? std::stod(fields.at(key).front()) : fallback; }
+};
+
+struct ExperimentConfig {
+  std::vector<uint64_t> seeds = {0, 1, 2};
+  std::vector<DatasetSpec> datasets;
+};
+
+ExperimentConfig read_config(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open the experiment config");
+  ExperimentConfig config;
+  const std::set<std::string> known = {"train", "test", "holdout", "states", "latent", "lags", "skeleton", "fps", "labels",
+                                       "simulate", "frames", "hide", "hide_gap", "joints", "root_relative"};
+  std::string line;
+  long number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const size_t hash = line.find('#');
+    if (hash != std::string::npos) line = line.substr(0, hash);
+    std::istringstream words(line);
+    std::string key;
+    if (!(words >> key)) continue;
+    if (key.front() == '[') {
+      const size_t open = line.find('['), close = line.rfind(']');
+      if (close == std::string::npos || close <= open + 1) {
+        throw InputError(located(path, number, "expected [name], found '" + line + "'"));
+      }
+      config.datasets.push_back({line.substr(open + 1, close - open - 1), {}, number});
+      continue;
+    }
+    std::vector<std::string> values;
+    for (std::string v; words >> v;) values.push_back(v);
+    if (values.empty()) throw InputError(located(path, number, "'" + key + "' needs a value"));
+    if (key == "seeds" && config.datasets.empty()) {
+      config.seeds.clear();
+      for (const std::string& v : values) config.seeds.push_back(std::stoull(v));
+      continue;
+    }
+    if (config.datasets.empty()) throw InputError(located(path, number, "'" + key + "' before the first [dataset]"));
+    if (!known.count(key)) throw InputError(located(path, number, "unknown key '" + key + "'"));
+    // Paths are relative to the config file's folder.
+    if (key == "train" || key == "test" || key == "skeleton") {
+      for (std::string& v : values) {
+        if (fs::path(v).is_relative()) v = (fs::path(path).parent_path() / v).lexically_normal().string();
+      }
+    }
+    config.datasets.back().fields[key] = values;
+  }
+  if (config.datasets.empty()) throw InputError(path + ": no [dataset] blocks");
+  return config;
+}
+
+struct Split {
+  std::vector<Sequence> train, test;
+  std::vector<std::vector<int>> test_labels;  // empty when unlabelled
+};
+
+std::vector<int> pendulum_labels(const Sequence& s) {
+  const Eigen::VectorXd v = pendulum_angular_velocity(s);
+  std::vector<int> labels;
+  for (long t = 0; t < v.size(); ++t) labels.push_back(v(t) > 0 ? 1 : 0);
+  return labels;
+}
+
+Sequence rows_of(const Sequence& s, int begin, int count, const std::string& suffix) {
+  Sequence out = s;
+  out.values = s.values.middleRows(begin, count);
+  out.name = s.name + suffix;
+  return out;
+}
+
+Split load_split(const DatasetSpec& d) {
+  Split split;
+  const std::string simulate = d.text("simulate", "");
+  if (simulate == "pendulum") {
+    PendulumOptions o;
+    o.num_frames = static_cast<int>(d.number("frames", 400));
+    const Sequence all = simulate_pendulum(o);
+    const int half = all.num_frames() / 2;
+    split.train = {rows_of(all, 0, half, "_train")};
+    split.test = {rows_of(all, half, all.num_frames() - half, "_test")};
+    split.test_labels = {pendulum_labels(split.test[0])};
+    return split;
+  }
+  if (simulate == "oscillator") {
+    SwitchingOscillatorOptions o;
+    o.num_frames = static_cast<int>(d.number("frames", 600));
+    o.seed = 1;
+    const LabelledSequence train = simulate_switching_oscillator(o);
+    o.seed = 2;
+    const LabelledSequence test = simulate_switching_oscillator(o);
+    split.train = {train.sequence};
+    split.test = {test.sequence};
+    split.test_labels = {test.labels};
+    return split;
+  }
+  if (!simulate.empty()) throw InputError("[" + d.name + "] simulate: expected pendulum or oscillator, got '" + simulate + "'");
+  LoadOptions load;
+  load.skeleton = d.text("skeleton", "");
+  load.preprocess.fps = d.number("fps", 0.0);
+  if (d.has("joints")) {
+    std::stringstream list(d.text("joints", ""));
+    for (std::string j; std::getline(list, j, ',');) load.preprocess.keep.push_back(j);
+  }
+  load.preprocess.root_relative = d.text("root_relative", "no") == "yes";
+  if (!d.has("train")) throw InputError("[" + d.name + "] needs train paths or simulate");
+  for (const std::string& p : expand_motion_paths(d.fields.at("train"))) split.train.push_back(load_motion_file(p, load));
+  if (d.has("test")) {
+    for (const std::string& p : expand_motion_paths(d.fields.at("test"))) split.test.push_back(load_motion_file(p, load));
+  } else {
+    // No test files: the last `holdout` fraction of each sequence is the test data.
+    const double holdout = d.number("holdout", 0.3);
+    std::vector<Sequence> whole = split.train;
+    split.train.clear();
+    for (const Sequence& s : whole) {
+      const int test_frames = std::max(3, static_cast<int>(s.num_frames() * holdout));
+      split.train.push_back(rows_of(s, 0, s.num_frames() - test_frames, ""));
+      split.test.push_back(rows_of(s, s.num_frames() - test_frames, test_frames, ""));
+    }
+  }
+  if (d.text("labels", "") == "pendulum") {
+    for (const Sequence& s : split.test) split.test_labels.push_back(pendulum_labels(s));
+  }
+  return split;
+}
+
+struct Variant {
+  std::string name;
+  ModelConfig config;
+};
+
+std::vector<Variant> variants_for(const DatasetSpec& d) {
+  ModelConfig full;
+  full.num_states = static_cast<int>(d.number("states", 2));
+  full.latent_dim = static_cast<int>(d.number("latent", 2));
+  full.lags = parse_lags(d.text("lags", "1,2"));
+  std::vector<Variant> out = {{"full model (gated, recurrent)", full}};
+  Variant mlp{"Table 1 network (mlp)", full};
+  mlp.config.transition = TransitionType::kMlp;
+  out.push_back(mlp);
+  Variant no_switch{"w/o switching (S=1)", full};
+  no_switch.config.num_states = 1;
+  out.push_back(no_switch);
+  Variant first_order{"lags {1}", full};
+  first_order.config.lags = {1};
+  out.push_back(first_order);
+  Variant rslds{"linear, recurrent (rSLDS-like)", full};
+  rslds.config.transition = TransitionType::kLinear;
+  out.push_back(rslds);
+  Variant slds{"linear, non-recurrent (SLDS-like)", rslds.config};
+  slds.name = "linear, non-recurrent (SLDS-like)";
+  slds.config.switching = SwitchType::kNonRecurrent;
+  out.push_back(slds);
+  return out;
+}
+
+struct Scores {
+  std::vector<double> nrmse, latent_nrmse, fit_seconds, accuracy, nmi;
+};
+
+std::string median_range(std::vector<double> v, const char* format) {
+  if (v.empty()) return "–";
+  std::sort(v.begin(), v.end());
+  char buffer[96], lo[32], hi[32], mid[32];
+  std::snprintf(mid, sizeof mid, format, v[v.size() / 2]);
+  std::snprintf(lo, sizeof lo, format, v.front());
+  std::snprintf(hi, sizeof hi, format, v.back());
+  std::snprintf(buffer, sizeof buffer, "%s (%s–%s)", mid, lo, hi);
+  return buffer;
+}
+
+std::string run_dataset(const DatasetSpec& d, const std::vector<uint64_t>& seeds) {
+  const Split split = load_split(d);
+  std::ostringstream out;
+  long train_frames = 0, test_frames = 0;
+  for (const auto& s : split.train) train_frames += s.num_frames();
+  for (const auto& s : split.test) test_frames += s.num_frames();
+  out << "### " << d.name << "\n\n" << split.train.size() << " training sequences (" << train_frames << " frames), "
+      << split.test.size() << " test sequences (" << test_frames << " frames), D = " << split.train.front().num_channels()
+      << "; seeds " << seeds.size() << ". Test one-step NRMSE % (smoothed protocol): median (range).\n\n";
+  const bool labelled = !split.test_labels.empty();
+  out << "| model | NRMSE (residual-carry) | NRMSE (paper's W z^ + b) | fit s |" << (labelled ? " state accuracy | NMI |" : "")
+      << "\n|---|---|---|---|" << (labelled ? "---|---|" : "") << "\n";
+  ErrorSums persistence;
+  for (const Variant& v : variants_for(d)) {
+    Scores scores;
+    for (uint64_t seed : seeds) {
+      FitOptions options;
+      options.seed = seed;
+      const auto start = std::chrono::steady_clock::now();
+      const FitResult fit = fit_model(split.train, v.config, options);
+      scores.fit_seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+      InferOptions infer;
+      infer.seed = seed;
+      const InferenceRun run = run_inference(fit.model, split.test, PredictionProtocol::kSmoothed, infer);
+      scores.nrmse.push_back(run.carry_prediction_error.nrmse_percent());
+      scores.latent_nrmse.push_back(run.latent_prediction_error.nrmse_percent());
+      persistence = run.persistence_error;
+      if (labelled) {
+        std::vector<int> states, truth;
+        for (size_t n = 0; n < run.sequences.size(); ++n) {
+          const std::vector<int> s = most_likely_states(run.sequences[n].posterior.state_prob);
+          states.insert(states.end(), s.begin(), s.end());
+          truth.insert(truth.end(), split.test_labels[n].begin(), split.test_labels[n].end());
+        }
+        const int labels = *std::max_element(truth.begin(), truth.end()) + 1;
+        scores.accuracy.push_back(matched_accuracy(states, truth, v.config.num_states, labels));
+        scores.nmi.push_back(normalized_mutual_information(states, truth));
+      }
+      std::fprintf(stderr, "[%s] %s seed %llu: NRMSE %.3f (latent %.3f), fit %.2f s\n", d.name.c_str(), v.name.c_str(),
+                   static_cast<unsigned long long>(seed), scores.nrmse.back(), scores.latent_nrmse.back(),
+                   scores.fit_seconds.back());
+    }
+    out << "| " << v.name << " (S=" << v.config.num_states << ", K=" << v.config.latent_dim << ", lags {"
+        << format_lags(v.config.lags) << "}) | " << median_range(scores.nrmse, "%.2f") << " | "
+        << median_range(scores.latent_nrmse, "%.2f") << " | " << median_range(scores.fit_seconds, "%.2f") << " |";
+    if (labelled) out << " " << median_range(scores.accuracy, "%.3f") << " | " << median_range(scores.nmi, "%.3f") << " |";
+    out << "\n";
+  }
+  char line[160];
+  std::snprintf(line, sizeof line, "| persistence x^_t = x_{t-1} | %.2f | %.2f | – |%s\n", persistence.nrmse_percent(),
+                persistence.nrmse_percent(), labelled ? " – | – |" : "");
+  out << line << "\n";
+  return out.str();
+}
+
+std::string run_imputation(const DatasetSpec& d, const std::vector<uint64_t>& seeds) {
+  LoadOptions load;
+  load.preprocess.fps = d.number("fps", 0.0);
+  std::vector<Sequence> data;
+  for (const std::string& p : expand_motion_paths(d.fields.at("train"))) data.push_back(load_motion_file(p, load));
+  std::vector<double> gap;
+  if (d.has("hide_gap")) {
+    for (const std::string& v : d.fields.at("hide_gap")) gap.push_back(std::stod(v));
+  }
+  if (gap.size() != 2) gap = {0.1, 1.0};
+  std::ostringstream out;
+  out << "### " << d.name << " (imputation)\n\nThe recording with its real gaps (" << 100 * missing_fraction(data.front())
+      << "% missing), a further " << 100 * d.number("hide", 0.1) << "% of the observed entries hidden in whole-marker gaps of "
+      << gap[0] << "–" << gap[1] << " s; the model is fitted to the gappy data and fills the hidden entries. RMSE on the "
+      << "hidden entries, in the data's units:\n\n| method | RMSE median (range) | fit s |\n|---|---|---|\n";
+  ModelConfig config;
+  config.num_states = static_cast<int>(d.number("states", 2));
+  config.latent_dim = static_cast<int>(d.number("latent", 8));
+  config.lags = parse_lags(d.text("lags", "1,2"));
+  Scores model, linear, spline;
+  for (uint64_t seed : seeds) {
+    std::vector<Sequence> hidden_data;
+    std::vector<HiddenMask> masks;
+    for (const Sequence& s : data) {
+      HideOptions h;
+      h.fraction = d.number("hide", 0.1);
+      h.seed = seed;
+      h.min_length = std::max(1, static_cast<int>(gap[0] * s.frame_rate));
+      h.max_length = std::max(h.min_length, static_cast<int>(gap[1] * s.frame_rate));
+      HiddenSequence hidden = hide_entries(s, h);
+      hidden_data.push_back(hidden.sequence);
+      masks.push_back(hidden.mask);
+    }
+    FitOptions options;
+    options.seed = seed;
+    const auto start = std::chrono::steady_clock::now();
+    const FitResult fit = fit_model(hidden_data, config, options);
+    model.fit_seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    ErrorSums m, l, c;
+    for (size_t n = 0; n < data.size(); ++n) {
+      const RowMatrix truth = masks[n].select(data[n].values, RowMatrix::Constant(masks[n].rows(), masks[n].cols(), std::nan("")));
+      const RowMatrix recon = fit.model.normalization.invert(reconstruct(fit.model.params, fit.posteriors[n]).mean);
+      m += error_sums(truth, recon);
+      l += error_sums(truth, fill_linear(hidden_data[n].values));
+      c += error_sums(truth, fill_cubic_spline(hidden_data[n].values));
+    }
+    model.nrmse.push_back(m.rmse());
+    linear.nrmse.push_back(l.rmse());
+    spline.nrmse.push_back(c.rmse());
+    std::fprintf(stderr, "[%s] seed %llu: model %.4g, linear %.4g, spline %.4g (fit %.1f s)\n", d.name.c_str(),
+                 static_cast<unsigned long long>(seed), m.rmse(), l.rmse(), c.rmse(), model.fit_seconds.back());
+  }
+  out << "| switchdyn (S=" << config.num_states << ", K=" << config.latent_dim << ", lags {" << format_lags(config.lags)
+      << "}) | " << median_range(model.nrmse, "%.4g") << " | " << median_range(model.fit_seconds, "%.1f") << " |\n";
+  out << "| linear interpolation | " << median_range(linear.nrmse, "%.4g") << " | – |\n";
+  out << "| cubic spline | " << median_range(spline.nrmse, "%.4g") << " | – |\n\n";
+  return out.str();
+}
+
+}  // namespace
+
+int run_experiment(const std::vector<std::string>& args) {
+  const Arguments a(args, {"--config", "--out", "--seeds", "--only"}, {});
+  const std::string config_path = a.text("--config");
+  const std::string out = a.text_or("--out", "experiment.md");
+  ExperimentConfig config = read_config(config_path);
+  if (a.has("--seeds")) {
+    config.seeds.clear();
+    for (long s = 0; s < a.integer_or("--seeds", 3, 1, 1000); ++s) config.seeds.push_back(static_cast<uint64_t>(s));
+  }
+  std::ostringstream report;
+  report << "## switchdyn experiment\n\nMade by `switchdyn experiment --config " << config_path << "` (switchdyn "
+         << library_version() << ").\n\n";
+  for (const DatasetSpec& d : config.datasets) {
+    if (a.has("--only") && d.name != a.text("--only")) continue;
+    report << (d.has("hide") ? run_imputation(d, config.seeds) : run_dataset(d, config.seeds));
+  }
+  write_file_atomically(out, report.str());
+  std::fputs(report.str().c_str(), stdout);
+  return 0;
+}
+
+}  // namespace switchdyn
