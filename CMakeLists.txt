@@ -20,6 +20,9 @@ endif()
 
 find_package(Ceres REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
+# cairo draws the figures of `switchdyn plot` (PNG and SVG); Debian: libcairo2-dev.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(Cairo REQUIRED IMPORTED_TARGET cairo)
 
 # One library: datasets/ reads and writes data, ceres_model/ holds parameter blocks and
 # cost functors, solvers/ drives fitting, inference and prediction.
@@ -37,6 +40,7 @@ target_compile_definitions(switchdyn PRIVATE SWITCHDYN_VERSION="${PROJECT_VERSIO
 add_subdirectory(datasets)
 add_subdirectory(ceres_model)
 add_subdirectory(solvers)
+add_subdirectory(plots)
 add_subdirectory(tools)
 
 if(SWITCHDYN_BUILD_TESTS)

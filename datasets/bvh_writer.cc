@@ -162,16 +162,32 @@ BvhRigMotion parse_bvh_rig(const std::string& text, const std::string& file) {
 BvhRigMotion read_bvh_rig(const std::string& path) { return parse_bvh_rig(read_file_bytes(path), path); }
 
 BvhRig rig_from_asf(const AsfSkeleton& skeleton) {
+  // An Acclaim bone turns about its own start, so sibling bones move independently; a BVH
+  // joint moves all its children together. Where a joint has several child bones, each gets a
+  // zero-length joint of its own at the start ("<bone>_base") to carry its rotation.
+  std::vector<int> child_bones(skeleton.bones.size() + 1, 0);
+  for (const AsfBone& bone : skeleton.bones) ++child_bones[bone.parent + 1];
   BvhRig rig;
   BvhRigJoint root;
   root.name = "root";
   rig.joints.push_back(root);
-  for (const AsfBone& bone : skeleton.bones) {
+  std::vector<int> joint_of(skeleton.bones.size() + 1, 0);  // skeleton joint (root, bones) -> rig joint
+  for (size_t b = 0; b < skeleton.bones.size(); ++b) {
+    const AsfBone& bone = skeleton.bones[b];
+    int parent = joint_of[bone.parent + 1];
+    if (child_bones[bone.parent + 1] > 1) {
+      BvhRigJoint base;
+      base.name = bone.name + "_base";
+      base.parent = parent;
+      rig.joints.push_back(base);
+      parent = static_cast<int>(rig.joints.size()) - 1;
+    }
     BvhRigJoint joint;
     joint.name = bone.name;
-    joint.parent = bone.parent + 1;  // bones[-1] is the root
+    joint.parent = parent;
     joint.offset = bone.direction * bone.length;
     rig.joints.push_back(joint);
+    joint_of[b + 1] = static_cast<int>(rig.joints.size()) - 1;
   }
   return rig;
 }
@@ -385,10 +401,27 @@ std::string format_bvh(const BvhExport& m) {
   std::snprintf(buffer, sizeof buffer, "MOTION\nFrames: %ld\nFrame Time: %.7f\n", static_cast<long>(m.channels.rows()),
                 m.frame_rate > 0 ? 1.0 / m.frame_rate : 1.0 / 30.0);
   out += buffer;
+  // Channels are stored in rig order; the file lists them in hierarchy (depth-first) order,
+  // which differs when the rig's parents-before-children order is not depth-first (ASF).
+  std::vector<int> first_channel(n, -1), depth_first;
+  for (int j = 0, c = 0; j < n; ++j) {
+    if (rig.joints[j].end_site) continue;
+    first_channel[j] = c;
+    c += j == 0 ? 6 : 3;
+  }
+  std::function<void(int)> visit = [&](int j) {
+    if (!rig.joints[j].end_site) depth_first.push_back(j);
+    for (int c : children[j]) visit(c);
+  };
+  visit(0);
   for (long t = 0; t < m.channels.rows(); ++t) {
-    for (long c = 0; c < m.channels.cols(); ++c) {
-      std::snprintf(buffer, sizeof buffer, c ? " %.6f" : "%.6f", m.channels(t, c));
-      out += buffer;
+    bool first = true;
+    for (int j : depth_first) {
+      for (int k = 0; k < (j == 0 ? 6 : 3); ++k) {
+        std::snprintf(buffer, sizeof buffer, first ? "%.6f" : " %.6f", m.channels(t, first_channel[j] + k));
+        out += buffer;
+        first = false;
+      }
     }
     out += "\n";
   }

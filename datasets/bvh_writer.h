@@ -53,7 +53,9 @@ BvhRigMotion read_bvh_rig(const std::string& path);
 BvhRigMotion parse_bvh_rig(const std::string& text, const std::string& file);
 
 // The rig of an ASF skeleton, joints named as read_amc names them: "root" and the end point of
-// each bone (a bone's joint sits where it ends), rest offsets = direction x length.
+// each bone (a bone's joint sits where it ends), rest offsets = direction x length; a joint
+// with several child bones gets a zero-length "<bone>_base" joint per child, since Acclaim
+// bones turn independently of their siblings.
 BvhRig rig_from_asf(const AsfSkeleton& skeleton);
 
 // World rotations from local ones (G_j = G_parent L_j).

@@ -6,7 +6,12 @@ packages=(
   build-essential cmake
   libceres-dev libeigen3-dev libgoogle-glog-dev libgflags-dev libgtest-dev libbenchmark-dev
   clang-14 libclang-rt-14-dev   # libFuzzer targets of the readers
+  pkg-config libcairo2-dev zlib1g-dev   # figures of `switchdyn plot` (PNG/SVG) and their tests
+  chromium chromium-driver      # the viewer's browser test (headless)
 )
+# Node for the browser test (playwright-core is installed by tests/viz/install_node_deps.sh into
+# the build folder). A Node that came with npm from elsewhere is kept as it is.
+command -v npm >/dev/null 2>&1 || packages+=(nodejs npm)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

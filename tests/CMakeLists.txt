@@ -16,6 +16,9 @@ add_subdirectory(core)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/datasets/CMakeLists.txt)
   add_subdirectory(datasets)
 endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/viz/CMakeLists.txt)
+  add_subdirectory(viz)
+endif()
 
 # find_package(switchdyn) from a separate project against an installed copy.
 add_test(NAME installed_package_consumer

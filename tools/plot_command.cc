@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <memory>
+#include <set>
 
 #include "datasets/csv.h"
 #include "datasets/errors.h"
@@ -29,7 +31,8 @@ const char* const kPlotUsage = R"(  switchdyn plot segmentation --states P [P...
   switchdyn plot generated --generated FILE... --out FILE [--channels A,B] [--plane | --time] [--file-states 0,1,..]
                   per-file (e.g. per-state) trajectories of `generate` output
   switchdyn plot all --model M --infer DIR --data PATH... [data options] --out DIR [--history FILE.csv]
-                  [--generated FILE...] [--labels FILE...] [--format png|svg]   every figure that applies
+                  [--generated FILE...] [--labels FILE...] [--format png|svg]   every figure that applies,
+                  and DIR/viewer_NAME.html (switchdyn view) for each sequence
 )";
 
 namespace {
@@ -93,21 +96,29 @@ void write_segmentation(const std::vector<std::string>& state_paths, const std::
   std::printf("wrote %s (%zu sequences)\n", out.c_str(), files.size());
 }
 
-// Up to `count` channels with the largest variance (the ones worth looking at).
+// Up to `count` channels that move the most: largest variance about a straight-line trend (so a
+// walk's steady travel does not outrank its swinging limbs).
 std::vector<std::string> liveliest_channels(const Sequence& s, size_t count) {
   std::vector<std::pair<double, int>> spread;
   for (int c = 0; c < s.num_channels(); ++c) {
-    double sum = 0, sum2 = 0;
-    long n = 0;
+    // Least-squares line through the observed values, then the variance of what is left.
+    double n = 0, st = 0, sv = 0, stt = 0, stv = 0;
     for (long t = 0; t < s.num_frames(); ++t) {
       const double v = s.values(t, c);
-      if (std::isfinite(v)) {
-        sum += v;
-        sum2 += v * v;
-        ++n;
-      }
+      if (!std::isfinite(v)) continue;
+      n += 1; st += t; sv += v; stt += double(t) * t; stv += t * v;
     }
-    spread.emplace_back(n ? sum2 / n - (sum / n) * (sum / n) : 0.0, c);
+    double residual = 0;
+    if (n > 1) {
+      const double slope = (n * stt - st * st) > 0 ? (n * stv - st * sv) / (n * stt - st * st) : 0.0;
+      const double intercept = (sv - slope * st) / n;
+      for (long t = 0; t < s.num_frames(); ++t) {
+        const double v = s.values(t, c);
+        if (std::isfinite(v)) residual += (v - intercept - slope * t) * (v - intercept - slope * t);
+      }
+      residual /= n;
+    }
+    spread.emplace_back(residual, c);
   }
   std::stable_sort(spread.begin(), spread.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
   std::vector<int> picked;
@@ -256,6 +267,22 @@ int plot_all(const Arguments& a) {
                 model.config().latent_dim);
   }
   if (a.has("--generated")) write_generated(a.list("--generated"), {}, 0, {}, out + "/generated" + ext);
+  // And the viewer page of each sequence, with the same data options.
+  for (const std::string& folder : folders) {
+    const std::string name = std::filesystem::path(folder).filename().string();
+    std::vector<std::string> view_args = {"--model", a.text("--model"), "--infer", folder, "--out", out + "/viewer_" + name + ".html"};
+    for (const std::string& option : data_valued_options()) {
+      if (!a.has(option)) continue;
+      view_args.push_back(option);
+      for (const std::string& v : a.list(option)) view_args.push_back(v);
+    }
+    for (const std::string& flag : data_flag_options()) if (a.has(flag)) view_args.push_back(flag);
+    if (a.has("--generated")) {
+      view_args.push_back("--generated");
+      for (const std::string& g : a.list("--generated")) view_args.push_back(g);
+    }
+    run_view(view_args);
+  }
   return 0;
 }
 
@@ -269,17 +296,17 @@ int run_plot(const std::vector<std::string>& args) {
   const std::vector<std::string> rest(args.begin() + 1, args.end());
   if (kind == "segmentation") {
     const Arguments a(rest, {"--states", "--labels", "--model", "--fps", "--title", "--width", "--out"}, {});
+    if (!a.has("--states")) throw UsageError("--states: required (states.csv files or infer output folders)");
     std::unique_ptr<Model> model;
     if (a.has("--model")) model = std::make_unique<Model>(load_model(a.text("--model")));
     write_segmentation(a.list("--states"), a.list("--labels"), states_frame_rate(a, model.get()), a.text_or("--title", "Segmentation"),
                        static_cast<int>(a.integer_or("--width", 1000, 300, 8000)), a.text("--out"));
-    if (!a.has("--states")) throw UsageError("--states: required");
     return 0;
   }
   if (kind == "prediction") {
     const Arguments a(rest, merged({"--infer", "--model", "--channels", "--band", "--sequence", "--out"}, data_valued_options()),
                       data_flag_options());
-    image_format_for(a.text("--out"));
+    require_image_path(a.text("--out"));
     std::unique_ptr<Model> model;
     if (a.has("--model")) model = std::make_unique<Model>(load_model(a.text("--model")));
     const std::vector<std::string> folders = infer_folders(a.text("--infer"));
@@ -302,14 +329,14 @@ int run_plot(const std::vector<std::string>& args) {
   }
   if (kind == "elbo") {
     const Arguments a(rest, {"--history", "--out", "--title"}, {});
-    image_format_for(a.text("--out"));
+    require_image_path(a.text("--out"));
     draw_fit_history(read_fit_history(a.text("--history")), a.text_or("--title", "Fit: ELBO per round"), a.text("--out"));
     std::printf("wrote %s\n", a.text("--out").c_str());
     return 0;
   }
   if (kind == "flow") {
     const Arguments a(rest, {"--model", "--infer", "--out", "--grid", "--steps", "--rollouts", "--sequence"}, {});
-    image_format_for(a.text("--out"));
+    require_image_path(a.text("--out"));
     const Model model = load_model(a.text("--model"));
     std::vector<std::string> folders = infer_folders(a.text("--infer"));
     std::string folder = folders[0];
@@ -319,7 +346,7 @@ int run_plot(const std::vector<std::string>& args) {
   }
   if (kind == "generated") {
     const Arguments a(rest, {"--generated", "--out", "--channels", "--file-states", "--title"}, {"--plane", "--time"});
-    image_format_for(a.text("--out"));
+    require_image_path(a.text("--out"));
     if (a.has("--plane") && a.has("--time")) throw UsageError("--plane and --time exclude each other");
     write_generated(a.list("--generated"), a.has("--channels") ? split_commas(a.text("--channels")) : std::vector<std::string>{},
                     a.has("--plane") ? 1 : a.has("--time") ? -1 : 0, integer_list(a, "--file-states"), a.text("--out"));

@@ -13,6 +13,7 @@
 #include "tools/commands.h"
 #include "tools/experiment_command.h"
 #include "tools/data_options.h"
+#include "tools/viz_commands.h"
 
 namespace {
 
@@ -42,7 +43,10 @@ usage:
                   write a motion file's joint/marker coordinates as CSV (<joint>_x,_y,_z)
   switchdyn demo  [--out DIR] [--frames T] [--noise SD] [--seed N] [--threads N]
                   simulate a pendulum, fit its first half, predict its second half
-
+)" R"(
+figures, viewer and BVH export (docs/visualisation.md):
+)";
+constexpr const char* kUsageRest = R"(
 PATH is a motion file (.bvh, .amc with --skeleton, .c3d, .csv, .npy) or a folder of them; each
 file is one sequence named by its file stem. A CSV has a header row of column names and one
 row per frame; an empty cell or NaN is a missing value.
@@ -53,6 +57,9 @@ row per frame; an empty cell or NaN is a missing value.
 int main(int argc, char** argv) {
   if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "help")) {
     std::fputs(kUsage, argc < 2 ? stderr : stdout);
+    for (const char* part : {switchdyn::kPlotUsage, switchdyn::kViewUsage, switchdyn::kExportBvhUsage, kUsageRest}) {
+      std::fputs(part, argc < 2 ? stderr : stdout);
+    }
     std::fputs(switchdyn::kDataOptionsUsage, argc < 2 ? stderr : stdout);
     return argc < 2 ? 2 : 0;
   }
@@ -61,6 +68,9 @@ int main(int argc, char** argv) {
   for (const std::string& arg : args) {
     if (arg == "--help" || arg == "-h") {
       std::fputs(kUsage, stdout);
+      for (const char* part : {switchdyn::kPlotUsage, switchdyn::kViewUsage, switchdyn::kExportBvhUsage, kUsageRest}) {
+        std::fputs(part, stdout);
+      }
       std::fputs(switchdyn::kDataOptionsUsage, stdout);
       return 0;
     }
@@ -75,7 +85,10 @@ int main(int argc, char** argv) {
     if (command == "forecast") return switchdyn::run_forecast(args);
     if (command == "impute") return switchdyn::run_impute(args);
     if (command == "experiment") return switchdyn::run_experiment(args);
-    std::fprintf(stderr, "switchdyn: unknown command '%s' (commands: fit, infer, segment, generate, forecast, impute, experiment, convert, demo; see --help)\n", command.c_str());
+    if (command == "plot") return switchdyn::run_plot(args);
+    if (command == "view") return switchdyn::run_view(args);
+    if (command == "export-bvh") return switchdyn::run_export_bvh(args);
+    std::fprintf(stderr, "switchdyn: unknown command '%s' (commands: fit, infer, segment, generate, forecast, impute, convert, demo, plot, view, export-bvh; see --help)\n", command.c_str());
     return 2;
   } catch (const switchdyn::UsageError& e) {
     std::fprintf(stderr, "switchdyn %s: %s\n", command.c_str(), e.what());
