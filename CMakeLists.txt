@@ -42,6 +42,7 @@ add_subdirectory(ceres_model)
 add_subdirectory(solvers)
 add_subdirectory(plots)
 add_subdirectory(tools)
+add_subdirectory(bench)
 
 if(SWITCHDYN_BUILD_TESTS)
   enable_testing()

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <set>
 
+#include <Eigen/Dense>
+
 #include "ceres_model/categorical_kl_cost.h"
 #include "ceres_model/gaussian_kl_cost.h"
 #include "ceres_model/reconstruction_cost.h"
@@ -143,6 +145,222 @@ int ElboProblem::num_variational_parameters() const {
   int n = 0;
   for (double* block : variational_blocks_) n += problem_->ParameterBlockSize(block);
   return n;
+}
+
+}  // namespace switchdyn
+
+namespace switchdyn {
+namespace {
+
+ceres::Problem::Options unowned_problem_options() {
+  ceres::Problem::Options options;
+  options.enable_fast_removal = false;
+  return options;
+}
+
+int frames_end(const SequenceTerms& terms) { return terms.end < 0 ? terms.posterior->num_frames() : terms.end; }
+
+}  // namespace
+
+VariationalProblem::VariationalProblem(GenerativeParams* params, const SequenceTerms& terms,
+                                       const ElboProblemOptions& options)
+    : params_(params), terms_(terms), end_(frames_end(terms)), projections_(*terms.data, params->config.latent_dim) {
+  problem_ = std::make_unique<ceres::Problem>(unowned_problem_options());
+  const ModelConfig& config = params_->config;
+  const int k = config.latent_dim, s = config.num_states;
+  VariationalParams& q = *terms.posterior;
+  const TransitionLayout layout = params_->layout();
+  refresh_emission();
+  for (int t = terms.first_free; t < end_; ++t) {
+    double* mean = q.mean.row(t).data();
+    double* log_sd = q.log_sd.row(t).data();
+    if (!terms.data->row(t).array().isNaN().all()) {
+      const double* noise = options.sampled_reconstruction ? terms.noise->row(t).data() : nullptr;
+      problem_->AddResidualBlock(new FrameReconstructionCost(projections_, t, k, noise), nullptr, mean, log_sd);
+    }
+    if (t < config.max_lag()) {
+      problem_->AddResidualBlock(InitialLatentKlCost::Create(k, options.kl_weight), nullptr, mean, log_sd,
+                                 params_->initial_latent[t].data());
+    } else {
+      std::vector<const double*> lag_noise;
+      std::vector<double*> blocks = {mean, log_sd};
+      for (int lag : config.lags) {
+        lag_noise.push_back(terms.noise->row(t - lag).data());
+        blocks.push_back(q.mean.row(t - lag).data());
+        blocks.push_back(q.log_sd.row(t - lag).data());
+      }
+      for (int state = 0; state < s; ++state) {
+        std::vector<double*> state_blocks = blocks;
+        state_blocks.push_back(params_->transition[state].data());
+        problem_->AddResidualBlock(new TransitionKlCost(layout, lag_noise, &q.state_prob(t, state), options.kl_weight),
+                                   nullptr, state_blocks);
+      }
+    }
+    // Only the recurrent switch depends on z; the other categorical terms are constant here.
+    if (s > 1 && t > 0 && config.switching == SwitchType::kRecurrent) {
+      for (int from = 0; from < s; ++from) {
+        problem_->AddResidualBlock(RecurrentStateKlCost::Create(s, k, terms.noise->row(t - 1).data(), &q.state_prob(t, 0),
+                                                                &q.state_prob(t - 1, from), options.kl_weight),
+                                   nullptr, q.mean.row(t - 1).data(), q.log_sd.row(t - 1).data(),
+                                   params_->switch_weights[from].data(), params_->switch_bias[from].data());
+      }
+    }
+  }
+  // Everything but this sequence's free frames is held.
+  std::set<const double*> free_blocks;
+  for (int t = terms.first_free; t < end_; ++t) {
+    free_blocks.insert(q.mean.row(t).data());
+    free_blocks.insert(q.log_sd.row(t).data());
+  }
+  std::vector<double*> blocks;
+  problem_->GetParameterBlocks(&blocks);
+  for (double* block : blocks) {
+    if (!free_blocks.count(block)) problem_->SetParameterBlockConstant(block);
+  }
+}
+
+void VariationalProblem::refresh_emission() {
+  projections_.update(params_->emission_matrix(), params_->emission_bias(), params_->obs_sd);
+}
+
+GenerativeProblems::GenerativeProblems(GenerativeParams* params, const std::vector<SequenceTerms>& sequences,
+                                       const ElboProblemOptions& options)
+    : params_(params), options_(options) {
+  const ModelConfig& config = params_->config;
+  const int k = config.latent_dim, s = config.num_states;
+  const TransitionLayout layout = params_->layout();
+  // Transition weights of each state: that state's KL terms, q_t(s) KL(q(z_t) || p(z_t | s)).
+  for (int state = 0; state < s; ++state) {
+    ceres::Problem* problem = add_problem();
+    for (const SequenceTerms& terms : sequences) {
+      VariationalParams& q = *terms.posterior;
+      for (int t = std::max(terms.first_free, config.max_lag()); t < frames_end(terms); ++t) {
+        std::vector<const double*> lag_noise;
+        std::vector<double*> blocks = {q.mean.row(t).data(), q.log_sd.row(t).data()};
+        for (int lag : config.lags) {
+          lag_noise.push_back(terms.noise->row(t - lag).data());
+          blocks.push_back(q.mean.row(t - lag).data());
+          blocks.push_back(q.log_sd.row(t - lag).data());
+        }
+        blocks.push_back(params_->transition[state].data());
+        problem->AddResidualBlock(new TransitionKlCost(layout, lag_noise, &q.state_prob(t, state), options_.kl_weight),
+                                  nullptr, blocks);
+      }
+      hold_variational(problem, terms);
+    }
+  }
+  // Switching parameters of each previous state s': q_{t-1}(s') KL(q_t || p(s_t | s', z_{t-1})).
+  for (int from = 0; s > 1 && from < s; ++from) {
+    ceres::Problem* problem = add_problem();
+    for (const SequenceTerms& terms : sequences) {
+      VariationalParams& q = *terms.posterior;
+      for (int t = std::max(terms.first_free, 1); t < frames_end(terms); ++t) {
+        const double* weight = &q.state_prob(t - 1, from);
+        if (config.switching == SwitchType::kRecurrent) {
+          problem->AddResidualBlock(RecurrentStateKlCost::Create(s, k, terms.noise->row(t - 1).data(), &q.state_prob(t, 0),
+                                                                 weight, options_.kl_weight),
+                                    nullptr, q.mean.row(t - 1).data(), q.log_sd.row(t - 1).data(),
+                                    params_->switch_weights[from].data(), params_->switch_bias[from].data());
+        } else {
+          problem->AddResidualBlock(StateKlCost::Create(s, &q.state_prob(t, 0), weight, options_.kl_weight), nullptr,
+                                    params_->switch_bias[from].data());
+        }
+      }
+      hold_variational(problem, terms);
+    }
+  }
+  // Priors of the sequence starts.
+  if (options_.learn_initial_priors) {
+    ceres::Problem* problem = add_problem();
+    for (const SequenceTerms& terms : sequences) {
+      VariationalParams& q = *terms.posterior;
+      for (int t = terms.first_free; t < std::min(config.max_lag(), frames_end(terms)); ++t) {
+        problem->AddResidualBlock(InitialLatentKlCost::Create(k, options_.kl_weight), nullptr, q.mean.row(t).data(),
+                                  q.log_sd.row(t).data(), params_->initial_latent[t].data());
+      }
+      if (s > 1 && terms.first_free == 0) {
+        problem->AddResidualBlock(StateKlCost::Create(s, &q.state_prob(0, 0), nullptr, options_.kl_weight), nullptr,
+                                  params_->initial_state_logits.data());
+      }
+      hold_variational(problem, terms);
+    }
+    if (problem->NumResidualBlocks() == 0) problems_.pop_back();
+  }
+  // Drop problems without a free block (e.g. a sequence too short for any transition term).
+  std::vector<std::unique_ptr<ceres::Problem>> kept;
+  for (auto& problem : problems_) {
+    if (problem->NumResidualBlocks() > 0) kept.push_back(std::move(problem));
+  }
+  problems_ = std::move(kept);
+}
+
+ceres::Problem* GenerativeProblems::add_problem() {
+  problems_.push_back(std::make_unique<ceres::Problem>(unowned_problem_options()));
+  return problems_.back().get();
+}
+
+void GenerativeProblems::hold_variational(ceres::Problem* problem, const SequenceTerms& terms) {
+  VariationalParams& q = *terms.posterior;
+  for (int t = 0; t < q.num_frames(); ++t) {
+    for (double* block : {q.mean.row(t).data(), q.log_sd.row(t).data()}) {
+      if (problem->HasParameterBlock(block)) problem->SetParameterBlockConstant(block);
+    }
+  }
+}
+
+void solve_emission(const std::vector<SequenceTerms>& sequences, GenerativeParams* params) {
+  const int k = params->config.latent_dim, d = params->num_channels, p = k + 1;
+  // Sufficient statistics: one Gram matrix for the channels observed in every frame that
+  // has terms, and per-channel ones for the others.
+  Eigen::MatrixXd gram_all = Eigen::MatrixXd::Zero(p, p);
+  Eigen::MatrixXd cross = Eigen::MatrixXd::Zero(p, d);
+  std::vector<Eigen::MatrixXd> gram_missing(d);  // gram of channel c minus its missing frames
+  std::vector<bool> has_missing(d, false);
+  Eigen::VectorXd f(p);
+  for (const SequenceTerms& terms : sequences) {
+    const VariationalParams& q = *terms.posterior;
+    const RowMatrix& x = *terms.data;
+    for (int t = terms.first_free; t < frames_end(terms); ++t) {
+      f.head(k) = q.mean.row(t).transpose();
+      f(k) = 1.0;
+      Eigen::MatrixXd frame_gram = f * f.transpose();
+      frame_gram.diagonal().head(k) += (2.0 * q.log_sd.row(t).array()).exp().matrix().transpose();
+      gram_all += frame_gram;
+      for (int c = 0; c < d; ++c) {
+        const double v = x(t, c);
+        if (std::isnan(v)) {
+          if (!has_missing[c]) gram_missing[c] = Eigen::MatrixXd::Zero(p, p), has_missing[c] = true;
+          gram_missing[c] += frame_gram;
+        } else {
+          cross.col(c) += v * f;
+        }
+      }
+    }
+  }
+  Eigen::MatrixXd w = params->emission_matrix();
+  Eigen::VectorXd b = params->emission_bias();
+  auto solve_channel = [&](const Eigen::MatrixXd& gram, int c) {
+    Eigen::LDLT<Eigen::MatrixXd> ldlt(gram);
+    if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().array() > 1e-12 * gram.diagonal().maxCoeff()).all()) {
+      return;  // too few observed frames to determine the channel: keep its weights
+    }
+    const Eigen::VectorXd beta = ldlt.solve(cross.col(c));
+    w.row(c) = beta.head(k).transpose();
+    b(c) = beta(k);
+  };
+  Eigen::LDLT<Eigen::MatrixXd> ldlt_all(gram_all);
+  const bool all_ok = ldlt_all.info() == Eigen::Success &&
+                      (ldlt_all.vectorD().array() > 1e-12 * gram_all.diagonal().maxCoeff()).all();
+  for (int c = 0; c < d; ++c) {
+    if (has_missing[c]) {
+      solve_channel(gram_all - gram_missing[c], c);
+    } else if (all_ok) {
+      const Eigen::VectorXd beta = ldlt_all.solve(cross.col(c));
+      w.row(c) = beta.head(k).transpose();
+      b(c) = beta(k);
+    }
+  }
+  params->set_emission(w, b);
 }
 
 }  // namespace switchdyn

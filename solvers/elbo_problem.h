@@ -10,6 +10,7 @@
 #include <memory>
 #include <vector>
 
+#include "ceres_model/frame_reconstruction_cost.h"
 #include "ceres_model/parameters.h"
 
 namespace switchdyn {
@@ -55,5 +56,56 @@ class ElboProblem {
   std::vector<double*> generative_blocks_;
   std::vector<double*> variational_blocks_;  // only the free frames
 };
+
+// The variational half of the ELBO of one sequence with every generative block held constant:
+// what the alternating rounds and inference solve. Given the generative blocks, sequences do
+// not interact, so each gets its own small banded problem (solved in parallel), and the
+// reconstruction of a frame is one FrameReconstructionCost (O(K^2)) rather than D/3 blocks.
+// Built once per fit; refresh_emission() after W, b or obs_sd change.
+class VariationalProblem {
+ public:
+  VariationalProblem(GenerativeParams* params, const SequenceTerms& terms, const ElboProblemOptions& options);
+
+  ceres::Problem& problem() { return *problem_; }
+  void refresh_emission();
+  int num_frames() const { return end_ - terms_.first_free; }
+
+ private:
+  GenerativeParams* params_;
+  SequenceTerms terms_;
+  int end_;
+  FrameProjections projections_;
+  std::unique_ptr<ceres::Problem> problem_;
+};
+
+// The generative half with every variational block held constant, split in the independent
+// problems it falls into: one per state for its transition weights (the KL terms of that
+// state only), one per previous state for its switching logits (eq. 2), and one for the
+// initial priors when they are learnt. The emission is not here: given q(z) it is a linear
+// least-squares problem solved in closed form (solve_emission).
+class GenerativeProblems {
+ public:
+  GenerativeProblems(GenerativeParams* params, const std::vector<SequenceTerms>& sequences,
+                     const ElboProblemOptions& options);
+
+  int size() const { return static_cast<int>(problems_.size()); }
+  ceres::Problem& problem(int i) { return *problems_[i]; }
+  // Residual blocks of problem i: a rough cost measure, for scheduling.
+  int num_residual_blocks(int i) const { return problems_[i]->NumResidualBlocks(); }
+
+ private:
+  ceres::Problem* add_problem();
+  void hold_variational(ceres::Problem* problem, const SequenceTerms& terms);
+
+  GenerativeParams* params_;
+  ElboProblemOptions options_;
+  std::vector<std::unique_ptr<ceres::Problem>> problems_;
+};
+
+// Closed-form maximiser of the reconstruction term over W and b given q(z): per channel d,
+// weighted least squares over the frames where d is observed,
+//   [W_d b_d] = (sum_t [m_t;1][m_t;1]^T + diag(sum_t v_t, 0))^{-1} sum_t x_td [m_t;1],
+// the exact optimum of what the LM solve of the emission blocks approaches (obs_sd cancels).
+void solve_emission(const std::vector<SequenceTerms>& sequences, GenerativeParams* params);
 
 }  // namespace switchdyn

@@ -3,6 +3,11 @@
 #include <ceres/solver.h>
 
 #include <algorithm>
+#include <atomic>
+#include <exception>
+#include <memory>
+#include <mutex>
+#include <thread>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -61,6 +66,7 @@ struct RoundSettings {
   int num_threads;
   double min_obs_sd;
   std::function<void(int, const ElboTerms&, double)> on_round;
+  int generative_iterations = 1;  // Ceres iterations of each transition/switching solve
 };
 
 struct RangeOfFrames {
@@ -107,16 +113,16 @@ struct SolveMemory {
   TrustRegionMemory variational, generative;
 };
 
-// Both halves use sparse normal Cholesky: the variational half is banded (frames couple only
-// through the lags), and the generative half's Jacobian is block-sparse too (each residual
-// touches one or two weight blocks); measured faster than dense on the pendulum.
-void solve_part(ceres::Problem* problem, const RoundSettings& settings, TrustRegionMemory* memory) {
+// Sparse normal Cholesky throughout: the variational problems are banded (frames couple only
+// through the lags), and the generative ones are block-sparse too.
+void solve_part(ceres::Problem* problem, int iterations, int num_threads, TrustRegionMemory* memory,
+                ceres::LinearSolverType linear_solver = ceres::SPARSE_NORMAL_CHOLESKY) {
   ceres::Solver::Options options;
   options.minimizer_type = ceres::TRUST_REGION;
   options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-  options.max_num_iterations = settings.iterations;
-  options.num_threads = settings.num_threads;
+  options.linear_solver_type = linear_solver;
+  options.max_num_iterations = iterations;
+  options.num_threads = num_threads;
   options.logging_type = ceres::SILENT;
   options.minimizer_progress_to_stdout = false;
   options.initial_trust_region_radius = std::clamp(memory->radius(), 1e-8, 1e8);
@@ -125,18 +131,99 @@ void solve_part(ceres::Problem* problem, const RoundSettings& settings, TrustReg
   ceres::Solve(options, problem, &summary);
 }
 
-void solve_round(ElboProblem* elbo, const RoundSettings& settings, SolveMemory* memory) {
-  if (!settings.train || settings.strategy == SolveStrategy::kJoint) {
-    solve_part(&elbo->problem(), settings, &memory->variational);
+void solve_part(ceres::Problem* problem, const RoundSettings& settings, TrustRegionMemory* memory) {
+  solve_part(problem, settings.iterations, settings.num_threads, memory);
+}
+
+// Runs task(i) for i in [0, n) on up to `threads` threads, taking the tasks in the order given
+// (callers list the biggest first); the first exception is rethrown after all have joined.
+void parallel_for(int n, int threads, const std::function<void(int)>& task) {
+  threads = std::max(1, std::min(threads, n));
+  if (threads == 1) {
+    for (int i = 0; i < n; ++i) task(i);
     return;
   }
-  elbo->hold_generative(true);
-  solve_part(&elbo->problem(), settings, &memory->variational);
-  elbo->hold_generative(false);
-  elbo->hold_variational(true);
-  solve_part(&elbo->problem(), settings, &memory->generative);
-  elbo->hold_variational(false);
+  std::atomic<int> next{0};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  auto worker = [&]() {
+    for (int i = next++; i < n; i = next++) {
+      try {
+        task(i);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (!error) error = std::current_exception();
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& thread : pool) thread.join();
+  if (error) std::rethrow_exception(error);
 }
+
+// Indices 0..n-1 by decreasing size: the longest tasks start first, so threads finish together.
+std::vector<int> biggest_first(const std::vector<long>& sizes) {
+  std::vector<int> order(sizes.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return sizes[a] > sizes[b]; });
+  return order;
+}
+
+// The alternating rounds as independent problems (see VariationalProblem and
+// GenerativeProblems): per-sequence variational solves, in parallel; then the closed-form
+// emission and per-state transition and switching solves, in parallel.
+class SplitSolver {
+ public:
+  SplitSolver(GenerativeParams* params, const std::vector<SequenceTerms>& terms, const RoundSettings& settings)
+      : params_(params), terms_(terms), settings_(settings) {
+    const ElboProblemOptions options{settings.kl_weight, settings.sampled_reconstruction, settings.learn_initial_priors};
+    std::vector<long> frames;
+    for (const SequenceTerms& t : terms) {
+      variational_.push_back(std::make_unique<VariationalProblem>(params, t, options));
+      frames.push_back(variational_.back()->num_frames());
+    }
+    variational_order_ = biggest_first(frames);
+    variational_memory_.resize(variational_.size());
+    if (settings.train) {
+      generative_ = std::make_unique<GenerativeProblems>(params, terms, options);
+      std::vector<long> blocks;
+      for (int i = 0; i < generative_->size(); ++i) blocks.push_back(generative_->num_residual_blocks(i));
+      generative_order_ = biggest_first(blocks);
+      generative_memory_.resize(generative_->size());
+    }
+  }
+
+  void solve_variational() {
+    parallel_for(static_cast<int>(variational_.size()), settings_.num_threads, [&](int i) {
+      const int n = variational_order_[i];
+      variational_[n]->refresh_emission();
+      solve_part(&variational_[n]->problem(), settings_.iterations, 1, &variational_memory_[n]);
+    });
+  }
+
+  void solve_generative() {
+    solve_emission(terms_, params_);
+    parallel_for(generative_->size(), settings_.num_threads, [&](int i) {
+      const int n = generative_order_[i];
+      // Each problem has one dense weight block: dense normal equations (Eigen GEMM) took
+      // half the CPU time of the block-sparse inner products on walking-sized (3 rounds: 13 s
+      // vs 26 s); CGNR was no faster (25 s).
+      solve_part(&generative_->problem(n), settings_.generative_iterations, 1, &generative_memory_[n],
+                 ceres::DENSE_NORMAL_CHOLESKY);
+    });
+  }
+
+ private:
+  GenerativeParams* params_;
+  std::vector<SequenceTerms> terms_;
+  RoundSettings settings_;
+  std::vector<std::unique_ptr<VariationalProblem>> variational_;
+  std::unique_ptr<GenerativeProblems> generative_;
+  std::vector<int> variational_order_, generative_order_;
+  std::vector<TrustRegionMemory> variational_memory_, generative_memory_;
+};
 
 // Stops when the mean ELBO per entry of the last `window` rounds is no better than that of
 // the window before by more than the tolerance or than one standard error of the difference:
@@ -174,27 +261,64 @@ FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vecto
   for (size_t n = 0; n < data.size(); ++n) {
     terms.push_back({data[n], &(*posteriors)[n], &noise[n], ranges[n].first_free, ranges[n].end});
   }
-  ElboProblem elbo(params, terms, {settings.kl_weight, settings.sampled_reconstruction, settings.learn_initial_priors});
-  if (!settings.train) elbo.hold_generative(true);
+  // The joint strategy keeps one problem over everything; otherwise the split problems.
+  const bool joint = settings.train && settings.strategy == SolveStrategy::kJoint;
+  std::unique_ptr<ElboProblem> elbo;
+  std::unique_ptr<SplitSolver> split;
+  if (joint) {
+    elbo = std::make_unique<ElboProblem>(params, terms,
+                                         ElboProblemOptions{settings.kl_weight, settings.sampled_reconstruction,
+                                                            settings.learn_initial_priors});
+  } else {
+    split = std::make_unique<SplitSolver>(params, terms, settings);
+  }
+  std::vector<long> frames;
+  for (const RowMatrix* x : data) frames.push_back(x->rows());
+  const std::vector<int> order = biggest_first(frames);
+  const int num_sequences = static_cast<int>(data.size());
 
   std::normal_distribution<double> normal(0.0, 1.0);
   auto update_states = [&](bool at_means) {
+    // The noise is drawn in sequence order, so a fit does not depend on the thread count.
     for (size_t n = 0; n < data.size(); ++n) {
       const auto& range = ranges[n];
       for (int t = range.first_free; t < range.end; ++t) {
         for (int i = 0; i < k; ++i) noise[n](t, i) = at_means ? 0.0 : normal(*rng);
       }
-      const RowMatrix z = sample_latents((*posteriors)[n], noise[n]);
-      update_state_posteriors(*params, z, &(*posteriors)[n], range.first_free, range.end);
     }
+    parallel_for(num_sequences, settings.num_threads, [&](int i) {
+      const int n = order[i];
+      const RowMatrix z = sample_latents((*posteriors)[n], noise[n]);
+      update_state_posteriors(*params, z, &(*posteriors)[n], ranges[n].first_free, ranges[n].end);
+    });
   };
   auto evaluate = [&]() {
-    ElboTerms total;
-    for (size_t n = 0; n < data.size(); ++n) {
+    std::vector<ElboTerms> parts(data.size());
+    parallel_for(num_sequences, settings.num_threads, [&](int i) {
+      const int n = order[i];
       const RowMatrix z = sample_latents((*posteriors)[n], noise[n]);
-      total += evaluate_elbo(*params, *data[n], (*posteriors)[n], z, ranges[n].first_free, ranges[n].end);
-    }
+      parts[n] = evaluate_elbo(*params, *data[n], (*posteriors)[n], z, ranges[n].first_free, ranges[n].end);
+    });
+    ElboTerms total;
+    for (const ElboTerms& part : parts) total += part;
     return total;
+  };
+  auto solve_variational = [&](SolveMemory* memory) {
+    if (split) {
+      split->solve_variational();
+      return;
+    }
+    elbo->hold_generative(true);
+    solve_part(&elbo->problem(), settings, &memory->variational);
+    elbo->hold_generative(false);
+  };
+  auto solve = [&](SolveMemory* memory) {
+    if (split) {
+      split->solve_variational();
+      if (settings.train) split->solve_generative();
+      return;
+    }
+    solve_part(&elbo->problem(), settings, &memory->variational);
   };
 
   FitReport report;
@@ -205,7 +329,7 @@ FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vecto
   int failures = 0;
   for (int round = 1; round <= settings.max_rounds; ++round) {
     update_states(false);
-    solve_round(&elbo, settings, &memory);
+    solve(&memory);
     if (settings.train) update_observation_noise(data, *posteriors, settings.min_obs_sd, params);
     const ElboTerms terms_now = evaluate();
     if (!std::isfinite(terms_now.elbo())) {
@@ -234,9 +358,7 @@ FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vecto
   // Polish at the posterior means: one more variational solve with the noise at zero, so the
   // reported latents do not carry the jitter of the last draw; then q(s) and the ELBO there.
   update_states(true);
-  elbo.hold_generative(true);
-  solve_part(&elbo.problem(), settings, &memory.variational);
-  if (settings.train) elbo.hold_generative(false);
+  solve_variational(&memory);
   update_states(true);
   report.final_terms = evaluate();
   report.seconds = std::chrono::duration<double>(Clock::now() - start).count();
@@ -308,10 +430,11 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
   init.min_obs_sd = options.min_obs_sd;
   initialize_model(pointers(data), init, &rng, &model.params, &result.posteriors);
 
-  const RoundSettings settings{options.max_rounds, options.min_rounds, options.iterations_per_round,
+  RoundSettings settings{options.max_rounds, options.min_rounds, options.iterations_per_round,
                                options.convergence_window, options.elbo_tolerance, options.kl_weight,
                                options.sampled_reconstruction, options.learn_initial_priors, true, options.strategy, options.num_threads,
                                options.min_obs_sd, options.on_round};
+  settings.generative_iterations = options.generative_iterations;
   result.report = run_rounds(pointers(data), ranges, settings, &rng, &model.params, &result.posteriors);
   return result;
 }

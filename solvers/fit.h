@@ -28,7 +28,13 @@ SolveStrategy parse_solve_strategy(const std::string& text);
 struct FitOptions {
   int max_rounds = 150;
   int min_rounds = 12;
-  int iterations_per_round = 3;      // Ceres iterations per sub-solve
+  int iterations_per_round = 3;      // Ceres iterations per variational sub-solve
+  // Ceres iterations per round of each generative solve (one per state's transition weights,
+  // one per state's switching logits; the emission is closed form). Each forms a dense
+  // Gauss-Newton matrix over all frames, the costliest step of a round; one step per round,
+  // with the trust region carried across rounds (pendulum accuracy checked at 1, not yet
+  // compared against 3 on the large workloads).
+  int generative_iterations = 1;
   int convergence_window = 6;        // rounds averaged by the convergence rule
   double elbo_tolerance = 1e-4;      // stop when the windowed mean ELBO per entry improves less
   double kl_weight = 1.0;            // beta on the KL terms (1 = the ELBO; the authors use 0.001)
