@@ -12,6 +12,7 @@
 #include "solvers/model_io.h"
 #include "tools/arguments.h"
 #include "tools/data_options.h"
+#include "tools/progress.h"
 
 namespace switchdyn {
 namespace {
@@ -20,7 +21,7 @@ const std::set<std::string> kFitOptions = {"--states", "--latent", "--lags", "--
                                            "--transition", "--switching", "--kl-weight", "--max-rounds", "--min-rounds",
                                            "--iterations", "--window", "--tolerance", "--min-obs-sd", "--strategy", "--normalize",
                                            "--history"};
-const std::set<std::string> kFitFlags = {"--sampled-reconstruction", "--learn-initial-priors", "--verbose"};
+const std::set<std::string> kFitFlags = {"--sampled-reconstruction", "--learn-initial-priors", "--verbose", "--quiet"};
 const std::set<std::string> kInferOptions = {"--model", "--out", "--protocol", "--predictor", "--seed", "--threads"};
 
 std::set<std::string> with_data_options(std::set<std::string> own) {
@@ -95,9 +96,12 @@ int run_fit(const std::vector<std::string>& args) {
     options.on_round = [](int round, const ElboTerms& terms, double seconds) {
       std::fprintf(stderr, "round %4d  %.3f s  ELBO/entry %.6f  %s\n", round, seconds, terms.elbo_per_entry(), terms.brief().c_str());
     };
+  } else {
+    options.on_round = make_fit_progress(options.max_rounds, a.has("--quiet"));
   }
   const std::vector<Sequence> sequences = load_data(a).sequences;
   const FitResult result = fit_model(sequences, config, options);
+  options.on_round = nullptr;  // ends the progress line before the summary
   save_model(result.model, model_path);
   if (a.has("--history")) write_fit_history(result.report, a.text("--history"));
   std::printf("fit: %zu sequences, %ld frames, S=%d K=%d lags {%s} %s: %s\n", sequences.size(), result.model.training_frames,

@@ -25,7 +25,7 @@ usage:
                   [--seed N] [--threads N] [--kl-weight B] [--max-rounds N] [--min-rounds N]
                   [--iterations N] [--window N] [--tolerance T] [--min-obs-sd SD] [--strategy alternating|joint]
                   [--normalize channel-mean|global|channel|none] [--sampled-reconstruction]
-                  [--learn-initial-priors] [--history FILE.csv] [--verbose]
+                  [--learn-initial-priors] [--history FILE.csv] [--verbose | --quiet]
   switchdyn infer --model MODEL --data PATH [PATH...] --out DIR [--protocol smoothed|filtered]
                   [--predictor residual-carry|latent] [--seed N] [--threads N]
   switchdyn segment  --model M --data PATH... --out DIR [--method marginal|viterbi] [--min-duration N]
