@@ -11,7 +11,7 @@ row() {  # row LABEL PREDICTOR PROTOCOL FIT_ARGS...
   local scores=() start end
   start=$(date +%s.%N)
   for seed in 0 1 2 3 4; do
-    "$bin" fit --data "$data/train.csv" --seed "$seed" --model "$work/m.sdm" "$@" >/dev/null
+    "$bin" fit --data "$data/train.csv" --seed "$seed" --model "$work/m.sdm" --quiet "$@" >/dev/null
     "$bin" infer --model "$work/m.sdm" --data "$data/test.csv" --out "$work/o" --seed "$seed" \
       --predictor "$predictor" --protocol "$protocol" >/dev/null
     scores+=("$(grep -o '"prediction_nrmse": [0-9.]*' "$work/o/metrics.json" | head -1 | awk '{print $2}')")
@@ -22,12 +22,12 @@ row() {  # row LABEL PREDICTOR PROTOCOL FIT_ARGS...
 }
 echo "| model | median | range | fit + infer (mean wall) |"
 echo "|---|---|---|---|"
-row "MLP (Table 1), lags {1,2}, paper's predictor" latent smoothed --transition mlp --lags 1,2
-row "MLP, lags {1,2}, residual-carry predictor" residual-carry smoothed --transition mlp --lags 1,2
-row "MLP, lags {1,2}, filtered protocol" latent filtered --transition mlp --lags 1,2
-row "gated, lags {1,2}" latent smoothed --transition gated --lags 1,2
-row "linear switching dynamics, lags {1,2}" latent smoothed --transition linear --lags 1,2
-row "MLP, non-recurrent switching, lags {1,2}" latent smoothed --transition mlp --switching nonrecurrent --lags 1,2
-row "MLP, S=1 (no switching), lags {1,2}" latent smoothed --transition mlp --states 1 --lags 1,2
-row "MLP, lags {1}" latent smoothed --transition mlp --lags 1
-row "gated, lags {1}" latent smoothed --transition gated --lags 1
+row "gated (default), lags {1,2}, paper's predictor" latent smoothed --lags 1,2
+row "gated, lags {1,2}, residual-carry predictor" residual-carry smoothed --lags 1,2
+row "gated, lags {1,2}, filtered protocol" latent filtered --lags 1,2
+row "Table 1 network (mlp), lags {1,2}" latent smoothed --transition mlp --lags 1,2
+row "linear switching dynamics (rSLDS-like), lags {1,2}" latent smoothed --transition linear --lags 1,2
+row "linear, non-recurrent (SLDS-like), lags {1,2}" latent smoothed --transition linear --switching nonrecurrent --lags 1,2
+row "gated, S=1 (no switching), lags {1,2}" latent smoothed --states 1 --lags 1,2
+row "gated, lags {1}" latent smoothed --lags 1
+row "Table 1 network (mlp), lags {1}" latent smoothed --transition mlp --lags 1

@@ -41,7 +41,8 @@ std::string FitOptions::describe() const {
       << " convergence_window=" << convergence_window << " elbo_tolerance=" << elbo_tolerance
       << " kl_weight=" << kl_weight << " sampled_reconstruction=" << sampled_reconstruction
       << " learn_initial_priors=" << learn_initial_priors << " min_obs_sd=" << min_obs_sd << " strategy=" << to_string(strategy)
-      << " normalize=" << to_string(normalization) << " threads=" << num_threads << " seed=" << seed;
+      << " normalize=" << to_string(normalization) << " generative_iterations=" << generative_iterations
+      << " state_warmup_rounds=" << state_warmup_rounds << " threads=" << num_threads << " seed=" << seed;
   return out.str();
 }
 
@@ -67,6 +68,7 @@ struct RoundSettings {
   double min_obs_sd;
   std::function<void(int, const ElboTerms&, double)> on_round;
   int generative_iterations = 1;  // Ceres iterations of each transition/switching solve
+  int state_warmup_rounds = 0;    // first rounds of a fit that keep the initial q(s)
 };
 
 struct RangeOfFrames {
@@ -278,7 +280,7 @@ FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vecto
   const int num_sequences = static_cast<int>(data.size());
 
   std::normal_distribution<double> normal(0.0, 1.0);
-  auto update_states = [&](bool at_means) {
+  auto update_states = [&](bool at_means, bool update_q = true) {
     // The noise is drawn in sequence order, so a fit does not depend on the thread count.
     for (size_t n = 0; n < data.size(); ++n) {
       const auto& range = ranges[n];
@@ -286,6 +288,7 @@ FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vecto
         for (int i = 0; i < k; ++i) noise[n](t, i) = at_means ? 0.0 : normal(*rng);
       }
     }
+    if (!update_q) return;
     parallel_for(num_sequences, settings.num_threads, [&](int i) {
       const int n = order[i];
       const RowMatrix z = sample_latents((*posteriors)[n], noise[n]);
@@ -328,7 +331,10 @@ FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vecto
   constexpr int kMaxConsecutiveFailures = 5;
   int failures = 0;
   for (int round = 1; round <= settings.max_rounds; ++round) {
-    update_states(false);
+    // Warm-up: while the per-state networks specialise on the initial assignment, q(s) stays;
+    // updated from the first round, a flexible network per state can learn to follow every
+    // regime, and the states then drift into an arbitrary split.
+    update_states(false, !(settings.train && round <= settings.state_warmup_rounds));
     solve(&memory);
     if (settings.train) update_observation_noise(data, *posteriors, settings.min_obs_sd, params);
     const ElboTerms terms_now = evaluate();
@@ -435,6 +441,7 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
                                options.sampled_reconstruction, options.learn_initial_priors, true, options.strategy, options.num_threads,
                                options.min_obs_sd, options.on_round};
   settings.generative_iterations = options.generative_iterations;
+  settings.state_warmup_rounds = options.state_warmup_rounds;
   result.report = run_rounds(pointers(data), ranges, settings, &rng, &model.params, &result.posteriors);
   return result;
 }

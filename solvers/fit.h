@@ -35,6 +35,7 @@ struct FitOptions {
   // with the trust region carried across rounds (pendulum accuracy checked at 1, not yet
   // compared against 3 on the large workloads).
   int generative_iterations = 1;
+  int state_warmup_rounds = 0;       // first rounds that keep the initial q(s) (see fit.cc)
   int convergence_window = 6;        // rounds averaged by the convergence rule
   double elbo_tolerance = 1e-4;      // stop when the windowed mean ELBO per entry improves less
   double kl_weight = 1.0;            // beta on the KL terms (1 = the ELBO; the authors use 0.001)

@@ -273,11 +273,16 @@ void assign_initial_states(const GenerativeParams& params, const InitializationO
     return;
   }
   const Eigen::VectorXd scale = params.emission_matrix().colwise().norm().transpose();
+  // States are discovered with first-order regressions whatever the model's lags: with more
+  // lags one regression can follow the motion both ways (the pendulum's swing), so any split
+  // would explain the data equally well, and the split found would be arbitrary.
+  ModelConfig discovery = params.config;
+  discovery.lags = {1};
   double best_cost = std::numeric_limits<double>::infinity();
   std::vector<RowMatrix> best;
   for (const RowMatrix& features : candidate_state_features(*posteriors, scale)) {
     set_hard_states(kmeans(features, s, options, rng), s, posteriors);
-    const double cost = refine_states_by_regression(params.config, options, posteriors);
+    const double cost = refine_states_by_regression(discovery, options, posteriors);
     if (cost < best_cost) {
       best_cost = cost;
       best.clear();

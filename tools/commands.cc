@@ -20,7 +20,7 @@ namespace {
 const std::set<std::string> kFitOptions = {"--states", "--latent", "--lags", "--seed", "--threads", "--model",
                                            "--transition", "--switching", "--kl-weight", "--max-rounds", "--min-rounds",
                                            "--iterations", "--window", "--tolerance", "--min-obs-sd", "--strategy", "--normalize",
-                                           "--history"};
+                                           "--history", "--state-warmup"};
 const std::set<std::string> kFitFlags = {"--sampled-reconstruction", "--learn-initial-priors", "--verbose", "--quiet"};
 const std::set<std::string> kInferOptions = {"--model", "--out", "--protocol", "--predictor", "--seed", "--threads"};
 
@@ -54,6 +54,7 @@ FitOptions fit_options_from(const Arguments& a) {
   o.min_rounds = static_cast<int>(a.integer_or("--min-rounds", std::min(o.min_rounds, o.max_rounds), 1, o.max_rounds));
   o.iterations_per_round = static_cast<int>(a.integer_or("--iterations", o.iterations_per_round, 1, 1000));
   o.convergence_window = static_cast<int>(a.integer_or("--window", o.convergence_window, 1, 1000));
+  o.state_warmup_rounds = static_cast<int>(a.integer_or("--state-warmup", o.state_warmup_rounds, 0, 1000000));
   o.elbo_tolerance = a.number_or("--tolerance", o.elbo_tolerance, 0.0, 1.0);
   o.min_obs_sd = a.number_or("--min-obs-sd", o.min_obs_sd, 1e-8, 1e3);
   o.sampled_reconstruction = a.has("--sampled-reconstruction");

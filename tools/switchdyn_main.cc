@@ -23,7 +23,7 @@ usage:
   switchdyn fit   --data PATH [PATH...] --model OUT [--states S] [--latent K] [--lags 1,2]
                   [--transition mlp|gated|linear] [--switching recurrent|nonrecurrent]
                   [--seed N] [--threads N] [--kl-weight B] [--max-rounds N] [--min-rounds N]
-                  [--iterations N] [--window N] [--tolerance T] [--min-obs-sd SD] [--strategy alternating|joint]
+                  [--iterations N] [--window N] [--tolerance T] [--state-warmup N] [--min-obs-sd SD] [--strategy alternating|joint]
                   [--normalize channel-mean|global|channel|none] [--sampled-reconstruction]
                   [--learn-initial-priors] [--history FILE.csv] [--verbose | --quiet]
   switchdyn infer --model MODEL --data PATH [PATH...] --out DIR [--protocol smoothed|filtered]
