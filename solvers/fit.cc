@@ -484,7 +484,7 @@ std::vector<VariationalParams> infer_posteriors(const Model& model, const std::v
   const RoundSettings settings{options.max_rounds, options.min_rounds, options.iterations_per_round,
                                options.convergence_window, options.elbo_tolerance, options.kl_weight,
                                options.sampled_reconstruction, false, false, SolveStrategy::kJoint, options.num_threads,
-                               0.0, nullptr};
+                               0.0, options.on_round};
   FitReport r = run_rounds(pointers(normalised), ranges, settings, &rng, &params, &posteriors);
   if (report) *report = r;
   return posteriors;

@@ -86,6 +86,8 @@ struct InferOptions {
   bool sampled_reconstruction = false;
   int num_threads = 1;
   uint64_t seed = 0;
+  // Called after each round of infer_posteriors (progress display); may be empty.
+  std::function<void(int round, const ElboTerms& terms, double seconds)> on_round;
 };
 
 // Checks that sequences agree in channels and are long enough for the lags (InputError).

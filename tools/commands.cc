@@ -23,6 +23,7 @@ const std::set<std::string> kFitOptions = {"--states", "--latent", "--lags", "--
                                            "--history", "--state-warmup"};
 const std::set<std::string> kFitFlags = {"--sampled-reconstruction", "--learn-initial-priors", "--verbose", "--quiet"};
 const std::set<std::string> kInferOptions = {"--model", "--out", "--protocol", "--predictor", "--seed", "--threads"};
+const std::set<std::string> kInferFlags = {"--quiet"};
 
 std::set<std::string> with_data_options(std::set<std::string> own) {
   own.insert(data_valued_options().begin(), data_valued_options().end());
@@ -113,14 +114,17 @@ int run_fit(const std::vector<std::string>& args) {
 }
 
 int run_infer(const std::vector<std::string>& args) {
-  const Arguments a(args, with_data_options(kInferOptions), with_data_flags({}));
+  const Arguments a(args, with_data_options(kInferOptions), with_data_flags(kInferFlags));
   const Model model = load_model(a.text("--model"));
   const std::string out = a.text("--out");
   const PredictionProtocol protocol = parse_prediction_protocol(a.text_or("--protocol", "smoothed"));
   // Data at the model's frame rate unless --fps says otherwise.
   const LoadedData data = load_data(a, model.frame_rate);
   const Predictor predictor = parse_predictor(a.text_or("--predictor", "residual-carry"));
-  InferenceRun run = run_inference(model, data.sequences, protocol, infer_options_from(a), predictor);
+  InferOptions options = infer_options_from(a);
+  options.on_round = make_fit_progress(options.max_rounds, a.has("--quiet"), "infer");
+  InferenceRun run = run_inference(model, data.sequences, protocol, options, predictor);
+  options.on_round = nullptr;  // ends the progress line before the summary
   if (!data.hidden.empty()) score_imputation(data.originals, data.hidden, &run);
   write_inference_outputs(run, out);
   for (size_t n = 0; n < data.hidden.size(); ++n) {

@@ -18,6 +18,7 @@
 #include "solvers/inference.h"
 #include "solvers/segment.h"
 #include "tools/arguments.h"
+#include "tools/progress.h"
 
 namespace switchdyn {
 namespace fs = std::filesystem;
@@ -206,7 +207,7 @@ std::string median_range(std::vector<double> v, const char* format) {
   return buffer;
 }
 
-std::string run_dataset(const DatasetSpec& d, const std::vector<uint64_t>& seeds) {
+std::string run_dataset(const DatasetSpec& d, const std::vector<uint64_t>& seeds, bool quiet) {
   const Split split = load_split(d);
   std::ostringstream out;
   long train_frames = 0, test_frames = 0;
@@ -224,8 +225,10 @@ std::string run_dataset(const DatasetSpec& d, const std::vector<uint64_t>& seeds
     for (uint64_t seed : seeds) {
       FitOptions options;
       options.seed = seed;
+      options.on_round = make_fit_progress(options.max_rounds, quiet, d.name + ": " + v.name + " seed " + std::to_string(seed));
       const auto start = std::chrono::steady_clock::now();
       const FitResult fit = fit_model(split.train, v.config, options);
+      options.on_round = nullptr;
       scores.fit_seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
       InferOptions infer;
       infer.seed = seed;
@@ -244,9 +247,11 @@ std::string run_dataset(const DatasetSpec& d, const std::vector<uint64_t>& seeds
         scores.accuracy.push_back(matched_accuracy(states, truth, v.config.num_states, labels));
         scores.nmi.push_back(normalized_mutual_information(states, truth));
       }
-      std::fprintf(stderr, "[%s] %s seed %llu: NRMSE %.3f (latent %.3f), fit %.2f s\n", d.name.c_str(), v.name.c_str(),
-                   static_cast<unsigned long long>(seed), scores.nrmse.back(), scores.latent_nrmse.back(),
-                   scores.fit_seconds.back());
+      if (!quiet) {
+        std::fprintf(stderr, "[%s] %s seed %llu: NRMSE %.3f (latent %.3f), fit %.2f s\n", d.name.c_str(), v.name.c_str(),
+                     static_cast<unsigned long long>(seed), scores.nrmse.back(), scores.latent_nrmse.back(),
+                     scores.fit_seconds.back());
+      }
     }
     out << "| " << v.name << " (S=" << v.config.num_states << ", K=" << v.config.latent_dim << ", lags {"
         << format_lags(v.config.lags) << "}) | " << median_range(scores.nrmse, "%.2f") << " | "
@@ -261,7 +266,7 @@ std::string run_dataset(const DatasetSpec& d, const std::vector<uint64_t>& seeds
   return out.str();
 }
 
-std::string run_imputation(const DatasetSpec& d, const std::vector<uint64_t>& seeds) {
+std::string run_imputation(const DatasetSpec& d, const std::vector<uint64_t>& seeds, bool quiet) {
   LoadOptions load;
   load.preprocess.fps = d.number("fps", 0.0);
   std::vector<Sequence> data;
@@ -296,8 +301,10 @@ std::string run_imputation(const DatasetSpec& d, const std::vector<uint64_t>& se
     }
     FitOptions options;
     options.seed = seed;
+    options.on_round = make_fit_progress(options.max_rounds, quiet, d.name + " seed " + std::to_string(seed));
     const auto start = std::chrono::steady_clock::now();
     const FitResult fit = fit_model(hidden_data, config, options);
+    options.on_round = nullptr;
     model.fit_seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     ErrorSums m, l, c;
     for (size_t n = 0; n < data.size(); ++n) {
@@ -323,7 +330,8 @@ std::string run_imputation(const DatasetSpec& d, const std::vector<uint64_t>& se
 }  // namespace
 
 int run_experiment(const std::vector<std::string>& args) {
-  const Arguments a(args, {"--config", "--out", "--seeds", "--only"}, {});
+  const Arguments a(args, {"--config", "--out", "--seeds", "--only"}, {"--quiet"});
+  const bool quiet = a.has("--quiet");
   const std::string config_path = a.text("--config");
   const std::string out = a.text_or("--out", "experiment.md");
   ExperimentConfig config = read_config(config_path);
@@ -336,7 +344,7 @@ int run_experiment(const std::vector<std::string>& args) {
          << library_version() << ").\n\n";
   for (const DatasetSpec& d : config.datasets) {
     if (a.has("--only") && d.name != a.text("--only")) continue;
-    report << (d.has("hide") ? run_imputation(d, config.seeds) : run_dataset(d, config.seeds));
+    report << (d.has("hide") ? run_imputation(d, config.seeds, quiet) : run_dataset(d, config.seeds, quiet));
   }
   write_file_atomically(out, report.str());
   std::fputs(report.str().c_str(), stdout);

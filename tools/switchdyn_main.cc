@@ -27,7 +27,7 @@ usage:
                   [--normalize channel-mean|global|channel|none] [--sampled-reconstruction]
                   [--learn-initial-priors] [--history FILE.csv] [--verbose | --quiet]
   switchdyn infer --model MODEL --data PATH [PATH...] --out DIR [--protocol smoothed|filtered]
-                  [--predictor residual-carry|latent] [--seed N] [--threads N]
+                  [--predictor residual-carry|latent] [--seed N] [--threads N] [--quiet]
   switchdyn segment  --model M --data PATH... --out DIR [--method marginal|viterbi] [--min-duration N]
                   per-frame states, segments table and per-state summaries
   switchdyn generate --model M --data SEED --out FILE.csv [--state S] [--steps H] [--samples N]
@@ -37,7 +37,7 @@ usage:
   switchdyn impute   --model M --data PATH... --out DIR [--hide F ...]
                   fill missing entries (posterior mean and sd); with --hide, score against the
                   truth beside linear interpolation and cubic splines
-  switchdyn experiment --config FILE [--out FILE.md] [--seeds N] [--only NAME]
+  switchdyn experiment --config FILE [--out FILE.md] [--seeds N] [--only NAME] [--quiet]
                   the paper's tables: full model, ablations and baselines over seeds
   switchdyn convert --in FILE [--skeleton ASF] --out FILE.csv [data options]
                   write a motion file's joint/marker coordinates as CSV (<joint>_x,_y,_z)
