@@ -199,7 +199,7 @@ struct Scores {
 std::string median_range(std::vector<double> v, const char* format) {
   if (v.empty()) return "–";
   std::sort(v.begin(), v.end());
-  char buffer[96], lo[32], hi[32], mid[32];
+  char buffer[128], lo[32], hi[32], mid[32];
   std::snprintf(mid, sizeof mid, format, v[v.size() / 2]);
   std::snprintf(lo, sizeof lo, format, v.front());
   std::snprintf(hi, sizeof hi, format, v.back());
