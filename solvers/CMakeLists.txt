@@ -10,5 +10,6 @@ target_sources(switchdyn PRIVATE
   model_io.cc
   normalization.cc
   predict.cc
+  restarts.cc
   segment.cc
   state_posterior.cc)

@@ -87,6 +87,14 @@ struct NaturalSpline {
 
 }  // namespace
 
+RowMatrix fill_with_residual_interpolation(const RowMatrix& data, const RowMatrix& reconstruction) {
+  const RowMatrix residual = data - reconstruction;  // NaN where the data is missing
+  RowMatrix filled = fill_linear(residual);
+  // A channel never observed keeps the reconstruction alone.
+  filled = filled.unaryExpr([](double v) { return std::isnan(v) ? 0.0 : v; });
+  return (data.array().isNaN()).select(reconstruction + filled, data);
+}
+
 RowMatrix fill_hold_last(const RowMatrix& data) {
   RowMatrix out = fill_linear(data);  // leading gaps: the first observed value
   for (long c = 0; c < data.cols(); ++c) {

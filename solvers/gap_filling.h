@@ -10,6 +10,12 @@ namespace switchdyn {
 
 RowMatrix fill_linear(const RowMatrix& data);
 RowMatrix fill_cubic_spline(const RowMatrix& data);
+// A model's reconstruction corrected by its own residuals: on each channel the residual
+// data - reconstruction is known where the data is observed and, being slow (what a low-rank
+// emission misses of one marker changes little within a gap of a second), is interpolated
+// linearly across the gaps and added back. Observed entries are returned as they are.
+RowMatrix fill_with_residual_interpolation(const RowMatrix& data, const RowMatrix& reconstruction);
+
 // Causal: each missing entry takes the channel's last observed value (the next one before any).
 RowMatrix fill_hold_last(const RowMatrix& data);
 

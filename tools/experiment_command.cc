@@ -285,7 +285,7 @@ std::string run_imputation(const DatasetSpec& d, const std::vector<uint64_t>& se
   config.num_states = static_cast<int>(d.number("states", 2));
   config.latent_dim = static_cast<int>(d.number("latent", 8));
   config.lags = parse_lags(d.text("lags", "1,2"));
-  Scores model, linear, spline;
+  Scores model, corrected, linear, spline;
   for (uint64_t seed : seeds) {
     std::vector<Sequence> hidden_data;
     std::vector<HiddenMask> masks;
@@ -306,22 +306,31 @@ std::string run_imputation(const DatasetSpec& d, const std::vector<uint64_t>& se
     const FitResult fit = fit_model(hidden_data, config, options);
     options.on_round = nullptr;
     model.fit_seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-    ErrorSums m, l, c;
+    ErrorSums m, r, l, c;
     for (size_t n = 0; n < data.size(); ++n) {
       const RowMatrix truth = masks[n].select(data[n].values, RowMatrix::Constant(masks[n].rows(), masks[n].cols(), std::nan("")));
       const RowMatrix recon = fit.model.normalization.invert(reconstruct(fit.model.params, fit.posteriors[n]).mean);
       m += error_sums(truth, recon);
+      r += error_sums(truth, fill_with_residual_interpolation(hidden_data[n].values, recon));
       l += error_sums(truth, fill_linear(hidden_data[n].values));
       c += error_sums(truth, fill_cubic_spline(hidden_data[n].values));
     }
     model.nrmse.push_back(m.rmse());
+    corrected.nrmse.push_back(r.rmse());
     linear.nrmse.push_back(l.rmse());
     spline.nrmse.push_back(c.rmse());
-    std::fprintf(stderr, "[%s] seed %llu: model %.4g, linear %.4g, spline %.4g (fit %.1f s)\n", d.name.c_str(),
-                 static_cast<unsigned long long>(seed), m.rmse(), l.rmse(), c.rmse(), model.fit_seconds.back());
+    if (!quiet) {
+      std::fprintf(stderr, "[%s] seed %llu: posterior mean %.4g, with residual interpolation %.4g, linear %.4g, spline %.4g (fit %.1f s)\n",
+                   d.name.c_str(), static_cast<unsigned long long>(seed), m.rmse(), r.rmse(), l.rmse(), c.rmse(),
+                   model.fit_seconds.back());
+    }
   }
-  out << "| switchdyn (S=" << config.num_states << ", K=" << config.latent_dim << ", lags {" << format_lags(config.lags)
-      << "}) | " << median_range(model.nrmse, "%.4g") << " | " << median_range(model.fit_seconds, "%.1f") << " |\n";
+  const std::string shape = "S=" + std::to_string(config.num_states) + ", K=" + std::to_string(config.latent_dim) +
+                            ", lags {" + format_lags(config.lags) + "}";
+  out << "| switchdyn posterior mean (" << shape << ") | " << median_range(model.nrmse, "%.4g") << " | "
+      << median_range(model.fit_seconds, "%.1f") << " |\n";
+  out << "| switchdyn + residual interpolation (" << shape << ") | " << median_range(corrected.nrmse, "%.4g")
+      << " | (same fit) |\n";
   out << "| linear interpolation | " << median_range(linear.nrmse, "%.4g") << " | – |\n";
   out << "| cubic spline | " << median_range(spline.nrmse, "%.4g") << " | – |\n\n";
   return out.str();
