@@ -12,6 +12,7 @@
 #include "solvers/gap_filling.h"
 #include "solvers/generate.h"
 #include "solvers/inference.h"
+#include "solvers/restarts.h"
 #include "solvers/initialize.h"
 #include "solvers/segment.h"
 #include "solvers/state_posterior.h"
@@ -53,6 +54,25 @@ TEST(GapFilling, SplineBeatsLinearOnASmoothCurveAndEdgesHoldTheNearestValue) {
   EXPECT_LT(spline_error, 0.2 * linear_error);
   EXPECT_EQ(linear(0, 0), v[2]);
   EXPECT_EQ(spline(59, 0), v[58]);
+}
+
+TEST(GapFilling, ResidualInterpolationRestoresWhatTheReconstructionMisses) {
+  // Truth = a reconstruction that misses a slow drift of the channel: interpolating the
+  // observed residuals across a gap brings the drift back; observed entries stay as they are.
+  const int frames = 50;
+  RowMatrix truth(frames, 1), reconstruction(frames, 1);
+  for (int t = 0; t < frames; ++t) {
+    reconstruction(t, 0) = std::sin(0.3 * t);
+    truth(t, 0) = reconstruction(t, 0) + 0.5 + 0.01 * t;
+  }
+  RowMatrix gappy = truth;
+  for (int t = 20; t < 30; ++t) gappy(t, 0) = std::nan("");
+  const RowMatrix filled = fill_with_residual_interpolation(gappy, reconstruction);
+  for (int t = 20; t < 30; ++t) EXPECT_NEAR(filled(t, 0), truth(t, 0), 1e-12);
+  EXPECT_EQ(filled(5, 0), truth(5, 0));
+  RowMatrix never(frames, 1);
+  never.setConstant(std::nan(""));
+  EXPECT_EQ(fill_with_residual_interpolation(never, reconstruction), reconstruction);
 }
 
 TEST(Segments, AgreeWithPerFrameStatesAndMinDurationRemovesFlickers) {
@@ -225,6 +245,27 @@ TEST(Forecast, SampledPathsGiveAMeanNearTheDeterministicRollAndAGrowingSd) {
   ASSERT_EQ(f.mean.rows(), 30);
   EXPECT_LT(f.sd.row(0).mean(), f.sd.row(29).mean());
   EXPECT_TRUE(f.mean.allFinite());
+}
+
+}  // namespace
+}  // namespace switchdyn
+
+namespace switchdyn {
+namespace {
+
+TEST(Restarts, KeepTheBestElboAndReportAgreement) {
+  PendulumOptions o;
+  o.num_frames = 120;
+  o.noise_sd = 0.01;
+  FitOptions options;
+  options.max_rounds = 15;
+  RestartReport report;
+  const FitResult best = fit_with_restarts({simulate_pendulum(o)}, ModelConfig(), options, 3, &report);
+  ASSERT_EQ(report.elbos.size(), 3u);
+  for (double elbo : report.elbos) EXPECT_GE(report.elbos[report.best], elbo);
+  EXPECT_DOUBLE_EQ(best.report.final_terms.elbo(), report.elbos[report.best]);
+  EXPECT_DOUBLE_EQ(report.state_agreement[report.best], 1.0);
+  EXPECT_EQ(report.seeds, (std::vector<uint64_t>{0, 1, 2}));
 }
 
 }  // namespace
