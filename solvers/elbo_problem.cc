@@ -12,6 +12,39 @@
 
 namespace switchdyn {
 
+namespace {
+
+// The Gaussian KL terms of frame t: the initial-latent prior for t < max(lags), else one
+// TransitionKlCost per state at the round's lagged samples.
+void add_latent_kl_terms(ceres::Problem* problem, GenerativeParams* params, const SequenceTerms& terms, int t,
+                         double kl_weight) {
+  const ModelConfig& config = params->config;
+  VariationalParams& q = *terms.posterior;
+  double* mean = q.mean.row(t).data();
+  double* log_sd = q.log_sd.row(t).data();
+  if (t < config.max_lag()) {
+    problem->AddResidualBlock(InitialLatentKlCost::Create(config.latent_dim, kl_weight), nullptr, mean, log_sd,
+                              params->initial_latent[t].data());
+    return;
+  }
+  const TransitionLayout layout = params->layout();
+  std::vector<const double*> lag_noise;
+  std::vector<double*> blocks = {mean, log_sd};
+  for (int lag : config.lags) {
+    lag_noise.push_back(terms.noise->row(t - lag).data());
+    blocks.push_back(q.mean.row(t - lag).data());
+    blocks.push_back(q.log_sd.row(t - lag).data());
+  }
+  for (int s = 0; s < config.num_states; ++s) {
+    std::vector<double*> state_blocks = blocks;
+    state_blocks.push_back(params->transition[s].data());
+    problem->AddResidualBlock(new TransitionKlCost(layout, lag_noise, &q.state_prob(t, s), kl_weight), nullptr,
+                              state_blocks);
+  }
+}
+
+}  // namespace
+
 ElboProblem::ElboProblem(GenerativeParams* params, const std::vector<SequenceTerms>& sequences,
                          const ElboProblemOptions& options)
     : params_(params), options_(options) {
@@ -73,29 +106,7 @@ void ElboProblem::add_reconstruction(const SequenceTerms& terms, int t) {
 }
 
 void ElboProblem::add_latent_kl(const SequenceTerms& terms, int t) {
-  const ModelConfig& config = params_->config;
-  VariationalParams& q = *terms.posterior;
-  double* mean = q.mean.row(t).data();
-  double* log_sd = q.log_sd.row(t).data();
-  if (t < config.max_lag()) {
-    problem_->AddResidualBlock(InitialLatentKlCost::Create(config.latent_dim, options_.kl_weight), nullptr, mean, log_sd,
-                               params_->initial_latent[t].data());
-    return;
-  }
-  const TransitionLayout layout = params_->layout();
-  std::vector<const double*> lag_noise;
-  std::vector<double*> blocks = {mean, log_sd};
-  for (int lag : config.lags) {
-    lag_noise.push_back(terms.noise->row(t - lag).data());
-    blocks.push_back(q.mean.row(t - lag).data());
-    blocks.push_back(q.log_sd.row(t - lag).data());
-  }
-  for (int s = 0; s < config.num_states; ++s) {
-    std::vector<double*> state_blocks = blocks;
-    state_blocks.push_back(params_->transition[s].data());
-    problem_->AddResidualBlock(new TransitionKlCost(layout, lag_noise, &q.state_prob(t, s), options_.kl_weight), nullptr,
-                               state_blocks);
-  }
+  add_latent_kl_terms(problem_.get(), params_, terms, t, options_.kl_weight);
 }
 
 void ElboProblem::add_state_kl(const SequenceTerms& terms, int t) {
@@ -178,24 +189,7 @@ VariationalProblem::VariationalProblem(GenerativeParams* params, const SequenceT
       const double* noise = options.sampled_reconstruction ? terms.noise->row(t).data() : nullptr;
       problem_->AddResidualBlock(new FrameReconstructionCost(projections_, t, k, noise), nullptr, mean, log_sd);
     }
-    if (t < config.max_lag()) {
-      problem_->AddResidualBlock(InitialLatentKlCost::Create(k, options.kl_weight), nullptr, mean, log_sd,
-                                 params_->initial_latent[t].data());
-    } else {
-      std::vector<const double*> lag_noise;
-      std::vector<double*> blocks = {mean, log_sd};
-      for (int lag : config.lags) {
-        lag_noise.push_back(terms.noise->row(t - lag).data());
-        blocks.push_back(q.mean.row(t - lag).data());
-        blocks.push_back(q.log_sd.row(t - lag).data());
-      }
-      for (int state = 0; state < s; ++state) {
-        std::vector<double*> state_blocks = blocks;
-        state_blocks.push_back(params_->transition[state].data());
-        problem_->AddResidualBlock(new TransitionKlCost(layout, lag_noise, &q.state_prob(t, state), options.kl_weight),
-                                   nullptr, state_blocks);
-      }
-    }
+    add_latent_kl_terms(problem_.get(), params_, terms, t, options.kl_weight);
     // Only the recurrent switch depends on z; the other categorical terms are constant here.
     if (s > 1 && t > 0 && config.switching == SwitchType::kRecurrent) {
       for (int from = 0; from < s; ++from) {
