@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "datasets/csv.h"
+#include "solvers/gap_filling.h"
 
 namespace switchdyn {
 namespace fs = std::filesystem;
@@ -65,7 +66,10 @@ void score_imputation(const std::vector<Sequence>& originals, const std::vector<
     const RowMatrix truth = masks[n].select(originals[n].values, RowMatrix::Constant(originals[n].values.rows(),
                                                                                       originals[n].values.cols(), std::nan("")));
     s.imputation_error = error_sums(truth, s.reconstruction.mean, 0);
+    const RowMatrix seen = masks[n].select(RowMatrix::Constant(truth.rows(), truth.cols(), std::nan("")), originals[n].values);
+    s.corrected_imputation_error = error_sums(truth, fill_with_residual_interpolation(seen, s.reconstruction.mean), 0);
     run->imputation_error += s.imputation_error;
+    run->corrected_imputation_error += s.corrected_imputation_error;
   }
 }
 
@@ -131,6 +135,7 @@ std::string metrics_json(const InferenceRun& run) {
   if (run.scored_imputation) {
     out << ", \"imputation_rmse\": " << json_number(run.imputation_error.rmse())
         << ", \"imputation_nrmse\": " << json_number(run.imputation_error.nrmse_percent())
+        << ", \"imputation_rmse_residual_interpolated\": " << json_number(run.corrected_imputation_error.rmse())
         << ", \"hidden_entries\": " << run.imputation_error.count;
   }
   out << "},\n";

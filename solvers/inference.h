@@ -25,6 +25,7 @@ struct SequenceInference {
   ErrorSums reconstruction_error;  // all rows
   ErrorSums persistence_error;     // x^_t = x_{t-1}, same rows as prediction_error
   ErrorSums imputation_error;      // reconstruction on entries hidden by --hide (score_imputation)
+  ErrorSums corrected_imputation_error;  // the same, corrected by interpolated residuals
 };
 
 struct InferenceRun {
@@ -32,7 +33,7 @@ struct InferenceRun {
   Predictor predictor = Predictor::kResidualCarry;
   std::vector<SequenceInference> sequences;
   ErrorSums prediction_error, latent_prediction_error, carry_prediction_error, reconstruction_error, persistence_error,
-      imputation_error;
+      imputation_error, corrected_imputation_error;
   bool scored_imputation = false;
   double seconds = 0.0;
 };
@@ -41,7 +42,7 @@ InferenceRun run_inference(const Model& model, const std::vector<Sequence>& sequ
                            const InferOptions& options, Predictor predictor = Predictor::kResidualCarry);
 
 // Scores the reconstruction on the entries that were hidden (masks[n] true) against the
-// values before hiding.
+// values before hiding, alone and corrected by interpolated residuals (gap_filling.h).
 void score_imputation(const std::vector<Sequence>& originals, const std::vector<HiddenMask>& masks, InferenceRun* run);
 
 // DIR/NAME/{prediction,prediction_sd,reconstruction,states,latents}.csv and DIR/metrics.json.

@@ -190,6 +190,8 @@ TEST(Imputation, HiddenPendulumEntriesBeatLinearInterpolationAndSplines) {
   EXPECT_GT(run.imputation_error.count, 30);
   EXPECT_LT(model, linear);
   EXPECT_LT(model, spline);
+  EXPECT_TRUE(std::isfinite(run.corrected_imputation_error.rmse()));
+  EXPECT_EQ(run.corrected_imputation_error.count, run.imputation_error.count);
 }
 
 // Angle advanced per step by a 2-D latent path, averaged (the oscillator's angular speed).
