@@ -10,4 +10,5 @@ target_sources(switchdyn PRIVATE
   preprocess.cc
   motion_file.cc
   hide.cc
-  bvh_writer.cc)
+  bvh_writer.cc
+  output_folder.cc)

@@ -76,6 +76,31 @@ std::string trim(const std::string& s) {
 
 bool is_blank(const std::string& line) { return trim(line).empty(); }
 
+// A cell as it may be shown in a message: control and non-ASCII bytes as \xNN, at most 40 bytes.
+std::string shown(const std::string& text) {
+  std::string out;
+  for (size_t i = 0; i < text.size() && i < 40; ++i) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if (c >= 0x20 && c < 0x7f) {
+      out.push_back(static_cast<char>(c));
+    } else {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "\\x%02x", c);
+      out += hex;
+    }
+  }
+  if (text.size() > 40) out += "...";
+  return out;
+}
+
+// A CSV is text: a NUL byte means a binary file given a .csv name.
+void reject_binary(const std::string& text, const std::string& path) {
+  const size_t nul = text.find('\0');
+  if (nul != std::string::npos) {
+    throw InputError(path + ": byte " + std::to_string(nul) + " is NUL: expected a text CSV file, found binary data");
+  }
+}
+
 double parse_cell(const std::string& raw, const std::string& path, long line, const std::string& column) {
   const std::string cell = trim(raw);
   if (cell.empty() || cell == "NaN" || cell == "nan" || cell == "NA") {
@@ -85,10 +110,10 @@ double parse_cell(const std::string& raw, const std::string& path, long line, co
   errno = 0;
   const double value = std::strtod(cell.c_str(), &end);
   if (end == cell.c_str() || *end != '\0') {
-    throw InputError(located(path, line, "column '" + column + "': expected a number, found '" + cell + "'"));
+    throw InputError(located(path, line, "column '" + shown(column) + "': expected a number, found '" + shown(cell) + "'"));
   }
   if (!std::isfinite(value)) {
-    throw InputError(located(path, line, "column '" + column + "': value '" + cell +
+    throw InputError(located(path, line, "column '" + shown(column) + "': value '" + shown(cell) +
                                              "' is not finite (write missing values as an empty cell or NaN)"));
   }
   return value;
@@ -97,7 +122,9 @@ double parse_cell(const std::string& raw, const std::string& path, long line, co
 }  // namespace
 
 Sequence read_csv_sequence(const std::string& path) {
-  const std::vector<std::string> lines = split_lines(read_whole_file(path));
+  const std::string text = read_whole_file(path);
+  reject_binary(text, path);
+  const std::vector<std::string> lines = split_lines(text);
   size_t first = 0;
   while (first < lines.size() && is_blank(lines[first])) ++first;
   if (first == lines.size()) throw InputError(path + ": empty file, expected a header row of column names");
@@ -112,7 +139,7 @@ Sequence read_csv_sequence(const std::string& path) {
     char* end = nullptr;
     std::strtod(name.c_str(), &end);
     if (end != name.c_str() && *end == '\0') {
-      throw InputError(located(path, first + 1, "header: expected column names, found the number '" + name + "'"));
+      throw InputError(located(path, first + 1, "header: expected column names, found the number '" + name + "' (the first row must name the columns)"));
     }
   }
   const size_t width = sequence.columns.size();

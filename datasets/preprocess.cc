@@ -64,7 +64,7 @@ void crop(Sequence& s, const PreprocessOptions& o) {
   const int frames = s.num_frames();
   const int last = o.last_frame < 0 ? frames - 1 : o.last_frame;
   if (o.first_frame < 0 || o.first_frame >= frames || last < o.first_frame || last >= frames) {
-    throw InputError(s.source + ": crop: expected 0 <= first frame <= last frame < " + std::to_string(frames) + ", found first " +
+    throw InputError(s.source + ": --first-frame/--last-frame: expected 0 <= first frame <= last frame < " + std::to_string(frames) + ", found first " +
                      std::to_string(o.first_frame) + ", last " + std::to_string(o.last_frame));
   }
   if (o.first_frame == 0 && last == frames - 1) return;
@@ -202,7 +202,7 @@ std::vector<bool> named_units(const std::vector<std::string>& names, const std::
       std::string available;
       for (size_t k = 0; k < names.size() && k < 12; ++k) available += (k ? ", " : "") + names[k];
       if (names.size() > 12) available += ", ...";
-      throw InputError(source + ": keep: expected a joint, marker or channel name, found '" + name + "' (the file has " + available + ")");
+      throw InputError(source + ": --joints: expected a joint, marker or channel name, found '" + name + "' (the file has " + available + ")");
     }
     keep[found->second] = true;
   }
@@ -285,12 +285,12 @@ void resample(Sequence& s, const ResamplePlan& plan, ResampleMode mode) {
 
 double unit_factor(const Sequence& s, const PreprocessOptions& o, double metres_per_unit) {
   double factor = o.scale;
-  if (!std::isfinite(factor) || factor == 0) throw InputError("scale: expected a finite non-zero factor, found " + std::to_string(o.scale));
+  if (!std::isfinite(factor) || factor == 0) throw InputError("--scale: expected a finite non-zero factor, found " + std::to_string(o.scale));
   if (o.unit.empty()) return factor;
   const double target = metres_per_named_unit(o.unit);
-  if (target == 0) throw InputError("unit: expected m, cm, mm or in, found '" + o.unit + "'");
+  if (target == 0) throw InputError("--unit: expected m, cm, mm or in, found '" + o.unit + "'");
   if (metres_per_unit <= 0) {
-    throw InputError(s.source + ": unit: the file does not say its length unit, so it cannot be converted to " + o.unit +
+    throw InputError(s.source + ": --unit: the file does not say its length unit, so it cannot be converted to " + o.unit +
                      " (give a scale factor instead)");
   }
   return factor * metres_per_unit / target;
@@ -306,9 +306,9 @@ ResamplePlan plan_resampling(double source_rate, const PreprocessOptions& option
     const double factor = std::max(1.0, std::ceil(source_rate / options.default_max_fps - 1e-6));
     return {factor, source_rate / factor};
   }
-  if (source_rate <= 0) throw InputError("fps: the file gives no frame rate to resample from");
+  if (source_rate <= 0) throw InputError("--fps: the file gives no frame rate to resample from");
   if (!std::isfinite(options.fps) || options.fps > source_rate * (1 + 1e-9)) {
-    throw InputError("fps: expected at most the file's rate (" + std::to_string(source_rate) + "), found " + std::to_string(options.fps));
+    throw InputError("--fps: expected at most the file's rate (" + std::to_string(source_rate) + "), found " + std::to_string(options.fps));
   }
   const double step = source_rate / options.fps;
   if (std::abs(step - 1.0) < 1e-9) return plan;
@@ -319,7 +319,12 @@ Sequence preprocess_sequence(const Sequence& input, const PreprocessOptions& opt
   Sequence s = input;
   const int source_frames = s.num_frames();
   if (source_frames == 0) throw InputError(s.source + ": no frames to preprocess");
-  const ResamplePlan plan = plan_resampling(s.frame_rate, options);
+  ResamplePlan plan{1.0, s.frame_rate};
+  try {
+    plan = plan_resampling(s.frame_rate, options);
+  } catch (const InputError& e) {
+    throw InputError(s.source + ": " + e.what());  // which file lacks the rate
+  }
   const double factor = unit_factor(s, options, metres_per_unit);
   crop(s, options);
   int dropped_root = -1;

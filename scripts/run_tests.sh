@@ -1,8 +1,25 @@
 #!/usr/bin/env bash
-# Installs dependencies, builds, and runs the whole test suite with CTest.
+# Installs dependencies, builds, and runs the whole test suite with CTest; then builds again
+# with AddressSanitizer + UndefinedBehaviorSanitizer into build-asan/ and runs the suite there,
+# less its slowest tests (the bounded fuzz run, the browser test and the installed-package
+# consumer, none of which the sanitizers would tell more about). SWITCHDYN_SKIP_SANITIZE=1
+# skips the second build.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 bash "$root/scripts/install_deps.sh"
 bash "$root/scripts/build.sh"
 cd "$root/build"
 ctest --output-on-failure -j "$(nproc)" --timeout 900
+
+if [ "${SWITCHDYN_SKIP_SANITIZE:-0}" != 1 ]; then
+  asan=$root/build-asan
+  cmake -S "$root" -B "$asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSWITCHDYN_SANITIZE=ON >/dev/null
+  cmake --build "$asan" -j "$(nproc)"
+  cd "$asan"
+  # Any report fails the test that triggered it (UBSan does not recover: -fno-sanitize-recover).
+  export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1
+  export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+  export LSAN_OPTIONS=suppressions=$root/scripts/lsan.supp:print_suppressions=0
+  ctest --output-on-failure -j "$(nproc)" --timeout 1800 \
+        -E '^(fuzz_readers|viz_cli_and_browser|installed_package_consumer)$'
+fi

@@ -180,7 +180,6 @@ VariationalProblem::VariationalProblem(GenerativeParams* params, const SequenceT
   const ModelConfig& config = params_->config;
   const int k = config.latent_dim, s = config.num_states;
   VariationalParams& q = *terms.posterior;
-  const TransitionLayout layout = params_->layout();
   refresh_emission();
   for (int t = terms.first_free; t < end_; ++t) {
     double* mean = q.mean.row(t).data();

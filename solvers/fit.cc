@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "datasets/errors.h"
+#include "solvers/checkpoint.h"
 #include "solvers/elbo_problem.h"
 #include "solvers/initialize.h"
 #include "solvers/state_posterior.h"
@@ -48,8 +49,8 @@ std::string FitOptions::describe() const {
 
 std::string FitReport::BriefReport() const {
   std::ostringstream out;
-  out << (converged ? "converged" : "stopped at max rounds") << " after " << rounds << " rounds in " << seconds << " s; "
-      << final_terms.brief();
+  const char* ending = numerical_failure ? "stopped (non-finite ELBO)" : converged ? "converged" : "stopped at max rounds";
+  out << ending << " after " << rounds << " rounds in " << seconds << " s; " << final_terms.brief();
   return out.str();
 }
 
@@ -69,6 +70,12 @@ struct RoundSettings {
   std::function<void(int, const ElboTerms&, double)> on_round;
   int generative_iterations = 1;  // Ceres iterations of each transition/switching solve
   int state_warmup_rounds = 0;    // first rounds of a fit that keep the initial q(s)
+  // Checkpoints (training only): save receives the state after a round (its model holds only
+  // the parameters), every checkpoint_every rounds and when *interrupt is set.
+  std::function<void(const FitCheckpoint&)> save_checkpoint;
+  int checkpoint_every = 0;
+  const volatile std::sig_atomic_t* interrupt = nullptr;
+  const FitCheckpoint* resume = nullptr;
 };
 
 struct RangeOfFrames {
@@ -106,6 +113,7 @@ class TrustRegionMemory : public ceres::IterationCallback {
     return ceres::SOLVER_CONTINUE;
   }
   double radius() const { return radius_; }
+  void set_radius(double radius) { radius_ = radius; }
 
  private:
   double radius_ = 1e4;  // Ceres' default initial radius
@@ -203,6 +211,21 @@ class SplitSolver {
       variational_[n]->refresh_emission();
       solve_part(&variational_[n]->problem(), settings_.iterations, 1, &variational_memory_[n]);
     });
+  }
+
+  // The trust-region radii of every sub-problem, for checkpoints.
+  std::vector<double> radii() const {
+    std::vector<double> out;
+    for (const TrustRegionMemory& m : variational_memory_) out.push_back(m.radius());
+    for (const TrustRegionMemory& m : generative_memory_) out.push_back(m.radius());
+    return out;
+  }
+  // Restores radii(); false when the count does not match this problem's.
+  bool set_radii(const std::vector<double>& radii, size_t offset) {
+    if (radii.size() != offset + variational_memory_.size() + generative_memory_.size()) return false;
+    for (TrustRegionMemory& m : variational_memory_) m.set_radius(radii[offset++]);
+    for (TrustRegionMemory& m : generative_memory_) m.set_radius(radii[offset++]);
+    return true;
   }
 
   void solve_generative() {
@@ -330,7 +353,46 @@ FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vecto
   std::vector<VariationalParams> last_good_posteriors = *posteriors;
   constexpr int kMaxConsecutiveFailures = 5;
   int failures = 0;
-  for (int round = 1; round <= settings.max_rounds; ++round) {
+  int first_round = 1;
+  double seconds_before = 0.0;  // of the rounds before a resumed checkpoint
+  if (settings.resume) {
+    // Continue a checkpoint: its rounds, counters, random streams and trust regions (the
+    // parameters and posteriors are already in place).
+    const FitCheckpoint& cp = *settings.resume;
+    report.history = cp.history;
+    report.rounds = cp.history.empty() ? 0 : cp.history.back().round;
+    seconds_before = cp.history.empty() ? 0.0 : cp.history.back().seconds;
+    first_round = cp.next_round;
+    failures = cp.failures;
+    std::istringstream state(cp.rng_state);
+    state >> *rng >> normal;
+    if (!state) throw InputError("--resume: the checkpoint's random-number state cannot be read");
+    const bool radii_ok = cp.trust_radii.size() >= 2 && (!split || split->set_radii(cp.trust_radii, 2)) &&
+                          (split || cp.trust_radii.size() == 2);
+    if (!radii_ok) throw InputError("--resume: the checkpoint's trust regions do not fit this problem (other data or options?)");
+    memory.variational.set_radius(cp.trust_radii[0]);
+    memory.generative.set_radius(cp.trust_radii[1]);
+  }
+  // After round `round`: a checkpoint when one is due or the run was interrupted.
+  auto checkpoint = [&](int round) {
+    const bool interrupted = settings.interrupt && *settings.interrupt;
+    const bool due = settings.checkpoint_every > 0 && round % settings.checkpoint_every == 0;
+    if (!settings.save_checkpoint || (!interrupted && !due)) return;
+    FitCheckpoint cp;
+    cp.model.params = *params;
+    cp.posteriors = *posteriors;
+    cp.history = report.history;
+    cp.next_round = round + 1;
+    cp.failures = failures;
+    std::ostringstream state;
+    state << *rng << ' ' << normal;
+    cp.rng_state = state.str();
+    cp.trust_radii = {memory.variational.radius(), memory.generative.radius()};
+    if (split) for (double r : split->radii()) cp.trust_radii.push_back(r);
+    settings.save_checkpoint(cp);
+    if (interrupted) throw FitInterrupted("interrupted after round " + std::to_string(round), round);
+  };
+  for (int round = first_round; round <= settings.max_rounds; ++round) {
     // Warm-up: while the per-state networks specialise on the initial assignment, q(s) stays;
     // updated from the first round, a flexible network per state can learn to follow every
     // regime, and the states then drift into an arbitrary split.
@@ -343,16 +405,22 @@ FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vecto
       *params = last_good_params;
       *posteriors = last_good_posteriors;
       if (++failures >= kMaxConsecutiveFailures) {
-        throw std::runtime_error("fit: the ELBO became non-finite in " + std::to_string(failures) +
-                                 " consecutive rounds (round " + std::to_string(round) +
-                                 "); try a larger --min-obs-sd or a smaller --latent");
+        // Stop with the last good round's model rather than lose the work done.
+        report.numerical_failure = true;
+        report.stop_reason = "the ELBO became non-finite in " + std::to_string(failures) + " consecutive rounds (up to round " +
+                             std::to_string(round) + ")";
+        if (!settings.train) break;  // inference reports it as an error (infer_posteriors)
+        report.stop_reason += "; the model is that of round " + std::to_string(report.rounds) +
+                              ", the last good one; try a larger --min-obs-sd or a smaller --latent";
+        break;
       }
+      checkpoint(round);
       continue;
     }
     failures = 0;
     last_good_params = *params;
     last_good_posteriors = *posteriors;
-    const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    const double seconds = seconds_before + std::chrono::duration<double>(Clock::now() - start).count();
     report.history.push_back({round, terms_now, params->obs_sd, seconds});
     report.rounds = round;
     if (settings.on_round) settings.on_round(round, terms_now, seconds);
@@ -360,6 +428,12 @@ FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vecto
       report.converged = true;
       break;
     }
+    checkpoint(round);
+  }
+  if (report.numerical_failure) {
+    report.final_terms = report.history.empty() ? ElboTerms{} : report.history.back().terms;
+    report.seconds = seconds_before + std::chrono::duration<double>(Clock::now() - start).count();
+    return report;  // the polish below would start from the same unstable point
   }
   // Polish at the posterior means: one more variational solve with the noise at zero, so the
   // reported latents do not carry the jitter of the last draw; then q(s) and the ELBO there.
@@ -367,7 +441,7 @@ FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vecto
   solve_variational(&memory);
   update_states(true);
   report.final_terms = evaluate();
-  report.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  report.seconds = seconds_before + std::chrono::duration<double>(Clock::now() - start).count();
   return report;
 }
 
@@ -409,6 +483,40 @@ void validate_training_data(const std::vector<Sequence>& sequences, const ModelC
   }
 }
 
+namespace {
+
+// A checkpoint continues only the fit it came from: same options, channels and data.
+void check_checkpoint_matches(const FitCheckpoint& cp, const Model& model, const ModelConfig& config,
+                              const std::vector<RowMatrix>& data) {
+  const std::string what = "--resume: the checkpoint is of another fit: ";
+  const ModelConfig& c = cp.model.params.config;
+  if (c.num_states != config.num_states || c.latent_dim != config.latent_dim || c.lags != config.lags ||
+      c.transition != config.transition || c.switching != config.switching) {
+    throw InputError(what + "it has S=" + std::to_string(c.num_states) + " K=" + std::to_string(c.latent_dim) + " lags {" +
+                     format_lags(c.lags) + "} " + to_string(c.transition) + ", this fit S=" + std::to_string(config.num_states) +
+                     " K=" + std::to_string(config.latent_dim) + " lags {" + format_lags(config.lags) + "} " +
+                     to_string(config.transition));
+  }
+  if (cp.model.fit_options != model.fit_options) {
+    throw InputError(what + "its options are '" + cp.model.fit_options + "', this fit's are '" + model.fit_options + "'");
+  }
+  if (cp.model.columns != model.columns) throw InputError(what + "its channels differ from the data's");
+  if (cp.model.training_frames != model.training_frames || cp.posteriors.size() != data.size()) {
+    throw InputError(what + "it was fitted on " + std::to_string(cp.posteriors.size()) + " sequences of " +
+                     std::to_string(cp.model.training_frames) + " frames, the data has " + std::to_string(data.size()) +
+                     " of " + std::to_string(model.training_frames));
+  }
+  for (size_t n = 0; n < data.size(); ++n) {
+    if (cp.posteriors[n].num_frames() != data[n].rows()) throw InputError(what + "sequence " + std::to_string(n + 1) + " has other frames");
+  }
+  if ((cp.model.normalization.offset.array() != model.normalization.offset.array()).any() ||
+      (cp.model.normalization.scale.array() != model.normalization.scale.array()).any()) {
+    throw InputError(what + "the data's normalisation differs (other values in the files?)");
+  }
+}
+
+}  // namespace
+
 FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& config, const FitOptions& options) {
   validate_training_data(sequences, config);
   FitResult result;
@@ -431,10 +539,16 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
   }
 
   std::mt19937_64 rng(options.seed);
-  model.params = GenerativeParams::zeros(config, sequences.front().num_channels());
-  InitializationOptions init;
-  init.min_obs_sd = options.min_obs_sd;
-  initialize_model(pointers(data), init, &rng, &model.params, &result.posteriors);
+  if (options.resume_from) {
+    check_checkpoint_matches(*options.resume_from, model, config, data);
+    model.params = options.resume_from->model.params;
+    result.posteriors = options.resume_from->posteriors;  // the random state is restored by run_rounds
+  } else {
+    model.params = GenerativeParams::zeros(config, sequences.front().num_channels());
+    InitializationOptions init;
+    init.min_obs_sd = options.min_obs_sd;
+    initialize_model(pointers(data), init, &rng, &model.params, &result.posteriors);
+  }
 
   RoundSettings settings{options.max_rounds, options.min_rounds, options.iterations_per_round,
                                options.convergence_window, options.elbo_tolerance, options.kl_weight,
@@ -442,6 +556,18 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
                                options.min_obs_sd, options.on_round};
   settings.generative_iterations = options.generative_iterations;
   settings.state_warmup_rounds = options.state_warmup_rounds;
+  settings.checkpoint_every = options.checkpoint_every;
+  settings.interrupt = options.interrupt;
+  settings.resume = options.resume_from;
+  if (!options.checkpoint_path.empty()) {
+    settings.save_checkpoint = [&](const FitCheckpoint& state) {
+      FitCheckpoint cp = state;
+      const GenerativeParams params = cp.model.params;
+      cp.model = model;  // provenance, normalisation and columns of this fit
+      cp.model.params = params;
+      save_checkpoint(cp, options.checkpoint_path);
+    };
+  }
   result.report = run_rounds(pointers(data), ranges, settings, &rng, &model.params, &result.posteriors);
   return result;
 }
@@ -486,6 +612,7 @@ std::vector<VariationalParams> infer_posteriors(const Model& model, const std::v
                                options.sampled_reconstruction, false, false, SolveStrategy::kJoint, options.num_threads,
                                0.0, options.on_round};
   FitReport r = run_rounds(pointers(normalised), ranges, settings, &rng, &params, &posteriors);
+  if (r.numerical_failure) throw std::runtime_error("inference: " + r.stop_reason + "; is the data far outside the training range?");
   if (report) *report = r;
   return posteriors;
 }
@@ -499,7 +626,8 @@ void refine_posterior_range(const Model& model, const RowMatrix& normalised, int
                                options.convergence_window, options.elbo_tolerance, options.kl_weight,
                                options.sampled_reconstruction, false, false, SolveStrategy::kJoint, options.num_threads,
                                0.0, nullptr};
-  run_rounds({&normalised}, {{first_free, end}}, settings, &rng, &params, &posteriors);
+  const FitReport r = run_rounds({&normalised}, {{first_free, end}}, settings, &rng, &params, &posteriors);
+  if (r.numerical_failure) throw std::runtime_error("filtered inference at frame " + std::to_string(end) + ": " + r.stop_reason);
   *posterior = std::move(posteriors.front());
 }
 

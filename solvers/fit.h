@@ -3,7 +3,9 @@
 // noise, updates q(s) in closed form (eq. 7), and takes a few Ceres iterations on the negative
 // ELBO; a convergence rule on the ELBO (or a maximum number of rounds) ends it.
 
+#include <csignal>
 #include <cstdint>
+#include <stdexcept>
 #include <functional>
 #include <string>
 #include <vector>
@@ -24,6 +26,8 @@ enum class SolveStrategy {
 
 std::string to_string(SolveStrategy strategy);
 SolveStrategy parse_solve_strategy(const std::string& text);
+
+struct FitCheckpoint;
 
 struct FitOptions {
   int max_rounds = 150;
@@ -48,6 +52,16 @@ struct FitOptions {
   uint64_t seed = 0;
   // Called after each round (progress display); may be empty.
   std::function<void(int round, const ElboTerms& terms, double seconds)> on_round;
+  // Checkpoints (fit --checkpoint): the full state is written atomically to checkpoint_path
+  // every checkpoint_every rounds (0: never on a schedule) and when *interrupt becomes non-zero
+  // (set by a SIGINT/SIGTERM handler, checked at the end of each round; the fit then throws
+  // FitInterrupted). Neither changes the result.
+  std::string checkpoint_path;
+  int checkpoint_every = 0;
+  const volatile std::sig_atomic_t* interrupt = nullptr;
+  // Continue this checkpoint's fit instead of starting afresh (same data and options; the
+  // final model is then identical to an uninterrupted fit's with the same seed and threads).
+  const FitCheckpoint* resume_from = nullptr;
 
   std::string describe() const;  // "key=value ..." for the model file
 };
@@ -62,11 +76,34 @@ struct RoundRecord {
 struct FitReport {
   int rounds = 0;
   bool converged = false;
+  bool numerical_failure = false;  // stopped: the ELBO stayed non-finite; the model is the last good round's
+  std::string stop_reason;         // why, when numerical_failure
   double seconds = 0.0;
   ElboTerms final_terms;
   std::vector<RoundRecord> history;
 
   std::string BriefReport() const;
+};
+
+// Everything a fit needs to continue exactly where it stopped.
+struct FitCheckpoint {
+  Model model;                                 // generative params (obs_sd too), normalisation, provenance
+  std::vector<VariationalParams> posteriors;   // q(z) and q(s) of each training sequence
+  std::vector<RoundRecord> history;            // the rounds done
+  int next_round = 1;
+  int failures = 0;                            // consecutive rounds rolled back
+  std::string rng_state;                       // std::mt19937_64, then the normal distribution (operator<<)
+  std::vector<double> trust_radii;             // Levenberg-Marquardt radii carried across rounds
+};
+
+// Thrown by fit_model when options.interrupt was set; the checkpoint has been written.
+class FitInterrupted : public std::runtime_error {
+ public:
+  FitInterrupted(const std::string& message, int round) : std::runtime_error(message), round_(round) {}
+  int round() const { return round_; }
+
+ private:
+  int round_;
 };
 
 struct FitResult {

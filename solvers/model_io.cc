@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -247,6 +248,9 @@ Model deserialize_model(const std::string& text, const std::string& source) {
 void save_model(const Model& model, const std::string& path) { write_file_atomically(path, serialize_model(model)); }
 
 Model load_model(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw InputError(path + ": no such model file");
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a folder, expected a model file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open the model file");
   std::ostringstream text;

@@ -31,3 +31,21 @@ add_test(NAME cli_end_to_end
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:switchdyn_cli>
                  ${SWITCHDYN_SHARED_DATASETS} ${CMAKE_CURRENT_BINARY_DIR}/cli)
 set_tests_properties(cli_end_to_end PROPERTIES TIMEOUT 600)
+
+# Bad input through the CLI, one row per case (the table of docs/errors.md, checked against it).
+add_test(NAME cli_bad_input
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input_test.sh $<TARGET_FILE:switchdyn_cli>
+                 ${CMAKE_CURRENT_BINARY_DIR}/bad_input ${CMAKE_SOURCE_DIR}/docs/errors.md)
+set_tests_properties(cli_bad_input PROPERTIES TIMEOUT 600)
+
+# fit --checkpoint / --resume: kill a fit mid-way, resume it, compare with an uninterrupted one.
+add_test(NAME cli_kill_and_resume
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/resume_test.sh $<TARGET_FILE:switchdyn_cli>
+                 ${CMAKE_CURRENT_BINARY_DIR}/resume)
+set_tests_properties(cli_kill_and_resume PROPERTIES TIMEOUT 600)
+
+# A folder of 500 small sequences fits and segments.
+add_test(NAME cli_many_sequences
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/many_sequences_test.sh $<TARGET_FILE:switchdyn_cli>
+                 ${CMAKE_CURRENT_BINARY_DIR}/many_sequences)
+set_tests_properties(cli_many_sequences PROPERTIES TIMEOUT 600)

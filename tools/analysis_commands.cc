@@ -6,6 +6,7 @@
 
 #include "datasets/csv.h"
 #include "datasets/errors.h"
+#include "datasets/output_folder.h"
 #include "solvers/gap_filling.h"
 #include "solvers/generate.h"
 #include "solvers/inference.h"
@@ -48,6 +49,7 @@ ModelAndData load_and_infer(const Arguments& a) {
   ModelAndData m;
   m.model = load_model(a.text("--model"));
   m.data = load_data(a, m.model.frame_rate);
+  require_distinct_names(m.data);
   m.normalised = normalise_for_model(m.model, m.data.sequences);
   m.posteriors = infer_posteriors(m.model, m.normalised, infer_options(a));
   return m;
@@ -101,6 +103,7 @@ int run_segment(const std::vector<std::string>& args) {
   const std::string method = a.text_or("--method", "marginal");
   if (method != "marginal" && method != "viterbi") throw UsageError("--method: expected marginal or viterbi, got '" + method + "'");
   const int min_duration = static_cast<int>(a.integer_or("--min-duration", 1, 1, 1000000));
+  StagedFolder staged(out, "--out");  // before the inference: an unwritable --out fails at once
   const ModelAndData m = load_and_infer(a);
   std::vector<std::vector<Segment>> all;
   for (size_t n = 0; n < m.posteriors.size(); ++n) {
@@ -108,7 +111,7 @@ int run_segment(const std::vector<std::string>& args) {
     std::vector<int> states = method == "viterbi" ? viterbi_states(m.model.params, q) : most_likely_states(q.state_prob);
     states = enforce_min_duration(states, q.state_prob, min_duration);
     const std::vector<Segment> segments = segments_from_states(states, q.state_prob);
-    const std::string folder = sequence_folder(out, m.data.sequences[n].name);
+    const std::string folder = sequence_folder(staged.path(), m.data.sequences[n].name);
     write_state_table(folder + "/states.csv", states, q.state_prob);
     write_segments(folder + "/segments.csv", segments);
     write_summary(folder + "/state_summary.csv", summarize_segments({segments}, m.model.config().num_states));
@@ -116,7 +119,8 @@ int run_segment(const std::vector<std::string>& args) {
     all.push_back(segments);
   }
   const std::vector<StateSummary> summary = summarize_segments(all, m.model.config().num_states);
-  write_summary((fs::path(out) / "state_summary.csv").string(), summary);
+  write_summary((fs::path(staged.path()) / "state_summary.csv").string(), summary);
+  staged.commit();
   std::printf("%-6s %8s %14s %7s\n", "state", "share", "mean duration", "visits");
   for (const StateSummary& s : summary) std::printf("%-6d %8.3f %14.1f %7d\n", s.state, s.share, s.mean_duration, s.visits);
   std::printf("outputs written to %s (%s states, minimum duration %d)\n", out.c_str(), method.c_str(), min_duration);
@@ -126,8 +130,9 @@ int run_segment(const std::vector<std::string>& args) {
 int run_generate(const std::vector<std::string>& args) {
   const Arguments a(args, valued({"--out", "--state", "--steps", "--samples"}), flags({}));
   const std::string out = a.text("--out");
+  check_output_file(out, "--out");
   const ModelAndData m = load_and_infer(a);
-  if (m.data.sequences.size() != 1) throw UsageError("generate: --data must name one seed sequence, got " +
+  if (m.data.sequences.size() != 1) throw UsageError("--data must name one seed sequence, got " +
                                                      std::to_string(m.data.sequences.size()));
   const ModelConfig& c = m.model.config();
   GenerateOptions o;
@@ -171,16 +176,19 @@ int run_forecast(const std::vector<std::string>& args) {
   const int samples = static_cast<int>(a.integer_or("--samples", 200, 2, 1000000));
   const int holdout = static_cast<int>(a.integer_or("--holdout", 0, 0, 10000000));
   const Model model = load_model(a.text("--model"));
-  const LoadedData data = load_data(a, model.frame_rate);
   const int steps = static_cast<int>(a.integer_or("--steps", holdout > 0 ? holdout : 30, 1, 10000000));
+  const LoadedData data = load_data(a, model.frame_rate);
+  require_distinct_names(data);
+  StagedFolder staged(out, "--out");
   const int lag = model.config().max_lag();
   ErrorSums model_error, persistence_error;
   for (const Sequence& full : data.sequences) {
     Sequence context = full;
     if (holdout > 0) {
       if (full.num_frames() - holdout < lag + 1) {
-        throw InputError(full.name + ": " + std::to_string(full.num_frames()) + " frames leave too few before a holdout of " +
-                         std::to_string(holdout));
+        throw InputError((full.source.empty() ? full.name : full.source) + ": " + std::to_string(full.num_frames()) +
+                         " frames, but --holdout " + std::to_string(holdout) + " with lags up to " + std::to_string(lag) +
+                         " needs at least " + std::to_string(holdout + lag + 1));
       }
       context.values = full.values.topRows(full.num_frames() - holdout);
     }
@@ -195,7 +203,7 @@ int run_forecast(const std::vector<std::string>& args) {
     for (long c = 0; c < mean.cols(); ++c) {
       if (!std::isnan(x[0](frames - 1, c))) mean.col(c).array() += x[0](frames - 1, c) - last_recon(0, c);
     }
-    const std::string folder = sequence_folder(out, full.name);
+    const std::string folder = sequence_folder(staged.path(), full.name);
     const RowMatrix forecast_mean = model.normalization.invert(mean);
     write_csv(folder + "/forecast.csv", model.columns, forecast_mean);
     write_csv(folder + "/forecast_sd.csv", model.columns, model.normalization.invert_sd(f.sd));
@@ -216,14 +224,16 @@ int run_forecast(const std::vector<std::string>& args) {
     std::ostringstream json;
     json << "{\"holdout\": " << holdout << ", \"steps\": " << steps << ", \"forecast_nrmse\": " << model_error.nrmse_percent()
          << ", \"persistence_nrmse\": " << persistence_error.nrmse_percent() << "}\n";
-    write_file_atomically((fs::path(out) / "metrics.json").string(), json.str());
+    write_file_atomically((fs::path(staged.path()) / "metrics.json").string(), json.str());
   }
+  staged.commit();
   return 0;
 }
 
 int run_impute(const std::vector<std::string>& args) {
   const Arguments a(args, valued({"--out"}), flags({}));
   const std::string out = a.text("--out");
+  StagedFolder staged(out, "--out");  // before the inference: an unwritable --out fails at once
   const ModelAndData m = load_and_infer(a);
   ErrorSums model_error, linear_error, spline_error;
   long filled_total = 0;
@@ -241,7 +251,7 @@ int run_impute(const std::vector<std::string>& args) {
         ++filled_total;
       }
     }
-    const std::string folder = sequence_folder(out, s.name);
+    const std::string folder = sequence_folder(staged.path(), s.name);
     write_csv(folder + "/imputed.csv", s.columns, imputed);
     write_csv(folder + "/imputed_sd.csv", s.columns, imputed_sd);
     if (!m.data.hidden.empty()) {
@@ -264,8 +274,9 @@ int run_impute(const std::vector<std::string>& args) {
          << "}, \"nrmse\": {\"model\": " << model_error.nrmse_percent()
          << ", \"linear_interpolation\": " << linear_error.nrmse_percent()
          << ", \"cubic_spline\": " << spline_error.nrmse_percent() << "}}\n";
-    write_file_atomically((fs::path(out) / "metrics.json").string(), json.str());
+    write_file_atomically((fs::path(staged.path()) / "metrics.json").string(), json.str());
   }
+  staged.commit();
   return 0;
 }
 

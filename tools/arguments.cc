@@ -1,9 +1,19 @@
 #include "tools/arguments.h"
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 
 namespace switchdyn {
+namespace {
+
+std::string shortest(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%g", value);
+  return buffer;
+}
+
+}  // namespace
 
 Arguments::Arguments(const std::vector<std::string>& tokens, const std::set<std::string>& valued,
                      const std::set<std::string>& flags) {
@@ -75,7 +85,7 @@ double Arguments::number_or(const std::string& name, double fallback, double min
   const double value = std::strtod(v.c_str(), &end);
   if (v.empty() || *end != '\0' || !std::isfinite(value)) throw UsageError(name + ": expected a number, got '" + v + "'");
   if (value < min || value > max) {
-    throw UsageError(name + ": expected a number in [" + std::to_string(min) + ", " + std::to_string(max) + "], got " + v);
+    throw UsageError(name + ": expected a number in [" + shortest(min) + ", " + shortest(max) + "], got " + v);
   }
   return value;
 }

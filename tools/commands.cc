@@ -1,12 +1,15 @@
 #include "tools/commands.h"
 
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 
 #include "datasets/csv.h"
 #include "datasets/errors.h"
+#include "datasets/output_folder.h"
 #include "datasets/pendulum.h"
+#include "solvers/checkpoint.h"
 #include "solvers/fit.h"
 #include "solvers/inference.h"
 #include "solvers/model_io.h"
@@ -20,7 +23,7 @@ namespace {
 const std::set<std::string> kFitOptions = {"--states", "--latent", "--lags", "--seed", "--threads", "--model",
                                            "--transition", "--switching", "--kl-weight", "--max-rounds", "--min-rounds",
                                            "--iterations", "--window", "--tolerance", "--min-obs-sd", "--strategy", "--normalize",
-                                           "--history", "--state-warmup"};
+                                           "--history", "--state-warmup", "--checkpoint", "--checkpoint-every", "--resume"};
 const std::set<std::string> kFitFlags = {"--sampled-reconstruction", "--learn-initial-priors", "--verbose", "--quiet"};
 const std::set<std::string> kInferOptions = {"--model", "--out", "--protocol", "--predictor", "--seed", "--threads"};
 const std::set<std::string> kInferFlags = {"--quiet"};
@@ -33,6 +36,14 @@ std::set<std::string> with_data_options(std::set<std::string> own) {
 std::set<std::string> with_data_flags(std::set<std::string> own) {
   own.insert(data_flag_options().begin(), data_flag_options().end());
   return own;
+}
+
+// The signal that asked a fit to stop (SIGINT, SIGTERM); the round loop checks it.
+volatile std::sig_atomic_t g_stop_signal = 0;
+
+extern "C" void request_stop(int signal) {
+  g_stop_signal = signal;
+  std::signal(signal, SIG_DFL);  // a second one stops at once
 }
 
 ModelConfig model_config_from(const Arguments& a) {
@@ -94,6 +105,10 @@ int run_fit(const std::vector<std::string>& args) {
   const std::string model_path = a.text("--model");
   const ModelConfig config = model_config_from(a);
   FitOptions options = fit_options_from(a);
+  if (a.has("--verbose") && a.has("--quiet")) throw UsageError("--verbose and --quiet cannot be given together");
+  // Checked before the fit, so that an overnight run cannot end in an unwritable path.
+  check_output_file(model_path, "--model");
+  if (a.has("--history")) check_output_file(a.text("--history"), "--history");
   if (a.has("--verbose")) {
     options.on_round = [](int round, const ElboTerms& terms, double seconds) {
       std::fprintf(stderr, "round %4d  %.3f s  ELBO/entry %.6f  %s\n", round, seconds, terms.elbo_per_entry(), terms.brief().c_str());
@@ -101,10 +116,42 @@ int run_fit(const std::vector<std::string>& args) {
   } else {
     options.on_round = make_fit_progress(options.max_rounds, a.has("--quiet"));
   }
+  if (a.has("--checkpoint-every") && !a.has("--checkpoint")) throw UsageError("--checkpoint-every needs --checkpoint FILE");
+  options.checkpoint_every = static_cast<int>(a.integer_or("--checkpoint-every", 10, 1, 1000000));
+  if (a.has("--checkpoint")) {
+    options.checkpoint_path = a.text("--checkpoint");
+    check_output_file(options.checkpoint_path, "--checkpoint");
+  }
+  FitCheckpoint resume;
+  if (a.has("--resume")) {
+    resume = load_checkpoint(a.text("--resume"));
+    options.resume_from = &resume;
+    // Resuming keeps checkpointing to the same file unless told otherwise.
+    if (options.checkpoint_path.empty()) options.checkpoint_path = a.text("--resume");
+  }
   const std::vector<Sequence> sequences = load_data(a).sequences;
-  const FitResult result = fit_model(sequences, config, options);
+  // With a checkpoint, SIGINT/SIGTERM end the round in progress, write the checkpoint and exit.
+  if (!options.checkpoint_path.empty()) {
+    options.interrupt = &g_stop_signal;
+    std::signal(SIGINT, request_stop);
+    std::signal(SIGTERM, request_stop);
+  }
+  FitResult result;
+  try {
+    result = fit_model(sequences, config, options);
+  } catch (const FitInterrupted& e) {
+    options.on_round = nullptr;
+    std::fprintf(stderr, "switchdyn fit: %s by %s; checkpoint written to %s (continue with --resume %s)\n", e.what(),
+                 g_stop_signal == SIGINT ? "SIGINT" : "SIGTERM", options.checkpoint_path.c_str(), options.checkpoint_path.c_str());
+    return 128 + static_cast<int>(g_stop_signal);
+  }
   options.on_round = nullptr;  // ends the progress line before the summary
   save_model(result.model, model_path);
+  if (result.report.numerical_failure) {
+    if (a.has("--history")) write_fit_history(result.report, a.text("--history"));
+    std::fprintf(stderr, "switchdyn fit: error: %s; written to %s\n", result.report.stop_reason.c_str(), model_path.c_str());
+    return 1;
+  }
   if (a.has("--history")) write_fit_history(result.report, a.text("--history"));
   std::printf("fit: %zu sequences, %ld frames, S=%d K=%d lags {%s} %s: %s\n", sequences.size(), result.model.training_frames,
               config.num_states, config.latent_dim, format_lags(config.lags).c_str(), to_string(config.transition).c_str(),
@@ -118,18 +165,21 @@ int run_infer(const std::vector<std::string>& args) {
   const Model model = load_model(a.text("--model"));
   const std::string out = a.text("--out");
   const PredictionProtocol protocol = parse_prediction_protocol(a.text_or("--protocol", "smoothed"));
-  // Data at the model's frame rate unless --fps says otherwise.
-  const LoadedData data = load_data(a, model.frame_rate);
   const Predictor predictor = parse_predictor(a.text_or("--predictor", "residual-carry"));
   InferOptions options = infer_options_from(a);
+  // Data at the model's frame rate unless --fps says otherwise.
+  const LoadedData data = load_data(a, model.frame_rate);
+  require_distinct_names(data);
+  StagedFolder staged(out, "--out");
   options.on_round = make_fit_progress(options.max_rounds, a.has("--quiet"), "infer");
   InferenceRun run = run_inference(model, data.sequences, protocol, options, predictor);
   options.on_round = nullptr;  // ends the progress line before the summary
   if (!data.hidden.empty()) score_imputation(data.originals, data.hidden, &run);
-  write_inference_outputs(run, out);
+  write_inference_outputs(run, staged.path());
   for (size_t n = 0; n < data.hidden.size(); ++n) {
-    write_hidden_entries(out + "/" + data.sequences[n].name + "/hidden.csv", data.originals[n], data.hidden[n]);
+    write_hidden_entries(staged.path() + "/" + data.sequences[n].name + "/hidden.csv", data.originals[n], data.hidden[n]);
   }
+  staged.commit();
   print_inference_summary(run);
   if (run.scored_imputation) {
     std::printf("imputation of %ld hidden entries: RMSE %.6g (NRMSE %.3f%%)\n", run.imputation_error.count,
@@ -143,6 +193,7 @@ int run_convert(const std::vector<std::string>& args) {
   const Arguments a(args, with_data_options({"--in", "--out"}), with_data_flags({}));
   if (a.has("--data")) throw UsageError("convert reads one file: use --in FILE, not --data");
   const std::string in = a.text("--in"), out = a.text("--out");
+  check_output_file(out, "--out");
   PreprocessReport report;
   Sequence s = load_motion_file(in, load_options_from(a), &report);
   std::fprintf(stderr, "%s: %s\n", in.c_str(), report.BriefReport().c_str());

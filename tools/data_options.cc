@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <map>
 #include <sstream>
 
 #include "datasets/errors.h"
@@ -95,6 +97,10 @@ HiddenSequence hide_with_options(const Arguments& args, const Sequence& sequence
 LoadOptions load_options_from(const Arguments& a, double default_fps) {
   LoadOptions o;
   o.skeleton = a.text_or("--skeleton", "");
+  std::error_code ec;
+  if (!o.skeleton.empty() && !std::filesystem::is_regular_file(o.skeleton, ec)) {
+    throw InputError("--skeleton: " + o.skeleton + ": no such file");
+  }
   o.amc_frame_rate = a.number_or("--amc-fps", o.amc_frame_rate, 1e-3, 1e6);
   PreprocessOptions& p = o.preprocess;
   if (a.has("--joints")) p.keep = split_commas(a.text("--joints"));
@@ -124,7 +130,12 @@ LoadedData load_data(const Arguments& a, double default_fps) {
   if (!a.has("--data")) throw UsageError("missing required option --data");
   const LoadOptions options = load_options_from(a, default_fps);
   LoadedData data;
+  std::map<std::string, std::string> files;  // canonical path -> as given
   for (const std::string& path : expand_motion_paths(a.list("--data"))) {
+    std::error_code ec;
+    const std::string canonical = std::filesystem::weakly_canonical(path, ec).string();
+    const auto [it, fresh] = files.emplace(ec ? path : canonical, path);
+    if (!fresh) throw InputError("--data: " + path + " is the same file as " + it->second + "; give each file once");
     PreprocessReport report;
     data.sequences.push_back(load_motion_file(path, options, &report));
     if (report.source_rate > 0) std::fprintf(stderr, "%s: %s\n", path.c_str(), report.BriefReport().c_str());
@@ -140,6 +151,17 @@ LoadedData load_data(const Arguments& a, double default_fps) {
     }
   }
   return data;
+}
+
+void require_distinct_names(const LoadedData& data) {
+  std::map<std::string, std::string> seen;
+  for (const Sequence& s : data.sequences) {
+    const auto [it, fresh] = seen.emplace(s.name, s.source);
+    if (!fresh) {
+      throw InputError("--data: " + s.source + " and " + it->second + " are both named '" + s.name +
+                       "', and outputs are written per name (DIR/NAME/); rename one");
+    }
+  }
 }
 
 }  // namespace switchdyn

@@ -27,6 +27,9 @@ struct LoadedData {
 // default_fps: the frame rate to resample to when --fps is not given (0 = the reader default).
 LoadedData load_data(const Arguments& args, double default_fps = 0.0);
 
+// Commands that write DIR/NAME/ per sequence: InputError when two sequences share a name.
+void require_distinct_names(const LoadedData& data);
+
 // --hide applied to one sequence (index offsets the seed, so sequences get different gaps).
 HiddenSequence hide_with_options(const Arguments& args, const Sequence& sequence, uint64_t index);
 

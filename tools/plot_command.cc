@@ -249,9 +249,9 @@ int plot_all(const Arguments& a) {
   const Model model = load_model(a.text("--model"));
   const std::string out = a.text("--out"), ext = "." + a.text_or("--format", "png");
   if (ext != ".png" && ext != ".svg") throw UsageError("--format: expected png or svg, found '" + ext.substr(1) + "'");
-  std::filesystem::create_directories(out);
   const std::vector<std::string> folders = infer_folders(a.text("--infer"));
   const double rate = states_frame_rate(a, &model);
+  std::filesystem::create_directories(out);  // after the inputs are checked: no empty folder on error
   write_segmentation({a.text("--infer")}, a.list("--labels"), rate, "Segmentation", 1000, out + "/segmentation" + ext);
   const LoadedData data = load_data(a, model.frame_rate);
   for (const std::string& folder : folders) {

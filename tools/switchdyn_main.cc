@@ -26,6 +26,9 @@ usage:
                   [--iterations N] [--window N] [--tolerance T] [--state-warmup N] [--min-obs-sd SD] [--strategy alternating|joint]
                   [--normalize channel-mean|global|channel|none] [--sampled-reconstruction]
                   [--learn-initial-priors] [--history FILE.csv] [--verbose | --quiet]
+                  [--checkpoint FILE [--checkpoint-every N]] [--resume FILE]
+                  --checkpoint: the full fit state every N rounds (default 10) and on
+                  SIGINT/SIGTERM (exit 130/143); --resume continues it to the same model
   switchdyn infer --model MODEL --data PATH [PATH...] --out DIR [--protocol smoothed|filtered]
                   [--predictor residual-carry|latent] [--seed N] [--threads N] [--quiet]
   switchdyn segment  --model M --data PATH... --out DIR [--method marginal|viterbi] [--min-duration N]

@@ -130,10 +130,10 @@ TEST(Preprocess, KeepByNameRootRelativeAndCrop) {
   const int knee = 3 * 4;  // lfemur is joint 4 of the raw sequence
   for (int k = 0; k < 3; ++k) EXPECT_NEAR(out.values(0, k), amc.values(10, knee + k) - amc.values(10, k), 1e-12);
   o.keep = {"nose"};
-  expect_input_error([&] { preprocess_sequence(amc, o); }, {"keep", "'nose'", "root"});
+  expect_input_error([&] { preprocess_sequence(amc, o); }, {"--joints", "'nose'", "root"});
   o.keep.clear();
   o.last_frame = 1000;
-  expect_input_error([&] { preprocess_sequence(amc, o); }, {"crop", "1000"});
+  expect_input_error([&] { preprocess_sequence(amc, o); }, {"--first-frame", "1000"});
 }
 
 TEST(Preprocess, HeadingAlignmentTurnsTheHipsOntoOneAxis) {

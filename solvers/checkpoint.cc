@@ -1,0 +1,199 @@
+#include "solvers/checkpoint.h"
+
+#include <cinttypes>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "datasets/csv.h"
+#include "datasets/errors.h"
+#include "solvers/model_io.h"
+
+namespace switchdyn {
+namespace {
+
+constexpr const char* kMagic = "switchdyn-checkpoint";
+constexpr long kCheckpointFormatVersion = 1;
+
+uint64_t fnv1a(const std::string& text) {
+  uint64_t hash = 1469598103934665603ULL;
+  for (unsigned char c : text) hash = (hash ^ c) * 1099511628211ULL;
+  return hash;
+}
+
+void put_double(std::string* out, double v) {
+  char buffer[40];
+  std::snprintf(buffer, sizeof buffer, " %.17g", v);
+  *out += buffer;
+}
+
+void put_matrix(std::string* out, const char* key, const RowMatrix& m) {
+  *out += key;
+  for (long i = 0; i < m.size(); ++i) put_double(out, m.data()[i]);
+  *out += '\n';
+}
+
+// Reads the checkpoint line by line; every error names the file and line.
+class Reader {
+ public:
+  Reader(const std::string& text, const std::string& path) : path_(path) {
+    std::istringstream in(text);
+    std::string line;
+    while (std::getline(in, line)) lines_.push_back(line);
+  }
+  [[noreturn]] void fail(const std::string& message) const {
+    throw InputError(located(path_, static_cast<long>(next_), message));
+  }
+  std::string line() {
+    if (next_ >= lines_.size()) {
+      next_ = lines_.size();
+      fail("the file ends early: the checkpoint is truncated");
+    }
+    return lines_[next_++];
+  }
+  // The words of the next line, whose first must be `key`.
+  std::istringstream keyed(const std::string& key) {
+    std::istringstream words(line());
+    std::string found;
+    words >> found;
+    if (found != key) fail("expected '" + key + "', found '" + found + "'");
+    return words;
+  }
+  long integer(const std::string& key) {
+    std::istringstream words = keyed(key);
+    long value = 0;
+    if (!(words >> value)) fail("expected an integer after '" + key + "'");
+    return value;
+  }
+  std::vector<double> numbers(const std::string& key, long count) {
+    std::istringstream words = keyed(key);
+    std::vector<double> values(static_cast<size_t>(count));
+    std::string word;
+    for (long i = 0; i < count; ++i) {
+      if (!(words >> word)) fail("expected " + std::to_string(count) + " numbers after '" + key + "', found " + std::to_string(i));
+      char* end = nullptr;
+      values[static_cast<size_t>(i)] = std::strtod(word.c_str(), &end);
+      if (*end != '\0') fail("expected a number, found '" + word + "'");
+    }
+    return values;
+  }
+  RowMatrix matrix(const std::string& key, long rows, long cols) {
+    const std::vector<double> v = numbers(key, rows * cols);
+    return Eigen::Map<const RowMatrix>(v.data(), rows, cols);
+  }
+  const std::vector<std::string>& lines() const { return lines_; }
+
+ private:
+  std::string path_;
+  std::vector<std::string> lines_;
+  size_t next_ = 0;
+};
+
+}  // namespace
+
+void save_checkpoint(const FitCheckpoint& cp, const std::string& path) {
+  std::string out = std::string(kMagic) + " " + std::to_string(kCheckpointFormatVersion) + "\n";
+  out += "next_round " + std::to_string(cp.next_round) + "\n";
+  out += "failures " + std::to_string(cp.failures) + "\n";
+  out += "rng " + cp.rng_state + "\n";
+  out += "radii " + std::to_string(cp.trust_radii.size());
+  for (double r : cp.trust_radii) put_double(&out, r);
+  out += "\nhistory " + std::to_string(cp.history.size()) + "\n";
+  for (const RoundRecord& r : cp.history) {
+    out += "round " + std::to_string(r.round);
+    for (double v : {r.obs_sd, r.seconds, r.terms.reconstruction, r.terms.categorical_kl, r.terms.gaussian_kl}) put_double(&out, v);
+    out += " " + std::to_string(r.terms.observed) + "\n";
+  }
+  out += "posteriors " + std::to_string(cp.posteriors.size()) + "\n";
+  for (const VariationalParams& q : cp.posteriors) {
+    out += "posterior " + std::to_string(q.mean.rows()) + " " + std::to_string(q.mean.cols()) + " " +
+           std::to_string(q.state_prob.cols()) + "\n";
+    put_matrix(&out, "mean", q.mean);
+    put_matrix(&out, "log_sd", q.log_sd);
+    put_matrix(&out, "state_prob", q.state_prob);
+  }
+  const std::string model = serialize_model(cp.model);
+  long model_lines = 0;
+  for (char c : model) model_lines += c == '\n';
+  out += "model " + std::to_string(model_lines) + "\n" + model;
+  char checksum[64];
+  std::snprintf(checksum, sizeof checksum, "checksum %016" PRIx64 "\n", fnv1a(out));
+  write_file_atomically(path, out + checksum);
+}
+
+FitCheckpoint load_checkpoint(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw InputError(path + ": no such checkpoint file");
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a folder, expected a checkpoint file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open the checkpoint file");
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  const std::string text = buffer.str();
+
+  const size_t at = text.rfind("checksum ", text.size() >= 2 ? text.size() - 2 : 0);
+  if (text.rfind(std::string(kMagic) + " ", 0) != 0) {
+    throw InputError(located(path, 1, "not a switchdyn checkpoint (the first line should be '" + std::string(kMagic) + " N')"));
+  }
+  Reader reader(text, path);
+  const long version = reader.integer(kMagic);
+  if (version > kCheckpointFormatVersion) {
+    throw InputError(located(path, 1, "checkpoint format version " + std::to_string(version) +
+                                          " is newer than this switchdyn reads (" + std::to_string(kCheckpointFormatVersion) + ")"));
+  }
+  if (at == std::string::npos || (at > 0 && text[at - 1] != '\n')) {
+    throw InputError(path + ": no checksum line at the end: the checkpoint is truncated");
+  }
+  char expected[32];
+  std::snprintf(expected, sizeof expected, "%016" PRIx64, fnv1a(text.substr(0, at)));
+  if (text.compare(at + 9, 16, expected) != 0) throw InputError(path + ": checksum mismatch: the checkpoint is corrupted");
+
+  FitCheckpoint cp;
+  cp.next_round = static_cast<int>(reader.integer("next_round"));
+  cp.failures = static_cast<int>(reader.integer("failures"));
+  {
+    std::string rng = reader.line();
+    if (rng.rfind("rng ", 0) != 0) reader.fail("expected 'rng'");
+    cp.rng_state = rng.substr(4);
+  }
+  {
+    std::istringstream words = reader.keyed("radii");
+    long n = 0;
+    words >> n;
+    for (long i = 0; i < n; ++i) {
+      double r = 0;
+      if (!(words >> r)) reader.fail("expected " + std::to_string(n) + " radii");
+      cp.trust_radii.push_back(r);
+    }
+  }
+  const long rounds = reader.integer("history");
+  for (long i = 0; i < rounds; ++i) {
+    std::istringstream words = reader.keyed("round");
+    RoundRecord r;
+    if (!(words >> r.round >> r.obs_sd >> r.seconds >> r.terms.reconstruction >> r.terms.categorical_kl >>
+          r.terms.gaussian_kl >> r.terms.observed)) {
+      reader.fail("expected a round: number, obs_sd, seconds, three ELBO terms and a count");
+    }
+    cp.history.push_back(r);
+  }
+  const long sequences = reader.integer("posteriors");
+  for (long n = 0; n < sequences; ++n) {
+    std::istringstream words = reader.keyed("posterior");
+    long frames = 0, latent = 0, states = 0;
+    if (!(words >> frames >> latent >> states) || frames < 0 || latent < 1 || states < 1) reader.fail("expected T K S");
+    VariationalParams q;
+    q.mean = reader.matrix("mean", frames, latent);
+    q.log_sd = reader.matrix("log_sd", frames, latent);
+    q.state_prob = reader.matrix("state_prob", frames, states);
+    cp.posteriors.push_back(std::move(q));
+  }
+  const long model_lines = reader.integer("model");
+  std::string model;
+  for (long i = 0; i < model_lines; ++i) model += reader.line() + "\n";
+  cp.model = deserialize_model(model, path + " (its model)");
+  return cp;
+}
+
+}  // namespace switchdyn
