@@ -19,16 +19,13 @@ namespace switchdyn {
 namespace fs = std::filesystem;
 namespace {
 
+// A model command's options: its own, the data options, and --model, --seed, --threads.
 std::set<std::string> valued(std::set<std::string> own) {
-  own.insert(data_valued_options().begin(), data_valued_options().end());
   own.insert({"--model", "--seed", "--threads"});
-  return own;
+  return with_data_options(std::move(own));
 }
 
-std::set<std::string> flags(std::set<std::string> own) {
-  own.insert(data_flag_options().begin(), data_flag_options().end());
-  return own;
-}
+std::set<std::string> flags(std::set<std::string> own) { return with_data_flags(std::move(own)); }
 
 InferOptions infer_options(const Arguments& a) {
   InferOptions o;

@@ -28,15 +28,6 @@ const std::set<std::string> kFitFlags = {"--sampled-reconstruction", "--learn-in
 const std::set<std::string> kInferOptions = {"--model", "--out", "--protocol", "--predictor", "--seed", "--threads"};
 const std::set<std::string> kInferFlags = {"--quiet"};
 
-std::set<std::string> with_data_options(std::set<std::string> own) {
-  own.insert(data_valued_options().begin(), data_valued_options().end());
-  return own;
-}
-
-std::set<std::string> with_data_flags(std::set<std::string> own) {
-  own.insert(data_flag_options().begin(), data_flag_options().end());
-  return own;
-}
 
 // The signal that asked a fit to stop (SIGINT, SIGTERM); the round loop checks it.
 volatile std::sig_atomic_t g_stop_signal = 0;

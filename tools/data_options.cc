@@ -22,6 +22,16 @@ const std::set<std::string>& data_flag_options() {
   return flags;
 }
 
+std::set<std::string> with_data_options(std::set<std::string> own) {
+  own.insert(data_valued_options().begin(), data_valued_options().end());
+  return own;
+}
+
+std::set<std::string> with_data_flags(std::set<std::string> own) {
+  own.insert(data_flag_options().begin(), data_flag_options().end());
+  return own;
+}
+
 const char* const kDataOptionsUsage = R"(data options (fit, infer, convert):
   --data PATH...          .bvh .amc .c3d .csv .npy files, or folders of them
   --skeleton ASF          the skeleton of .amc files

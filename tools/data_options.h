@@ -15,6 +15,9 @@ namespace switchdyn {
 // The option names, to merge into a command's accepted options.
 const std::set<std::string>& data_valued_options();
 const std::set<std::string>& data_flag_options();
+// A command's own options with the data options added.
+std::set<std::string> with_data_options(std::set<std::string> own);
+std::set<std::string> with_data_flags(std::set<std::string> own);
 extern const char* const kDataOptionsUsage;
 
 struct LoadedData {
