@@ -3,6 +3,9 @@
 
 #include <benchmark/benchmark.h>
 
+#include <filesystem>
+#include <string>
+
 #include <memory>
 #include <random>
 #include <vector>
@@ -11,6 +14,7 @@
 #include "ceres_model/gaussian_kl_cost.h"
 #include "ceres_model/reconstruction_cost.h"
 #include "ceres_model/transition.h"
+#include "datasets/motion_file.h"
 #include "solvers/elbo.h"
 #include "solvers/state_posterior.h"
 
@@ -97,6 +101,30 @@ void BM_TransitionMoments(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_TransitionMoments)->Arg(2)->Arg(5)->Arg(10);
+
+// Reading motion files (the readers issue asks that a 5,000-frame C3D or AMC convert in well
+// under a second): the shared reference files, skipped when they are absent.
+static void BM_LoadMotionFile(benchmark::State& state, const std::string& relative, const std::string& skeleton) {
+  const std::string root = SWITCHDYN_SHARED_DATASETS;
+  if (!std::filesystem::exists(root + "/" + relative)) {
+    state.SkipWithError(("not found: " + root + "/" + relative).c_str());
+    return;
+  }
+  switchdyn::LoadOptions options;
+  if (!skeleton.empty()) options.skeleton = root + "/" + skeleton;
+  options.preprocess.fps = -1;  // every frame: the reader's own cost
+  long frames = 0;
+  for (auto _ : state) {
+    const switchdyn::Sequence s = switchdyn::load_motion_file(root + "/" + relative, options);
+    frames = s.num_frames();
+    benchmark::DoNotOptimize(s.values.data());
+  }
+  state.counters["frames"] = static_cast<double>(frames);
+}
+BENCHMARK_CAPTURE(BM_LoadMotionFile, c3d_135_02, std::string("c3d/135_02.c3d"), std::string(""))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_LoadMotionFile, amc_49_18, std::string("cmu_amc/49_18.amc"), std::string("cmu_amc/49.asf"))
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_LoadMotionFile, bvh_64_29, std::string("cmu/64_29.bvh"), std::string(""))->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace switchdyn

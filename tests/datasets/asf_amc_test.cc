@@ -1,7 +1,6 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
-#include <chrono>
 #include <cmath>
 
 #include "datasets/asf_amc.h"
@@ -12,6 +11,8 @@ namespace switchdyn {
 namespace {
 
 using testing_util::expect_input_error;
+using testing_util::expect_rigid_bones;
+using testing_util::joint;
 using testing_util::shared_path;
 
 constexpr double kPi = 3.14159265358979323846;
@@ -27,7 +28,6 @@ std::string small_asf(const std::string& b_axis = "0 0 90 XYZ", const std::strin
          "\r\n    dof rx ry rz\r\n  end\r\n:hierarchy\r\n  begin\r\n    root a\r\n    a b\r\n  end\r\n";
 }
 
-Eigen::Vector3d joint(const Sequence& s, int frame, int j) { return s.values.row(frame).segment<3>(3 * j).transpose(); }
 
 Sequence pose(const std::string& asf, const std::string& amc_frame) {
   const AsfSkeleton skeleton = parse_asf(asf, "t.asf");
@@ -110,16 +110,6 @@ TEST(AsfAmc, TruncatedRealAmcNamesTheLine) {
   expect_input_error([&] { read_amc(path, skeleton); }, {"truncated.amc:", "bone 'lfemur'", "expected 3 values"});
 }
 
-void expect_rigid_bones(const Sequence& s, double relative) {
-  for (size_t j = 0; j < s.joints.size(); ++j) {
-    const int p = s.joint_parent[j];
-    if (p < 0) continue;
-    const double rest = (joint(s, 0, j) - joint(s, 0, p)).norm();
-    for (int f = 1; f < s.num_frames(); ++f) {
-      ASSERT_NEAR((joint(s, f, j) - joint(s, f, p)).norm(), rest, relative * std::max(rest, 1.0)) << s.joints[j] << " frame " << f;
-    }
-  }
-}
 
 TEST(AsfAmc, RealFilesFrameCountsAndRigidBones) {
   const std::pair<std::string, int> files[] = {{"35_01", 358}, {"49_18", 1102}, {"49_19", 957}, {"49_20", 898}};
@@ -127,11 +117,7 @@ TEST(AsfAmc, RealFilesFrameCountsAndRigidBones) {
     SKIP_WITHOUT_SHARED("cmu_amc/" + name + ".amc");
     const AsfSkeleton skeleton = read_asf(shared_path("cmu_amc/" + name.substr(0, 2) + ".asf"));
     EXPECT_NEAR(skeleton.metres_per_unit(), 0.0254 / 0.45, 1e-12);
-    const auto start = std::chrono::steady_clock::now();
     const Sequence s = read_amc(shared_path("cmu_amc/" + name + ".amc"), skeleton);
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::printf("[ timing ] %s.amc: %d frames in %.1f ms\n", name.c_str(), s.num_frames(), 1e3 * seconds);
-    EXPECT_LT(seconds, 1.0);
     EXPECT_EQ(s.num_frames(), frames) << name;
     EXPECT_EQ(s.joints.size(), 31u);
     EXPECT_DOUBLE_EQ(s.frame_rate, 120.0);

@@ -10,6 +10,8 @@ namespace switchdyn {
 namespace {
 
 using testing_util::expect_input_error;
+using testing_util::expect_rigid_bones;
+using testing_util::joint;
 using testing_util::shared_path;
 
 constexpr double kPi = 3.14159265358979323846;
@@ -24,7 +26,6 @@ std::string two_joint_bvh(const std::string& order, const std::string& frames, i
          "MOTION\r\nFrames: " + std::to_string(num_frames) + "\r\nFrame Time: 0.0083333\r\n" + frames;
 }
 
-Eigen::Vector3d joint(const Sequence& s, int frame, int j) { return s.values.row(frame).segment<3>(3 * j).transpose(); }
 
 Eigen::Vector3d unit_axis(char axis) {
   return axis == 'X' ? Eigen::Vector3d::UnitX() : axis == 'Y' ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitZ();
@@ -84,17 +85,6 @@ TEST(Bvh, TruncatedRealFileNamesFileAndLine) {
   expect_input_error([&] { read_bvh(path); }, {"truncated.bvh:", "expected"});
 }
 
-// Distance of each joint to its parent, frame by frame, stays what the first frame says.
-void expect_rigid_bones(const Sequence& s, double relative) {
-  for (size_t j = 0; j < s.joints.size(); ++j) {
-    const int p = s.joint_parent[j];
-    if (p < 0) continue;
-    const double rest = (joint(s, 0, j) - joint(s, 0, p)).norm();
-    for (int f = 1; f < s.num_frames(); ++f) {
-      ASSERT_NEAR((joint(s, f, j) - joint(s, f, p)).norm(), rest, relative * std::max(rest, 1.0)) << s.joints[j] << " frame " << f;
-    }
-  }
-}
 
 TEST(Bvh, RealFilesKeepBoneLengthsInEveryFrame) {
   for (const std::string name : {"35_01", "35_02", "35_17", "35_23", "64_29"}) {

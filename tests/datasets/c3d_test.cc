@@ -1,6 +1,5 @@
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -32,11 +31,7 @@ TEST(C3d, ReferenceFilesHaveTheDocumentedShape) {
     const std::string relative = std::string("c3d/") + e.file + ".c3d";
     SKIP_WITHOUT_SHARED(relative);
     C3dInfo info;
-    const auto start = std::chrono::steady_clock::now();
     const Sequence s = read_c3d(shared_path(relative), &info);
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::printf("[ timing ] %s.c3d: %d frames in %.1f ms\n", e.file, s.num_frames(), 1e3 * seconds);
-    EXPECT_LT(seconds, 1.0);
     EXPECT_EQ(s.num_frames(), e.frames) << e.file;
     EXPECT_EQ(s.num_channels(), 3 * e.markers) << e.file;
     EXPECT_DOUBLE_EQ(s.frame_rate, e.rate) << e.file;

@@ -1,9 +1,11 @@
 #pragma once
-// Helpers shared by the dataset tests: scratch files and InputError checks.
+// Helpers shared by the dataset tests: scratch files, InputError checks, skeleton checks.
 
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <Eigen/Core>
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -11,6 +13,7 @@
 #include <vector>
 
 #include "datasets/errors.h"
+#include "datasets/sequence.h"
 
 namespace switchdyn {
 namespace testing_util {
@@ -47,6 +50,24 @@ inline void expect_input_error(const std::function<void()>& action, const std::v
   } catch (const InputError& e) {
     for (const std::string& part : parts) {
       EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << "message: " << e.what() << "\nmissing: " << part;
+    }
+  }
+}
+
+// World position of joint j in a frame of a skeleton sequence.
+inline Eigen::Vector3d joint(const Sequence& s, int frame, int j) {
+  return s.values.row(frame).segment<3>(3 * j).transpose();
+}
+
+// Distance of each joint to its parent, frame by frame, stays what the first frame says.
+inline void expect_rigid_bones(const Sequence& s, double relative) {
+  for (size_t j = 0; j < s.joints.size(); ++j) {
+    const int p = s.joint_parent[j];
+    if (p < 0) continue;
+    const double rest = (joint(s, 0, static_cast<int>(j)) - joint(s, 0, p)).norm();
+    for (int f = 1; f < s.num_frames(); ++f) {
+      ASSERT_NEAR((joint(s, f, static_cast<int>(j)) - joint(s, f, p)).norm(), rest, relative * std::max(rest, 1.0))
+          << s.joints[j] << " frame " << f;
     }
   }
 }
