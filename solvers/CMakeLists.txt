@@ -8,6 +8,7 @@ target_sources(switchdyn PRIVATE
   initialize.cc
   metrics.cc
   model_io.cc
+  checked_file.cc
   checkpoint.cc
   normalization.cc
   predict.cc

@@ -9,6 +9,7 @@
 
 #include "datasets/csv.h"
 #include "datasets/errors.h"
+#include "solvers/checked_file.h"
 #include "solvers/model_io.h"
 
 namespace switchdyn {
@@ -16,12 +17,6 @@ namespace {
 
 constexpr const char* kMagic = "switchdyn-checkpoint";
 constexpr long kCheckpointFormatVersion = 1;
-
-uint64_t fnv1a(const std::string& text) {
-  uint64_t hash = 1469598103934665603ULL;
-  for (unsigned char c : text) hash = (hash ^ c) * 1099511628211ULL;
-  return hash;
-}
 
 void put_double(std::string* out, double v) {
   char buffer[40];
@@ -119,19 +114,12 @@ void save_checkpoint(const FitCheckpoint& cp, const std::string& path) {
   for (char c : model) model_lines += c == '\n';
   out += "model " + std::to_string(model_lines) + "\n" + model;
   char checksum[64];
-  std::snprintf(checksum, sizeof checksum, "checksum %016" PRIx64 "\n", fnv1a(out));
+  std::snprintf(checksum, sizeof checksum, "checksum %016" PRIx64 "\n", fnv1a64(out));
   write_file_atomically(path, out + checksum);
 }
 
 FitCheckpoint load_checkpoint(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw InputError(path + ": no such checkpoint file");
-  if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a folder, expected a checkpoint file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open the checkpoint file");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  const std::string text = buffer.str();
+  const std::string text = read_checked_file(path, "checkpoint file");
 
   const size_t at = text.rfind("checksum ", text.size() >= 2 ? text.size() - 2 : 0);
   if (text.rfind(std::string(kMagic) + " ", 0) != 0) {
@@ -147,7 +135,7 @@ FitCheckpoint load_checkpoint(const std::string& path) {
     throw InputError(path + ": no checksum line at the end: the checkpoint is truncated");
   }
   char expected[32];
-  std::snprintf(expected, sizeof expected, "%016" PRIx64, fnv1a(text.substr(0, at)));
+  std::snprintf(expected, sizeof expected, "%016" PRIx64, fnv1a64(text.substr(0, at)));
   if (text.compare(at + 9, 16, expected) != 0) throw InputError(path + ": checksum mismatch: the checkpoint is corrupted");
 
   FitCheckpoint cp;

@@ -11,20 +11,12 @@
 
 #include "datasets/csv.h"
 #include "datasets/errors.h"
+#include "solvers/checked_file.h"
 
 namespace switchdyn {
 namespace {
 
 constexpr const char* kMagic = "switchdyn-model";
-
-uint64_t fnv1a64(const std::string& text) {
-  uint64_t hash = 1469598103934665603ULL;
-  for (unsigned char c : text) {
-    hash ^= c;
-    hash *= 1099511628211ULL;
-  }
-  return hash;
-}
 
 std::string format_double(double v) {
   char buffer[40];
@@ -248,14 +240,7 @@ Model deserialize_model(const std::string& text, const std::string& source) {
 void save_model(const Model& model, const std::string& path) { write_file_atomically(path, serialize_model(model)); }
 
 Model load_model(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw InputError(path + ": no such model file");
-  if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a folder, expected a model file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open the model file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return deserialize_model(text.str(), path);
+  return deserialize_model(read_checked_file(path, "model file"), path);
 }
 
 }  // namespace switchdyn

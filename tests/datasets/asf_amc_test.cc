@@ -12,6 +12,7 @@ namespace {
 
 using testing_util::expect_input_error;
 using testing_util::expect_rigid_bones;
+using testing_util::index_of;
 using testing_util::joint;
 using testing_util::shared_path;
 
@@ -123,12 +124,6 @@ TEST(AsfAmc, RealFilesFrameCountsAndRigidBones) {
     EXPECT_DOUBLE_EQ(s.frame_rate, 120.0);
     expect_rigid_bones(s, 1e-9);
   }
-}
-
-int index_of(const Sequence& s, const std::string& name) {
-  const auto at = std::find(s.joints.begin(), s.joints.end(), name);
-  EXPECT_NE(at, s.joints.end()) << name;
-  return static_cast<int>(at - s.joints.begin());
 }
 
 TEST(AsfAmc, Walking3501HasFeetOnTheFloorAndHeadAboveHips) {

@@ -11,6 +11,7 @@ namespace {
 
 using testing_util::expect_input_error;
 using testing_util::expect_rigid_bones;
+using testing_util::index_of;
 using testing_util::joint;
 using testing_util::shared_path;
 
@@ -94,12 +95,6 @@ TEST(Bvh, RealFilesKeepBoneLengthsInEveryFrame) {
     EXPECT_EQ(s.joints.size(), 38u) << name;  // 31 joints and 7 End Sites
     expect_rigid_bones(s, 1e-9);
   }
-}
-
-int index_of(const Sequence& s, const std::string& name) {
-  const auto at = std::find(s.joints.begin(), s.joints.end(), name);
-  EXPECT_NE(at, s.joints.end()) << name;
-  return static_cast<int>(at - s.joints.begin());
 }
 
 TEST(Bvh, Walking3501HasFeetOnTheFloorAndHeadAboveHips) {

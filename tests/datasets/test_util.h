@@ -54,6 +54,13 @@ inline void expect_input_error(const std::function<void()>& action, const std::v
   }
 }
 
+// Index of the named joint (a test failure when there is none).
+inline int index_of(const Sequence& s, const std::string& name) {
+  const auto at = std::find(s.joints.begin(), s.joints.end(), name);
+  EXPECT_NE(at, s.joints.end()) << name;
+  return static_cast<int>(at - s.joints.begin());
+}
+
 // World position of joint j in a frame of a skeleton sequence.
 inline Eigen::Vector3d joint(const Sequence& s, int frame, int j) {
   return s.values.row(frame).segment<3>(3 * j).transpose();
