@@ -4,6 +4,7 @@
 //
 //   switchdyn_bench [--workloads salsa-sized,walking-sized,golf-sized,pendulum,cmu-walking,cmu-golf]
 //                   [--threads 1,2] [--reps 3] [--scaling] [--scaling-only] [--max-rounds N] [--verbose]
+//                   [--transition-frames N] [--min-state-weight W]  (FitOptions fields; default: theirs)
 
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -53,6 +54,8 @@ struct RunSpec {
   int threads = 1;
   int max_rounds = 0;  // 0: the defaults
   bool verbose = false;
+  int transition_frames = -1;     // < 0: the FitOptions default
+  double min_state_weight = -1;   // < 0: the default
 };
 
 Workload make_workload(const RunSpec& spec) {
@@ -71,6 +74,8 @@ Measurement run_once(const RunSpec& spec) {
   m.frames = static_cast<double>(w.train_frames());
   FitOptions fit;
   fit.num_threads = spec.threads;
+  if (spec.transition_frames >= 0) fit.transition_frames = spec.transition_frames;
+  if (spec.min_state_weight >= 0) fit.min_state_weight = spec.min_state_weight;
   if (spec.max_rounds > 0) fit.max_rounds = spec.max_rounds, fit.min_rounds = std::min(fit.min_rounds, spec.max_rounds);
   if (spec.verbose) {
     fit.on_round = [](int round, const ElboTerms& terms, double seconds) {
@@ -86,6 +91,7 @@ Measurement run_once(const RunSpec& spec) {
   m.elbo_per_entry = result.report.final_terms.elbo_per_entry();
   InferOptions infer;
   infer.num_threads = spec.threads;
+  if (spec.min_state_weight >= 0) infer.min_state_weight = spec.min_state_weight;
   wall = wall_seconds(), cpu = cpu_seconds();
   const InferenceRun run = run_inference(result.model, w.test, PredictionProtocol::kSmoothed, infer, Predictor::kResidualCarry);
   m.infer_wall = wall_seconds() - wall;
@@ -187,7 +193,8 @@ int main(int argc, char** argv) {
   using namespace switchdyn::bench;
   std::vector<std::string> workloads = {"pendulum", "walking-sized", "salsa-sized", "golf-sized", "cmu-walking", "cmu-golf"};
   std::vector<int> threads = {1, 2};
-  int reps = 3, max_rounds = 0;
+  int reps = 3, max_rounds = 0, transition_frames = -1;
+  double min_state_weight = -1;
   bool scaling = false, table = true, verbose = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -207,6 +214,10 @@ int main(int argc, char** argv) {
       reps = std::max(1, std::atoi(value().c_str()));
     } else if (a == "--max-rounds") {
       max_rounds = std::atoi(value().c_str());
+    } else if (a == "--transition-frames") {
+      transition_frames = std::atoi(value().c_str());
+    } else if (a == "--min-state-weight") {
+      min_state_weight = std::atof(value().c_str());
     } else if (a == "--scaling") {
       scaling = true;
     } else if (a == "--scaling-only") {
@@ -215,7 +226,8 @@ int main(int argc, char** argv) {
       verbose = true;
     } else {
       std::fprintf(stderr, "usage: %s [--workloads a,b] [--threads 1,2] [--reps N] [--scaling|--scaling-only] "
-                   "[--max-rounds N] [--verbose]\nunknown argument '%s'\n", argv[0], a.c_str());
+                   "[--max-rounds N] [--transition-frames N] [--min-state-weight W] [--verbose]\nunknown argument '%s'\n",
+                   argv[0], a.c_str());
       return 2;
     }
   }
@@ -228,7 +240,7 @@ int main(int argc, char** argv) {
       for (int t : threads) {
         std::vector<Measurement> runs;
         for (int r = 0; r < reps; ++r) {
-          const Measurement m = run_in_child({name, 1, t, max_rounds, verbose});
+          const Measurement m = run_in_child({name, 1, t, max_rounds, verbose, transition_frames, min_state_weight});
           if (m.ok) runs.push_back(m);
         }
         if (!runs.empty()) print_row(display_name(name), t, median_of(runs), nullptr);
@@ -242,7 +254,8 @@ int main(int argc, char** argv) {
     for (int repeat : {1, 4, 16}) {
       std::vector<Measurement> runs;
       for (int r = 0; r < reps; ++r) {
-        const Measurement m = run_in_child({"walking-sized", repeat, threads.back(), max_rounds, verbose});
+        const Measurement m =
+            run_in_child({"walking-sized", repeat, threads.back(), max_rounds, verbose, transition_frames, min_state_weight});
         if (m.ok) runs.push_back(m);
       }
       if (runs.empty()) continue;

@@ -89,9 +89,13 @@ bool TransitionKlCost::Evaluate(double const* const* p, double* residuals, doubl
     }
   }
   if (jacobians[weights_block]) {
+    // by_mean and by_log_sd are diagonal blocks: row by row, K x P work instead of a
+    // (2K x K) x (K x P) product (the weight Jacobian is the cost of the transition solves).
     RowJacobian j(jacobians[weights_block], 2 * k, layout_.size());
-    j.noalias() = by_mean * d.mean_by_weights;
-    j.noalias() += by_log_sd * d.log_sd_by_weights;
+    for (int i = 0; i < k; ++i) {
+      j.row(i) = by_mean(i, i) * d.mean_by_weights.row(i) + by_log_sd(i, i) * d.log_sd_by_weights.row(i);
+      j.row(k + i) = by_log_sd(k + i, i) * d.log_sd_by_weights.row(i);
+    }
   }
   return true;
 }

@@ -14,18 +14,21 @@ namespace switchdyn {
 
 namespace {
 
+struct Term {
+  ceres::CostFunction* cost;
+  std::vector<double*> blocks;
+  int state = -1;  // the state whose q_t(s) weighs the term (-1: none)
+};
+
 // The Gaussian KL terms of frame t: the initial-latent prior for t < max(lags), else one
 // TransitionKlCost per state at the round's lagged samples.
-void add_latent_kl_terms(ceres::Problem* problem, GenerativeParams* params, const SequenceTerms& terms, int t,
-                         double kl_weight) {
+std::vector<Term> latent_kl_terms(GenerativeParams* params, const SequenceTerms& terms, int t, double kl_weight) {
   const ModelConfig& config = params->config;
   VariationalParams& q = *terms.posterior;
   double* mean = q.mean.row(t).data();
   double* log_sd = q.log_sd.row(t).data();
   if (t < config.max_lag()) {
-    problem->AddResidualBlock(InitialLatentKlCost::Create(config.latent_dim, kl_weight), nullptr, mean, log_sd,
-                              params->initial_latent[t].data());
-    return;
+    return {{InitialLatentKlCost::Create(config.latent_dim, kl_weight), {mean, log_sd, params->initial_latent[t].data()}, -1}};
   }
   const TransitionLayout layout = params->layout();
   std::vector<const double*> lag_noise;
@@ -35,11 +38,19 @@ void add_latent_kl_terms(ceres::Problem* problem, GenerativeParams* params, cons
     blocks.push_back(q.mean.row(t - lag).data());
     blocks.push_back(q.log_sd.row(t - lag).data());
   }
+  std::vector<Term> out;
   for (int s = 0; s < config.num_states; ++s) {
     std::vector<double*> state_blocks = blocks;
     state_blocks.push_back(params->transition[s].data());
-    problem->AddResidualBlock(new TransitionKlCost(layout, lag_noise, &q.state_prob(t, s), kl_weight), nullptr,
-                              state_blocks);
+    out.push_back({new TransitionKlCost(layout, lag_noise, &q.state_prob(t, s), kl_weight), state_blocks, s});
+  }
+  return out;
+}
+
+void add_latent_kl_terms(ceres::Problem* problem, GenerativeParams* params, const SequenceTerms& terms, int t,
+                         double kl_weight) {
+  for (const Term& term : latent_kl_terms(params, terms, t, kl_weight)) {
+    problem->AddResidualBlock(term.cost, nullptr, term.blocks);
   }
 }
 
@@ -175,25 +186,43 @@ int frames_end(const SequenceTerms& terms) { return terms.end < 0 ? terms.poster
 
 VariationalProblem::VariationalProblem(GenerativeParams* params, const SequenceTerms& terms,
                                        const ElboProblemOptions& options)
-    : params_(params), terms_(terms), end_(frames_end(terms)), projections_(*terms.data, params->config.latent_dim) {
+    : params_(params), terms_(terms), options_(options), end_(frames_end(terms)),
+      projections_(*terms.data, params->config.latent_dim) {
+  refresh_emission();
+  build();
+}
+
+void VariationalProblem::prepare_round() {
+  if (options_.min_state_weight > 0.0) build();
+}
+
+void VariationalProblem::build() {
   problem_ = std::make_unique<ceres::Problem>(unowned_problem_options());
   const ModelConfig& config = params_->config;
   const int k = config.latent_dim, s = config.num_states;
+  const SequenceTerms& terms = terms_;
   VariationalParams& q = *terms.posterior;
-  refresh_emission();
+  const double min_weight = options_.min_state_weight;
   for (int t = terms.first_free; t < end_; ++t) {
     double* mean = q.mean.row(t).data();
     double* log_sd = q.log_sd.row(t).data();
     if (!terms.data->row(t).array().isNaN().all()) {
-      const double* noise = options.sampled_reconstruction ? terms.noise->row(t).data() : nullptr;
+      const double* noise = options_.sampled_reconstruction ? terms.noise->row(t).data() : nullptr;
       problem_->AddResidualBlock(new FrameReconstructionCost(projections_, t, k, noise), nullptr, mean, log_sd);
     }
-    add_latent_kl_terms(problem_.get(), params_, terms, t, options.kl_weight);
+    for (const Term& term : latent_kl_terms(params_, terms, t, options_.kl_weight)) {
+      if (term.state >= 0 && q.state_prob(t, term.state) < min_weight) {
+        delete term.cost;
+        continue;
+      }
+      problem_->AddResidualBlock(term.cost, nullptr, term.blocks);
+    }
     // Only the recurrent switch depends on z; the other categorical terms are constant here.
     if (s > 1 && t > 0 && config.switching == SwitchType::kRecurrent) {
       for (int from = 0; from < s; ++from) {
+        if (q.state_prob(t - 1, from) < min_weight) continue;
         problem_->AddResidualBlock(RecurrentStateKlCost::Create(s, k, terms.noise->row(t - 1).data(), &q.state_prob(t, 0),
-                                                                &q.state_prob(t - 1, from), options.kl_weight),
+                                                                &q.state_prob(t - 1, from), options_.kl_weight),
                                    nullptr, q.mean.row(t - 1).data(), q.log_sd.row(t - 1).data(),
                                    params_->switch_weights[from].data(), params_->switch_bias[from].data());
       }
@@ -218,29 +247,24 @@ void VariationalProblem::refresh_emission() {
 
 GenerativeProblems::GenerativeProblems(GenerativeParams* params, const std::vector<SequenceTerms>& sequences,
                                        const ElboProblemOptions& options)
-    : params_(params), options_(options) {
+    : params_(params), options_(options), sequences_(sequences) {
   const ModelConfig& config = params_->config;
   const int k = config.latent_dim, s = config.num_states;
-  const TransitionLayout layout = params_->layout();
+  for (const SequenceTerms& terms : sequences_) {
+    for (int t = std::max(terms.first_free, config.max_lag()); t < frames_end(terms); ++t) {
+      transition_frames_.push_back({&terms, t});
+    }
+  }
   // Transition weights of each state: that state's KL terms, q_t(s) KL(q(z_t) || p(z_t | s)).
+  transition_problem_.assign(s, -1);
+  sampled_weights_.resize(s);
   for (int state = 0; state < s; ++state) {
     ceres::Problem* problem = add_problem();
-    for (const SequenceTerms& terms : sequences) {
-      VariationalParams& q = *terms.posterior;
-      for (int t = std::max(terms.first_free, config.max_lag()); t < frames_end(terms); ++t) {
-        std::vector<const double*> lag_noise;
-        std::vector<double*> blocks = {q.mean.row(t).data(), q.log_sd.row(t).data()};
-        for (int lag : config.lags) {
-          lag_noise.push_back(terms.noise->row(t - lag).data());
-          blocks.push_back(q.mean.row(t - lag).data());
-          blocks.push_back(q.log_sd.row(t - lag).data());
-        }
-        blocks.push_back(params_->transition[state].data());
-        problem->AddResidualBlock(new TransitionKlCost(layout, lag_noise, &q.state_prob(t, state), options_.kl_weight),
-                                  nullptr, blocks);
-      }
-      hold_variational(problem, terms);
+    for (const FrameRef& frame : transition_frames_) {
+      add_transition_term(problem, frame, state, &frame.terms->posterior->state_prob(frame.t, state));
     }
+    for (const SequenceTerms& terms : sequences_) hold_variational(problem, terms);
+    if (problem->NumResidualBlocks() > 0) transition_problem_[state] = static_cast<int>(problems_.size()) - 1;
   }
   // Switching parameters of each previous state s': q_{t-1}(s') KL(q_t || p(s_t | s', z_{t-1})).
   for (int from = 0; s > 1 && from < s; ++from) {
@@ -281,10 +305,70 @@ GenerativeProblems::GenerativeProblems(GenerativeParams* params, const std::vect
   }
   // Drop problems without a free block (e.g. a sequence too short for any transition term).
   std::vector<std::unique_ptr<ceres::Problem>> kept;
-  for (auto& problem : problems_) {
-    if (problem->NumResidualBlocks() > 0) kept.push_back(std::move(problem));
+  std::vector<int> new_index(problems_.size(), -1);
+  for (size_t i = 0; i < problems_.size(); ++i) {
+    if (problems_[i]->NumResidualBlocks() == 0) continue;
+    new_index[i] = static_cast<int>(kept.size());
+    kept.push_back(std::move(problems_[i]));
   }
   problems_ = std::move(kept);
+  for (int& index : transition_problem_) index = index < 0 ? -1 : new_index[index];
+}
+
+void GenerativeProblems::add_transition_term(ceres::Problem* problem, const FrameRef& frame, int state,
+                                             const double* weight) {
+  const ModelConfig& config = params_->config;
+  VariationalParams& q = *frame.terms->posterior;
+  const int t = frame.t;
+  std::vector<const double*> lag_noise;
+  std::vector<double*> blocks = {q.mean.row(t).data(), q.log_sd.row(t).data()};
+  for (int lag : config.lags) {
+    lag_noise.push_back(frame.terms->noise->row(t - lag).data());
+    blocks.push_back(q.mean.row(t - lag).data());
+    blocks.push_back(q.log_sd.row(t - lag).data());
+  }
+  blocks.push_back(params_->transition[state].data());
+  problem->AddResidualBlock(new TransitionKlCost(params_->layout(), lag_noise, weight, options_.kl_weight), nullptr,
+                            blocks);
+}
+
+void GenerativeProblems::sample_transition_frames(std::mt19937_64* rng) {
+  const int budget = options_.transition_frames;
+  if (budget <= 0 || static_cast<long>(transition_frames_.size()) <= budget) return;
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  for (int state = 0; state < static_cast<int>(transition_problem_.size()); ++state) {
+    const double u = uniform(*rng);  // drawn for every state, so the stream does not depend on q
+    if (transition_problem_[state] < 0) continue;
+    auto weight_of = [&](const FrameRef& f) { return f.terms->posterior->state_prob(f.t, state); };
+    double total = 0.0;
+    for (const FrameRef& f : transition_frames_) total += weight_of(f);
+    if (!(total > 0.0)) continue;  // the state holds no frame: keep last round's problem
+    // Systematic sampling: the points (u + i) * total / budget on the cumulative weights; a
+    // frame hit c times gets weight c * total / budget (frames heavier than the step are kept
+    // with their exact weight in expectation and little variance).
+    const double step = total / budget;
+    std::vector<std::pair<int, int>> hits;  // (frame, count)
+    double cumulative = 0.0, next = u * step;
+    for (int i = 0; i < static_cast<int>(transition_frames_.size()); ++i) {
+      cumulative += weight_of(transition_frames_[i]);
+      int count = 0;
+      while (next < cumulative) {
+        ++count;
+        next += step;
+      }
+      if (count > 0) hits.push_back({i, count});
+    }
+    std::vector<double> weights;
+    weights.reserve(hits.size());  // the costs point into it: no reallocation below
+    auto problem = std::make_unique<ceres::Problem>(unowned_problem_options());
+    for (const auto& [frame, count] : hits) {
+      weights.push_back(count * step);
+      add_transition_term(problem.get(), transition_frames_[frame], state, &weights.back());
+    }
+    for (const SequenceTerms& terms : sequences_) hold_variational(problem.get(), terms);
+    problems_[transition_problem_[state]] = std::move(problem);  // the old costs go before their weights
+    sampled_weights_[state] = std::move(weights);
+  }
 }
 
 ceres::Problem* GenerativeProblems::add_problem() {

@@ -8,6 +8,7 @@
 #include <ceres/problem.h>
 
 #include <memory>
+#include <random>
 #include <vector>
 
 #include "ceres_model/frame_reconstruction_cost.h"
@@ -26,6 +27,15 @@ struct SequenceTerms {
 struct ElboProblemOptions {
   double kl_weight = 1.0;               // beta on every KL term (1 = the true ELBO)
   bool sampled_reconstruction = false;  // reparameterised sample instead of the exact expectation
+  // Frames drawn for each state's transition-weight solve in a round (0: every frame). See
+  // GenerativeProblems::sample_transition_frames.
+  int transition_frames = 0;
+  // Variational problems leave out the transition and switching terms of states whose q(s)
+  // weight is below this (0: keep every term). Such a term's share of the objective and of its
+  // gradient is at most its weight times a KL that q(s) (eq. 7) has already made large, while
+  // its Gauss-Newton block costs as much as the main state's: with S = 4 and near one-hot
+  // posteriors, three quarters of a frame's transition work.
+  double min_state_weight = 0.0;
   // Learn p(s_0) and the prior of the first max(lags) latents. Off by default: fitted to a
   // handful of sequence starts they collapse onto those starts, and then inference on a new
   // sequence that starts elsewhere is dragged towards them. Held, they stay at their
@@ -68,11 +78,17 @@ class VariationalProblem {
 
   ceres::Problem& problem() { return *problem_; }
   void refresh_emission();
+  // Before each round's solve, after q(s) changed: with options.min_state_weight > 0, rebuilds
+  // the problem without the terms that q(s) gives less weight than that.
+  void prepare_round();
   int num_frames() const { return end_ - terms_.first_free; }
 
  private:
+  void build();
+
   GenerativeParams* params_;
   SequenceTerms terms_;
+  ElboProblemOptions options_;
   int end_;
   FrameProjections projections_;
   std::unique_ptr<ceres::Problem> problem_;
@@ -93,13 +109,30 @@ class GenerativeProblems {
   // Residual blocks of problem i: a rough cost measure, for scheduling.
   int num_residual_blocks(int i) const { return problems_[i]->NumResidualBlocks(); }
 
+  // With options.transition_frames = M > 0 and more frames than M, rebuilds each state's
+  // transition problem on M frames drawn by systematic sampling with probability q_t(s), each
+  // weighted by the share of sum_t q_t(s) it stands for: an unbiased estimate of that state's
+  // KL terms, so that the cost of a round's weight solve (a dense P x P Gauss-Newton matrix)
+  // stops growing with the data. One uniform draw per state from rng. Otherwise a no-op: the
+  // problems keep every frame, weighted by q_t(s) (the exact terms).
+  void sample_transition_frames(std::mt19937_64* rng);
+
  private:
+  struct FrameRef {
+    const SequenceTerms* terms;
+    int t;
+  };
   ceres::Problem* add_problem();
+  void add_transition_term(ceres::Problem* problem, const FrameRef& frame, int state, const double* weight);
   void hold_variational(ceres::Problem* problem, const SequenceTerms& terms);
 
   GenerativeParams* params_;
   ElboProblemOptions options_;
+  std::vector<SequenceTerms> sequences_;
+  std::vector<FrameRef> transition_frames_;  // every frame with transition terms
   std::vector<std::unique_ptr<ceres::Problem>> problems_;
+  std::vector<int> transition_problem_;  // per state: its index in problems_ (-1: none)
+  std::vector<std::vector<double>> sampled_weights_;  // per state: weights the sampled terms point at
 };
 
 // Closed-form maximiser of the reconstruction term over W and b given q(z): per channel d,

@@ -43,7 +43,7 @@ std::string FitOptions::describe() const {
       << " kl_weight=" << kl_weight << " sampled_reconstruction=" << sampled_reconstruction
       << " learn_initial_priors=" << learn_initial_priors << " min_obs_sd=" << min_obs_sd << " strategy=" << to_string(strategy)
       << " normalize=" << to_string(normalization) << " generative_iterations=" << generative_iterations
-      << " state_warmup_rounds=" << state_warmup_rounds << " threads=" << num_threads << " seed=" << seed;
+      << " state_warmup_rounds=" << state_warmup_rounds << " transition_frames=" << transition_frames << " min_state_weight=" << min_state_weight << " threads=" << num_threads << " seed=" << seed;
   return out.str();
 }
 
@@ -70,6 +70,8 @@ struct RoundSettings {
   std::function<void(int, const ElboTerms&, double)> on_round;
   int generative_iterations = 1;  // Ceres iterations of each transition/switching solve
   int state_warmup_rounds = 0;    // first rounds of a fit that keep the initial q(s)
+  int transition_frames = 0;      // frames sampled per state for the transition solves (0: all)
+  double min_state_weight = 0.0;  // variational terms of states with less q(s) are left out
   // Checkpoints (training only): save receives the state after a round (its model holds only
   // the parameters), every checkpoint_every rounds and when *interrupt is set.
   std::function<void(const FitCheckpoint&)> save_checkpoint;
@@ -105,7 +107,9 @@ void update_observation_noise(const std::vector<const RowMatrix*>& data, const s
 }
 
 // Carries the Levenberg-Marquardt trust region from one round's solve to the next: a fresh
-// solve starts at a huge radius and would spend its few iterations rejecting steps.
+// solve starts at a huge radius and would spend its few iterations rejecting steps. (Carrying
+// the radius of the last accepted step instead of the grown one was tried: on the pendulum it
+// ended more fits early in poorer optima, median test NRMSE 0.19% against 0.16%.)
 class TrustRegionMemory : public ceres::IterationCallback {
  public:
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
@@ -119,24 +123,75 @@ class TrustRegionMemory : public ceres::IterationCallback {
   double radius_ = 1e4;  // Ceres' default initial radius
 };
 
+// Ends a solve after a number of accepted steps: the round's budget is steps taken, and a
+// rejected step (after which Ceres shrinks the radius and re-solves with the same Jacobian)
+// does not use it up, so a round whose first tries overshoot still moves.
+class StopAfterAcceptedSteps : public ceres::IterationCallback {
+ public:
+  explicit StopAfterAcceptedSteps(int steps) : steps_(steps) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
+    if (summary.iteration > 0 && summary.step_is_successful) ++accepted_;
+    return accepted_ >= steps_ ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  int steps_, accepted_ = 0;
+};
+
 struct SolveMemory {
   TrustRegionMemory variational, generative;
 };
 
-// Sparse normal Cholesky throughout: the variational problems are banded (frames couple only
-// through the lags), and the generative ones are block-sparse too.
+// Sum of the sizes of the parameter blocks a solve of problem may move.
+int free_parameters(const ceres::Problem& problem) {
+  std::vector<double*> blocks;
+  problem.GetParameterBlocks(&blocks);
+  int n = 0;
+  for (double* block : blocks) {
+    if (!problem.IsParameterBlockConstant(block)) n += problem.ParameterBlockSize(block);
+  }
+  return n;
+}
+
+// The linear solver of a generative solve: each such problem has one dense weight block, so
+// the normal equations are a dense P x P matrix. Up to a few hundred weights, forming and
+// factoring it (Eigen GEMM) is cheapest; beyond, forming it over thousands of residuals costs
+// O(rows P^2) per step (seconds at P = 762, K = 10), while conjugate gradients on J itself cost
+// O(rows P) per inner iteration. No preconditioner: Ceres' Jacobi preconditioner for a single
+// block is that block's full P x P matrix, the very cost avoided. An inexact step is enough:
+// the trust region judges it like any other.
+constexpr int kDenseGenerativeLimit = 128;
+void configure_generative_solver(int parameters, ceres::Solver::Options* options) {
+  if (parameters <= kDenseGenerativeLimit) {
+    options->linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+    return;
+  }
+  options->linear_solver_type = ceres::CGNR;
+  options->preconditioner_type = ceres::IDENTITY;
+  options->max_linear_solver_iterations = 20;
+}
+
+// Sparse normal Cholesky by default: the variational problems are banded (frames couple only
+// through the lags). `generative`: the linear solver of configure_generative_solver.
 void solve_part(ceres::Problem* problem, int iterations, int num_threads, TrustRegionMemory* memory,
-                ceres::LinearSolverType linear_solver = ceres::SPARSE_NORMAL_CHOLESKY) {
+                bool generative = false) {
   ceres::Solver::Options options;
   options.minimizer_type = ceres::TRUST_REGION;
   options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  options.linear_solver_type = linear_solver;
-  options.max_num_iterations = iterations;
+  options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  if (generative) configure_generative_solver(free_parameters(*problem), &options);
+  // Eigen's simplicial factorisation: the same steps as CHOLMOD's supernodal one on these small
+  // banded systems, with less set-up per solve (pendulum fit 9% less CPU time).
+  if (!generative) options.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
+  // Up to `iterations` accepted steps, and at most as many rejected ones again.
+  StopAfterAcceptedSteps stop(iterations);
+  options.max_num_iterations = 2 * iterations;
   options.num_threads = num_threads;
   options.logging_type = ceres::SILENT;
   options.minimizer_progress_to_stdout = false;
   options.initial_trust_region_radius = std::clamp(memory->radius(), 1e-8, 1e8);
   options.callbacks.push_back(memory);
+  options.callbacks.push_back(&stop);
   ceres::Solver::Summary summary;
   ceres::Solve(options, problem, &summary);
 }
@@ -188,7 +243,10 @@ class SplitSolver {
  public:
   SplitSolver(GenerativeParams* params, const std::vector<SequenceTerms>& terms, const RoundSettings& settings)
       : params_(params), terms_(terms), settings_(settings) {
-    const ElboProblemOptions options{settings.kl_weight, settings.sampled_reconstruction, settings.learn_initial_priors};
+    ElboProblemOptions options{settings.kl_weight, settings.sampled_reconstruction};
+    options.learn_initial_priors = settings.learn_initial_priors;
+    options.transition_frames = settings.transition_frames;
+    options.min_state_weight = settings.min_state_weight;
     std::vector<long> frames;
     for (const SequenceTerms& t : terms) {
       variational_.push_back(std::make_unique<VariationalProblem>(params, t, options));
@@ -198,9 +256,6 @@ class SplitSolver {
     variational_memory_.resize(variational_.size());
     if (settings.train) {
       generative_ = std::make_unique<GenerativeProblems>(params, terms, options);
-      std::vector<long> blocks;
-      for (int i = 0; i < generative_->size(); ++i) blocks.push_back(generative_->num_residual_blocks(i));
-      generative_order_ = biggest_first(blocks);
       generative_memory_.resize(generative_->size());
     }
   }
@@ -209,6 +264,7 @@ class SplitSolver {
     parallel_for(static_cast<int>(variational_.size()), settings_.num_threads, [&](int i) {
       const int n = variational_order_[i];
       variational_[n]->refresh_emission();
+      variational_[n]->prepare_round();
       solve_part(&variational_[n]->problem(), settings_.iterations, 1, &variational_memory_[n]);
     });
   }
@@ -228,15 +284,15 @@ class SplitSolver {
     return true;
   }
 
-  void solve_generative() {
+  void solve_generative(std::mt19937_64* rng) {
     solve_emission(terms_, params_);
+    generative_->sample_transition_frames(rng);
+    std::vector<long> blocks;
+    for (int i = 0; i < generative_->size(); ++i) blocks.push_back(generative_->num_residual_blocks(i));
+    generative_order_ = biggest_first(blocks);
     parallel_for(generative_->size(), settings_.num_threads, [&](int i) {
       const int n = generative_order_[i];
-      // Each problem has one dense weight block: dense normal equations (Eigen GEMM) took
-      // half the CPU time of the block-sparse inner products on walking-sized (3 rounds: 13 s
-      // vs 26 s); CGNR was no faster (25 s).
-      solve_part(&generative_->problem(n), settings_.generative_iterations, 1, &generative_memory_[n],
-                 ceres::DENSE_NORMAL_CHOLESKY);
+      solve_part(&generative_->problem(n), settings_.generative_iterations, 1, &generative_memory_[n], true);
     });
   }
 
@@ -341,7 +397,7 @@ FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vecto
   auto solve = [&](SolveMemory* memory) {
     if (split) {
       split->solve_variational();
-      if (settings.train) split->solve_generative();
+      if (settings.train) split->solve_generative(rng);
       return;
     }
     solve_part(&elbo->problem(), settings, &memory->variational);
@@ -556,6 +612,8 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
                                options.min_obs_sd, options.on_round};
   settings.generative_iterations = options.generative_iterations;
   settings.state_warmup_rounds = options.state_warmup_rounds;
+  settings.transition_frames = options.transition_frames;
+  settings.min_state_weight = options.min_state_weight;
   settings.checkpoint_every = options.checkpoint_every;
   settings.interrupt = options.interrupt;
   settings.resume = options.resume_from;
@@ -607,10 +665,11 @@ std::vector<VariationalParams> infer_posteriors(const Model& model, const std::v
     ranges.push_back({0, static_cast<int>(x.rows())});
   }
   std::mt19937_64 rng(options.seed);
-  const RoundSettings settings{options.max_rounds, options.min_rounds, options.iterations_per_round,
+  RoundSettings settings{options.max_rounds, options.min_rounds, options.iterations_per_round,
                                options.convergence_window, options.elbo_tolerance, options.kl_weight,
                                options.sampled_reconstruction, false, false, SolveStrategy::kJoint, options.num_threads,
                                0.0, options.on_round};
+  settings.min_state_weight = options.min_state_weight;
   FitReport r = run_rounds(pointers(normalised), ranges, settings, &rng, &params, &posteriors);
   if (r.numerical_failure) throw std::runtime_error("inference: " + r.stop_reason + "; is the data far outside the training range?");
   if (report) *report = r;
@@ -622,10 +681,11 @@ void refine_posterior_range(const Model& model, const RowMatrix& normalised, int
   GenerativeParams params = model.params;
   std::vector<VariationalParams> posteriors{*posterior};
   std::mt19937_64 rng(options.seed + static_cast<uint64_t>(end));
-  const RoundSettings settings{options.max_rounds, options.min_rounds, options.iterations_per_round,
+  RoundSettings settings{options.max_rounds, options.min_rounds, options.iterations_per_round,
                                options.convergence_window, options.elbo_tolerance, options.kl_weight,
                                options.sampled_reconstruction, false, false, SolveStrategy::kJoint, options.num_threads,
                                0.0, nullptr};
+  settings.min_state_weight = options.min_state_weight;
   const FitReport r = run_rounds({&normalised}, {{first_free, end}}, settings, &rng, &params, &posteriors);
   if (r.numerical_failure) throw std::runtime_error("filtered inference at frame " + std::to_string(end) + ": " + r.stop_reason);
   *posterior = std::move(posteriors.front());

@@ -32,14 +32,25 @@ struct FitCheckpoint;
 struct FitOptions {
   int max_rounds = 150;
   int min_rounds = 12;
-  int iterations_per_round = 3;      // Ceres iterations per variational sub-solve
-  // Ceres iterations per round of each generative solve (one per state's transition weights,
-  // one per state's switching logits; the emission is closed form). Each forms a dense
-  // Gauss-Newton matrix over all frames, the costliest step of a round; one step per round,
-  // with the trust region carried across rounds (pendulum accuracy checked at 1, not yet
-  // compared against 3 on the large workloads).
+  // Accepted Ceres steps per variational sub-solve and round (with at most as many rejected
+  // ones again: a rejected step does not use up the round). 2 reached the ELBO of 3 in about
+  // as many rounds on walking-sized data, at two thirds of the cost.
+  int iterations_per_round = 2;
+  // Accepted Ceres steps per round of each generative solve (one per state's transition weights,
+  // on sampled frames, one per state's switching logits; the emission is closed form); one
+  // step per round, with the trust region carried across rounds.
   int generative_iterations = 1;
   int state_warmup_rounds = 0;       // first rounds that keep the initial q(s) (see fit.cc)
+  // Frames drawn (by q_t(s)) for each state's transition-weight solve per round; 0 = all. An
+  // unbiased estimate of the state's KL terms whose cost does not grow with the data (see
+  // GenerativeProblems::sample_transition_frames); data with fewer frames uses them all. On
+  // walking-sized data (10k frames) 1024 reached the final ELBO and test NRMSE of all frames.
+  int transition_frames = 1024;
+  // Variational terms of states with q_t(s) below this are left out of the round's solve (see
+  // ElboProblemOptions::min_state_weight); 0 keeps every term. 1e-3 cut the variational CPU
+  // time of golf-sized rounds (S = 4, K = 10) by 30%, but not of walking-sized ones (S = 2),
+  // and moved the test NRMSE of CMU walking from 2.60% to 2.80%: off by default.
+  double min_state_weight = 0.0;
   int convergence_window = 6;        // rounds averaged by the convergence rule
   double elbo_tolerance = 1e-4;      // stop when the windowed mean ELBO per entry improves less
   double kl_weight = 1.0;            // beta on the KL terms (1 = the ELBO; the authors use 0.001)
@@ -116,7 +127,8 @@ struct FitResult {
 struct InferOptions {
   int max_rounds = 60;
   int min_rounds = 10;
-  int iterations_per_round = 5;
+  int iterations_per_round = 3;  // accepted steps per round (5 gave the same test NRMSE, 45% slower)
+  double min_state_weight = 0.0;  // as FitOptions::min_state_weight
   int convergence_window = 5;
   double elbo_tolerance = 1e-4;
   double kl_weight = 1.0;

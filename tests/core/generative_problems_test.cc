@@ -1,0 +1,92 @@
+// The sampled transition problems of GenerativeProblems: an unbiased, low-variance estimate
+// of each state's KL terms over all frames, and no change at all when the data is small.
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "solvers/elbo_problem.h"
+
+namespace switchdyn {
+namespace {
+
+struct Fixture {
+  GenerativeParams params;
+  RowMatrix data, noise;
+  VariationalParams q;
+
+  explicit Fixture(int frames) {
+    ModelConfig c;
+    c.num_states = 2;
+    c.latent_dim = 2;
+    c.lags = {1, 2};
+    params = GenerativeParams::zeros(c, 3);
+    std::mt19937_64 rng(7);
+    std::normal_distribution<double> normal(0.0, 0.4);
+    for (auto& block : params.transition) {
+      for (double& w : block) w = normal(rng);
+    }
+    data = RowMatrix::Zero(frames, 3);
+    noise = RowMatrix::Zero(frames, 2);
+    q.mean = RowMatrix(frames, 2);
+    q.log_sd = RowMatrix::Constant(frames, 2, -1.0);
+    q.state_prob = RowMatrix(frames, 2);
+    std::uniform_real_distribution<double> uniform(0.0, 1.0);
+    for (int t = 0; t < frames; ++t) {
+      q.mean(t, 0) = std::sin(0.05 * t), q.mean(t, 1) = std::cos(0.05 * t);
+      noise(t, 0) = normal(rng), noise(t, 1) = normal(rng);
+      // Uneven weights, some frames heavier than the sampling step.
+      const double p = t % 97 == 0 ? 1.0 : uniform(rng) * uniform(rng);
+      q.state_prob(t, 0) = p, q.state_prob(t, 1) = 1.0 - p;
+    }
+  }
+  std::vector<SequenceTerms> terms() { return {{&data, &q, &noise, 0, -1}}; }
+};
+
+double cost_of(ceres::Problem& problem) {
+  double cost = 0.0;
+  problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, nullptr);
+  return cost;
+}
+
+TEST(GenerativeProblems, SampledTransitionTermsEstimateTheFullTermsWithoutBias) {
+  Fixture f(3000);
+  ElboProblemOptions exact_options, sampled_options;
+  sampled_options.transition_frames = 200;
+  const std::vector<SequenceTerms> terms = f.terms();
+  GenerativeProblems exact(&f.params, terms, exact_options);
+  GenerativeProblems sampled(&f.params, terms, sampled_options);
+  ASSERT_EQ(exact.size(), sampled.size());
+  std::mt19937_64 rng(1);
+  for (int state = 0; state < 2; ++state) {
+    const double full = cost_of(exact.problem(state));
+    double sum = 0.0;
+    const int draws = 40;
+    for (int d = 0; d < draws; ++d) {
+      sampled.sample_transition_frames(&rng);
+      EXPECT_LE(sampled.num_residual_blocks(state), 200);
+      const double estimate = cost_of(sampled.problem(state));
+      EXPECT_NEAR(estimate, full, 0.15 * full) << "state " << state << " draw " << d;
+      sum += estimate;
+    }
+    EXPECT_NEAR(sum / draws, full, 0.02 * full) << "state " << state;
+  }
+}
+
+TEST(GenerativeProblems, SamplingLeavesSmallDataExact) {
+  Fixture f(150);
+  ElboProblemOptions options;
+  options.transition_frames = 1024;
+  const std::vector<SequenceTerms> terms = f.terms();
+  GenerativeProblems problems(&f.params, terms, options);
+  const double before = cost_of(problems.problem(0));
+  const int blocks = problems.num_residual_blocks(0);
+  std::mt19937_64 rng(3);
+  problems.sample_transition_frames(&rng);
+  EXPECT_EQ(problems.num_residual_blocks(0), blocks);
+  EXPECT_EQ(blocks, 150 - 2);  // every frame after max(lags)
+  EXPECT_DOUBLE_EQ(cost_of(problems.problem(0)), before);
+}
+
+}  // namespace
+}  // namespace switchdyn
