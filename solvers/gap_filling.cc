@@ -95,6 +95,11 @@ RowMatrix fill_with_residual_interpolation(const RowMatrix& data, const RowMatri
   return (data.array().isNaN()).select(reconstruction + filled, data);
 }
 
+RowMatrix impute_missing(const RowMatrix& data, const RowMatrix& reconstruction, Imputer imputer) {
+  if (imputer == Imputer::kResidualInterpolation) return fill_with_residual_interpolation(data, reconstruction);
+  return (data.array().isNaN()).select(reconstruction, data);
+}
+
 RowMatrix fill_hold_last(const RowMatrix& data) {
   RowMatrix out = fill_linear(data);  // leading gaps: the first observed value
   for (long c = 0; c < data.cols(); ++c) {

@@ -16,6 +16,14 @@ RowMatrix fill_cubic_spline(const RowMatrix& data);
 // linearly across the gaps and added back. Observed entries are returned as they are.
 RowMatrix fill_with_residual_interpolation(const RowMatrix& data, const RowMatrix& reconstruction);
 
+// How `switchdyn impute` fills a model's gaps: the reconstruction alone, or corrected by the
+// interpolated residuals (the default: more accurate on every seed of the rolling recording).
+enum class Imputer { kResidualInterpolation, kPosteriorMean };
+
+// The data with every missing entry filled from the reconstruction by `imputer`.
+RowMatrix impute_missing(const RowMatrix& data, const RowMatrix& reconstruction,
+                         Imputer imputer = Imputer::kResidualInterpolation);
+
 // Causal: each missing entry takes the channel's last observed value (the next one before any).
 RowMatrix fill_hold_last(const RowMatrix& data);
 

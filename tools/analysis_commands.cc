@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
+#include <utility>
 
 #include "datasets/csv.h"
 #include "datasets/errors.h"
@@ -228,49 +229,64 @@ int run_forecast(const std::vector<std::string>& args) {
 }
 
 int run_impute(const std::vector<std::string>& args) {
-  const Arguments a(args, valued({"--out"}), flags({}));
+  const Arguments a(args, valued({"--out", "--imputer"}), flags({}));
   const std::string out = a.text("--out");
+  // Residual interpolation by default: it beat the posterior mean alone and cubic splines on
+  // every seed of the rolling recording's hidden gaps (docs/results.md).
+  const std::string imputer_name = a.text_or("--imputer", "residual-interpolation");
+  if (imputer_name != "residual-interpolation" && imputer_name != "posterior-mean") {
+    throw UsageError("--imputer: expected residual-interpolation or posterior-mean, got '" + imputer_name + "'");
+  }
+  const Imputer imputer = imputer_name == "posterior-mean" ? Imputer::kPosteriorMean : Imputer::kResidualInterpolation;
   StagedFolder staged(out, "--out");  // before the inference: an unwritable --out fails at once
   const ModelAndData m = load_and_infer(a);
-  ErrorSums model_error, linear_error, spline_error;
+  ErrorSums posterior_mean_error, residual_error, linear_error, spline_error;
   long filled_total = 0;
   for (size_t n = 0; n < m.posteriors.size(); ++n) {
     const Sequence& s = m.data.sequences[n];
     const Prediction recon = reconstruct(m.model.params, m.posteriors[n]);
     const RowMatrix mean = m.model.normalization.invert(recon.mean);
     const RowMatrix sd = m.model.normalization.invert_sd(recon.sd);
-    RowMatrix imputed = s.values, imputed_sd = RowMatrix::Zero(s.values.rows(), s.values.cols());
-    for (long t = 0; t < imputed.rows(); ++t) {
-      for (long c = 0; c < imputed.cols(); ++c) {
-        if (!std::isnan(imputed(t, c))) continue;
-        imputed(t, c) = mean(t, c);
-        imputed_sd(t, c) = sd(t, c);
-        ++filled_total;
-      }
-    }
+    const RowMatrix imputed = impute_missing(s.values, mean, imputer);
+    // The sd is the posterior's under either imputer: the residual correction has no model of
+    // its own uncertainty.
+    const auto missing = s.values.array().isNaN();
+    const RowMatrix imputed_sd = missing.select(sd, RowMatrix::Zero(sd.rows(), sd.cols()));
+    filled_total += missing.count();
     const std::string folder = sequence_folder(staged.path(), s.name);
     write_csv(folder + "/imputed.csv", s.columns, imputed);
     write_csv(folder + "/imputed_sd.csv", s.columns, imputed_sd);
     if (!m.data.hidden.empty()) {
       const HiddenMask& mask = m.data.hidden[n];
       const RowMatrix truth = mask.select(m.data.originals[n].values, RowMatrix::Constant(mask.rows(), mask.cols(), std::nan("")));
-      model_error += error_sums(truth, imputed);
+      posterior_mean_error += error_sums(truth, impute_missing(s.values, mean, Imputer::kPosteriorMean));
+      residual_error += error_sums(truth, impute_missing(s.values, mean, Imputer::kResidualInterpolation));
       linear_error += error_sums(truth, fill_linear(s.values));
       spline_error += error_sums(truth, fill_cubic_spline(s.values));
       write_hidden_entries(folder + "/hidden.csv", m.data.originals[n], mask);
     }
   }
-  std::printf("filled %ld missing entries in %zu sequences: %s/NAME/imputed.csv\n", filled_total, m.data.sequences.size(),
-              out.c_str());
+  std::printf("filled %ld missing entries in %zu sequences (%s): %s/NAME/imputed.csv\n", filled_total,
+              m.data.sequences.size(), imputer_name.c_str(), out.c_str());
   if (!m.data.hidden.empty()) {
-    std::printf("hidden entries (%ld): RMSE model %.6g, linear interpolation %.6g, cubic spline %.6g\n", model_error.count,
-                model_error.rmse(), linear_error.rmse(), spline_error.rmse());
+    const ErrorSums& chosen = imputer == Imputer::kPosteriorMean ? posterior_mean_error : residual_error;
+    const std::vector<std::pair<std::string, const ErrorSums*>> methods = {
+        {"residual_interpolation", &residual_error},
+        {"posterior_mean", &posterior_mean_error},
+        {"linear_interpolation", &linear_error},
+        {"cubic_spline", &spline_error}};
+    std::printf("hidden entries (%ld), RMSE in the data's units (NRMSE %%):\n", chosen.count);
+    for (const auto& [name, error] : methods) {
+      std::printf("  %-24s %12.6g  (%.4g%%)%s\n", name.c_str(), error->rmse(), error->nrmse_percent(),
+                  error == &chosen ? "  <- imputed.csv" : "");
+    }
+    // "model" is the imputer that wrote imputed.csv.
     std::ostringstream json;
-    json << "{\"hidden_entries\": " << model_error.count << ", \"rmse\": {\"model\": " << model_error.rmse()
-         << ", \"linear_interpolation\": " << linear_error.rmse() << ", \"cubic_spline\": " << spline_error.rmse()
-         << "}, \"nrmse\": {\"model\": " << model_error.nrmse_percent()
-         << ", \"linear_interpolation\": " << linear_error.nrmse_percent()
-         << ", \"cubic_spline\": " << spline_error.nrmse_percent() << "}}\n";
+    json << "{\"hidden_entries\": " << chosen.count << ", \"imputer\": \"" << imputer_name << "\", \"rmse\": {\"model\": " << chosen.rmse();
+    for (const auto& [name, error] : methods) json << ", \"" << name << "\": " << error->rmse();
+    json << "}, \"nrmse\": {\"model\": " << chosen.nrmse_percent();
+    for (const auto& [name, error] : methods) json << ", \"" << name << "\": " << error->nrmse_percent();
+    json << "}}\n";
     write_file_atomically((fs::path(staged.path()) / "metrics.json").string(), json.str());
   }
   staged.commit();

@@ -37,9 +37,11 @@ usage:
                   roll the learned dynamics from the first max(lags) frames of SEED
   switchdyn forecast --model M --data PATH... --out DIR [--steps H] [--samples N] [--holdout H]
                   forecasts from the end of each sequence with sd (--holdout: score the last H frames)
-  switchdyn impute   --model M --data PATH... --out DIR [--hide F ...]
-                  fill missing entries (posterior mean and sd); with --hide, score against the
-                  truth beside linear interpolation and cubic splines
+  switchdyn impute   --model M --data PATH... --out DIR [--imputer residual-interpolation|posterior-mean]
+                  [--hide F ...]
+                  fill missing entries (default: the posterior mean corrected by the channel's
+                  residual interpolated across the gap; sd: the posterior's); with --hide, score
+                  both beside linear interpolation and cubic splines
   switchdyn experiment --config FILE [--out FILE.md] [--seeds N] [--only NAME] [--quiet]
                   the paper's tables: full model, ablations and baselines over seeds
   switchdyn convert --in FILE [--skeleton ASF] --out FILE.csv [data options]

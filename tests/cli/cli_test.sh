@@ -36,6 +36,23 @@ check "metrics.json" grep -q '"prediction_nrmse"' "$work/out/metrics.json"
 check "filtered protocol" "$bin" infer --model "$work/m.sdm" --data "$test_csv" --out "$work/outf" --protocol filtered
 check "filtered named in metrics" grep -q '"protocol": "filtered"' "$work/outf/metrics.json"
 
+# impute fills by default with the posterior mean corrected by interpolated residuals, and
+# scores both imputers beside the interpolation baselines on hidden entries.
+check "impute (default imputer)" "$bin" impute --model "$work/m.sdm" --data "$test_csv" --out "$work/imp" \
+  --hide 0.15 --hide-gap-frames 2,6 --hide-seed 3
+check "impute names the default imputer" grep -q '"imputer": "residual-interpolation"' "$work/imp/metrics.json"
+rmse_of() { grep -o "\"$2\": [0-9.e+-]*" "$1" | head -1 | awk '{print $2}'; }
+check "imputed.csv is the residual-interpolation fill" \
+  test "$(rmse_of "$work/imp/metrics.json" model)" = "$(rmse_of "$work/imp/metrics.json" residual_interpolation)"
+check "default imputer beats linear interpolation" awk -v a="$(rmse_of "$work/imp/metrics.json" residual_interpolation)" \
+  -v b="$(rmse_of "$work/imp/metrics.json" linear_interpolation)" 'BEGIN { exit !(a < b) }'
+check "imputed.csv has no gaps left" bash -c "! tail -n +2 '$work/imp/pendulum_test/imputed.csv' | grep -q -e ',,' -e '^,' -e ',\$' -e nan"
+check "impute --imputer posterior-mean" "$bin" impute --model "$work/m.sdm" --data "$test_csv" --out "$work/imp_pm" \
+  --hide 0.15 --hide-gap-frames 2,6 --hide-seed 3 --imputer posterior-mean
+check "posterior-mean imputer named" grep -q '"imputer": "posterior-mean"' "$work/imp_pm/metrics.json"
+check "imputed.csv is the posterior-mean fill" \
+  test "$(rmse_of "$work/imp_pm/metrics.json" model)" = "$(rmse_of "$work/imp_pm/metrics.json" posterior_mean)"
+
 # A folder of CSVs is a set of sequences.
 mkdir -p "$work/folder"; cp "$train" "$work/folder/a.csv"; cp "$test_csv" "$work/folder/b.csv"
 check "fit on a folder" "$bin" fit --data "$work/folder" --model "$work/mf.sdm" --max-rounds 10

@@ -165,6 +165,8 @@ TEST(Viterbi, FindsTheBestStateSequenceByExhaustiveSearch) {
   }
 }
 
+// The default imputer of `switchdyn impute` (the posterior mean corrected by interpolated
+// residuals) and the posterior mean alone both beat linear interpolation on a smooth signal.
 TEST(Imputation, HiddenPendulumEntriesBeatLinearInterpolationAndSplines) {
   PendulumOptions o;
   o.num_frames = 300;
@@ -190,8 +192,19 @@ TEST(Imputation, HiddenPendulumEntriesBeatLinearInterpolationAndSplines) {
   EXPECT_GT(run.imputation_error.count, 30);
   EXPECT_LT(model, linear);
   EXPECT_LT(model, spline);
-  EXPECT_TRUE(std::isfinite(run.corrected_imputation_error.rmse()));
   EXPECT_EQ(run.corrected_imputation_error.count, run.imputation_error.count);
+  const RowMatrix& reconstruction = run.sequences.front().reconstruction.mean;
+  const RowMatrix by_default = impute_missing(hidden.sequence.values, reconstruction);
+  const double default_error = error_sums(truth, by_default).rmse();
+  EXPECT_NEAR(default_error, run.corrected_imputation_error.rmse(), 1e-12);
+  EXPECT_LT(default_error, linear);
+  EXPECT_EQ(error_sums(truth, impute_missing(hidden.sequence.values, reconstruction, Imputer::kPosteriorMean)).rmse(), model);
+  // Observed entries are kept as they are.
+  for (long t = 0; t < by_default.rows(); ++t) {
+    for (long c = 0; c < by_default.cols(); ++c) {
+      if (!std::isnan(hidden.sequence.values(t, c))) EXPECT_EQ(by_default(t, c), hidden.sequence.values(t, c));
+    }
+  }
 }
 
 // Angle advanced per step by a 2-D latent path, averaged (the oscillator's angular speed).
