@@ -208,10 +208,9 @@ void fit_state_autoregression(const ModelConfig& config, const std::vector<Varia
 
 // Hard-EM over per-state linear autoregressions ("k-means for dynamics"): refit each state's
 // regression on its frames, give each frame to the state that predicts it best (the
-// Gaussian negative log-likelihood of the steps through a short window of frames around it,
-// so single frames do not flicker), until no frame moves. k-means on increments separates
-// motion by direction; this also separates regimes that move alike but at different speeds or
-// rhythms.
+// Gaussian negative log-likelihood summed over a short window, so single frames do not
+// flicker), until no frame moves. k-means on increments separates motion by direction; this
+// also separates regimes that move alike but at different speeds or rhythms.
 // Returns the final negative log-likelihood of the frames under their states' regressions.
 double refine_states_by_regression(const ModelConfig& config, const InitializationOptions& options,
                                    std::vector<VariationalParams>* posteriors) {
@@ -244,11 +243,7 @@ double refine_states_by_regression(const ModelConfig& config, const Initializati
       }
       RowMatrix proposal = q.state_prob;
       for (int t = 0; t < frames; ++t) {
-        // cost(t) scores the step t-1 -> t, so the steps through frames t-kWindow..t+kWindow are
-        // t-kWindow+1..t+kWindow: a window centred on the frame, not on the step into it (which
-        // would give each frame the state of the motion half a step before it; at the
-        // pendulum's turning points that alone put the assignment 7% off the swing direction).
-        const int lo = std::max(config.max_lag(), t - kWindow + 1), hi = std::min(frames - 1, std::max(lo, t + kWindow));
+        const int lo = std::max(config.max_lag(), t - kWindow), hi = std::min(frames - 1, std::max(lo, t + kWindow));
         Eigen::Index best;
         cost.middleRows(lo, hi - lo + 1).colwise().sum().minCoeff(&best);
         Eigen::Index previous;

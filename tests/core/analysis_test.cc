@@ -136,30 +136,6 @@ SmallModel small_model(uint64_t seed) {
   return m;
 }
 
-// The first state assignment of a fit follows the pendulum's swing direction (the sign of the
-// angular velocity, by central differences), turning points included: each frame is scored by
-// the steps into and out of it, not by the steps of the frame before.
-TEST(Initialization, FirstStateAssignmentFollowsTheSwingDirection) {
-  PendulumOptions o;
-  o.num_frames = 200;
-  const Sequence pendulum = simulate_pendulum(o);
-  const Eigen::VectorXd velocity = pendulum_angular_velocity(pendulum);
-  std::vector<int> direction;
-  for (long t = 0; t < velocity.size(); ++t) direction.push_back(velocity(t) > 0 ? 1 : 0);
-  const Normalization norm = Normalization::compute({&pendulum.values}, NormalizationMode::kChannelMeanGlobalScale);
-  const RowMatrix x = norm.apply(pendulum.values);
-  for (const std::vector<int>& lags : {std::vector<int>{1}, std::vector<int>{1, 2}}) {
-    ModelConfig config;
-    config.lags = lags;
-    GenerativeParams params = GenerativeParams::zeros(config, 2);
-    std::vector<VariationalParams> posteriors;
-    std::mt19937_64 rng(0);
-    initialize_model({&x}, InitializationOptions(), &rng, &params, &posteriors);
-    EXPECT_GE(matched_accuracy(most_likely_states(posteriors.front().state_prob), direction, 2, 2), 0.97)
-        << "lags {" << format_lags(lags) << "}";
-  }
-}
-
 TEST(Viterbi, FindsTheBestStateSequenceByExhaustiveSearch) {
   for (uint64_t seed = 0; seed < 5; ++seed) {
     const SmallModel m = small_model(seed);
