@@ -43,7 +43,8 @@ std::string FitOptions::describe() const {
       << " kl_weight=" << kl_weight << " sampled_reconstruction=" << sampled_reconstruction
       << " learn_initial_priors=" << learn_initial_priors << " min_obs_sd=" << min_obs_sd << " strategy=" << to_string(strategy)
       << " normalize=" << to_string(normalization) << " generative_iterations=" << generative_iterations
-      << " state_warmup_rounds=" << state_warmup_rounds << " threads=" << num_threads << " seed=" << seed;
+      << " state_warmup_rounds=" << state_warmup_rounds << " initial_state_confidence=" << initial_state_confidence
+      << " threads=" << num_threads << " seed=" << seed;
   return out.str();
 }
 
@@ -547,6 +548,7 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
     model.params = GenerativeParams::zeros(config, sequences.front().num_channels());
     InitializationOptions init;
     init.min_obs_sd = options.min_obs_sd;
+    init.state_confidence = options.initial_state_confidence;
     initialize_model(pointers(data), init, &rng, &model.params, &result.posteriors);
   }
 

@@ -40,6 +40,12 @@ struct FitOptions {
   // compared against 3 on the large workloads).
   int generative_iterations = 1;
   int state_warmup_rounds = 0;       // first rounds that keep the initial q(s) (see fit.cc)
+  // q(s) of the assigned state in the initial assignment. At the default the first rounds fit
+  // every state's network to all frames a little, and with lags {1,2} the states then split
+  // arbitrarily; near 1 (0.999, with state_warmup_rounds 20) the states keep regimes that the
+  // dynamics tell apart (the oscillator's: accuracy 0.98-0.99 against 0.52-0.65) but predict
+  // slightly worse, and on the pendulum much worse (docs/results.md).
+  double initial_state_confidence = 0.9;
   int convergence_window = 6;        // rounds averaged by the convergence rule
   double elbo_tolerance = 1e-4;      // stop when the windowed mean ELBO per entry improves less
   double kl_weight = 1.0;            // beta on the KL terms (1 = the ELBO; the authors use 0.001)

@@ -10,7 +10,6 @@ namespace switchdyn {
 namespace {
 
 constexpr double kProjectionRidge = 1e-6;
-constexpr double kInitialStickiness = 0.9;  // q(s) of the assigned state at initialisation
 
 // Top-K principal directions of the observed data, scaled so latents have unit variance.
 void fit_pca(const std::vector<const RowMatrix*>& data, const InitializationOptions& options, std::mt19937_64* rng,
@@ -163,11 +162,12 @@ std::vector<RowMatrix> candidate_state_features(const std::vector<VariationalPar
   return {increments, rhythm, positions};
 }
 
-void set_hard_states(const std::vector<int>& labels, int num_states, std::vector<VariationalParams>* posteriors) {
+void set_hard_states(const std::vector<int>& labels, int num_states, double confidence,
+                     std::vector<VariationalParams>* posteriors) {
   long r = 0;
   for (auto& q : *posteriors) {
-    q.state_prob = RowMatrix::Constant(q.num_frames(), num_states, (1.0 - kInitialStickiness) / (num_states - 1));
-    for (int t = 0; t < q.num_frames(); ++t) q.state_prob(t, labels[r++]) = kInitialStickiness;
+    q.state_prob = RowMatrix::Constant(q.num_frames(), num_states, (1.0 - confidence) / (num_states - 1));
+    for (int t = 0; t < q.num_frames(); ++t) q.state_prob(t, labels[r++]) = confidence;
   }
 }
 
@@ -249,8 +249,8 @@ double refine_states_by_regression(const ModelConfig& config, const Initializati
         Eigen::Index previous;
         q.state_prob.row(t).maxCoeff(&previous);
         moved = moved || previous != best;
-        proposal.row(t).setConstant((1.0 - kInitialStickiness) / (s - 1));
-        proposal(t, best) = kInitialStickiness;
+        proposal.row(t).setConstant((1.0 - options.state_confidence) / (s - 1));
+        proposal(t, best) = options.state_confidence;
         frames_per_state(best) += 1;
       }
       proposals.push_back(std::move(proposal));
@@ -281,7 +281,7 @@ void assign_initial_states(const GenerativeParams& params, const InitializationO
   double best_cost = std::numeric_limits<double>::infinity();
   std::vector<RowMatrix> best;
   for (const RowMatrix& features : candidate_state_features(*posteriors, scale)) {
-    set_hard_states(kmeans(features, s, options, rng), s, posteriors);
+    set_hard_states(kmeans(features, s, options, rng), s, options.state_confidence, posteriors);
     const double cost = refine_states_by_regression(discovery, options, posteriors);
     if (cost < best_cost) {
       best_cost = cost;

@@ -21,6 +21,10 @@ struct InitializationOptions {
   int kmeans_restarts = 5;
   int kmeans_iterations = 50;
   int regression_iterations = 20;  // hard-EM sweeps over per-state autoregressions after k-means
+  // q(s) of the assigned state in the first assignment (the rest shared by the other states).
+  // Near 1, each state's transition and the switching are fitted to the assignment alone (see
+  // FitOptions::initial_state_confidence).
+  double state_confidence = 0.9;
 };
 
 // Fills params (already shaped by GenerativeParams::zeros) and one posterior per sequence.

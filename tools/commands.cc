@@ -23,7 +23,7 @@ namespace {
 const std::set<std::string> kFitOptions = {"--states", "--latent", "--lags", "--seed", "--threads", "--model",
                                            "--transition", "--switching", "--kl-weight", "--max-rounds", "--min-rounds",
                                            "--iterations", "--window", "--tolerance", "--min-obs-sd", "--strategy", "--normalize",
-                                           "--history", "--state-warmup", "--checkpoint", "--checkpoint-every", "--resume"};
+                                           "--history", "--state-warmup", "--initial-state-confidence", "--checkpoint", "--checkpoint-every", "--resume"};
 const std::set<std::string> kFitFlags = {"--sampled-reconstruction", "--learn-initial-priors", "--verbose", "--quiet"};
 const std::set<std::string> kInferOptions = {"--model", "--out", "--protocol", "--predictor", "--seed", "--threads"};
 const std::set<std::string> kInferFlags = {"--quiet"};
@@ -58,6 +58,7 @@ FitOptions fit_options_from(const Arguments& a) {
   o.iterations_per_round = static_cast<int>(a.integer_or("--iterations", o.iterations_per_round, 1, 1000));
   o.convergence_window = static_cast<int>(a.integer_or("--window", o.convergence_window, 1, 1000));
   o.state_warmup_rounds = static_cast<int>(a.integer_or("--state-warmup", o.state_warmup_rounds, 0, 1000000));
+  o.initial_state_confidence = a.number_or("--initial-state-confidence", o.initial_state_confidence, 0.5, 0.9999);
   o.elbo_tolerance = a.number_or("--tolerance", o.elbo_tolerance, 0.0, 1.0);
   o.min_obs_sd = a.number_or("--min-obs-sd", o.min_obs_sd, 1e-8, 1e3);
   o.sampled_reconstruction = a.has("--sampled-reconstruction");

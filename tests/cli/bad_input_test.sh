@@ -101,6 +101,7 @@ fit: latent 0 | 2 | --latent: expected an integer in 1..256, got 0 | fit --data 
 fit: fractional integer | 2 | --max-rounds: expected an integer, got '2.5' | fit --data good.csv --max-rounds 2.5 --model bad.sdm
 fit: threads 0 | 2 | --threads: expected an integer in 1..256, got 0 | fit --data good.csv --threads 0 --model bad.sdm
 fit: min-rounds above max-rounds | 2 | --min-rounds: expected an integer in 1..5, got 10 | fit --data good.csv --max-rounds 5 --min-rounds 10 --model bad.sdm
+fit: initial state confidence of 1 | 2 | --initial-state-confidence: expected a number in [0.5, 0.9999], got 1 | fit --data good.csv --initial-state-confidence 1 --model bad.sdm
 fit: negative KL weight | 2 | --kl-weight: expected a number in [1e-09, 1e+06], got -1 | fit --data good.csv --kl-weight -1 --model bad.sdm
 fit: NaN tolerance | 2 | --tolerance: expected a number, got 'nan' | fit --data good.csv --tolerance nan --model bad.sdm
 fit: infinite tolerance | 2 | --tolerance: expected a number, got 'inf' | fit --data good.csv --tolerance inf --model bad.sdm

@@ -250,6 +250,25 @@ TEST(Generate, HoldingAStateReproducesThatRegimesDynamics) {
   EXPECT_GT(matched_accuracy(states, data.labels, 2, 2), 0.9);
 }
 
+// With lags {1,2} one gated network can follow both of the oscillator's regimes, so at the
+// default initial confidence the states split them arbitrarily; a confident initial
+// assignment held through a warm-up keeps the regimes the first-order discovery found.
+TEST(Segments, ConfidentInitialStatesWithWarmUpFollowTheOscillatorsRegimes) {
+  SwitchingOscillatorOptions o;
+  o.num_frames = 600;
+  o.seed = 1;
+  const LabelledSequence train = simulate_switching_oscillator(o);
+  o.seed = 2;
+  const LabelledSequence test = simulate_switching_oscillator(o);
+  FitOptions options;
+  options.initial_state_confidence = 0.999;
+  options.state_warmup_rounds = 40;
+  const FitResult fit = fit_model({train.sequence}, ModelConfig(), options);
+  EXPECT_NEAR(fit.posteriors[0].state_prob.maxCoeff(), 1.0, 1e-2);
+  const InferenceRun run = run_inference(fit.model, {test.sequence}, PredictionProtocol::kSmoothed, InferOptions());
+  EXPECT_GT(matched_accuracy(most_likely_states(run.sequences[0].posterior.state_prob), test.labels, 2, 2), 0.95);
+}
+
 TEST(Forecast, SampledPathsGiveAMeanNearTheDeterministicRollAndAGrowingSd) {
   PendulumOptions o;
   o.num_frames = 200;
