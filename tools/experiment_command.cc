@@ -165,6 +165,8 @@ Split load_split(const DatasetSpec& d) {
 struct Variant {
   std::string name;
   ModelConfig config;
+  double initial_state_confidence = FitOptions().initial_state_confidence;
+  int state_warmup_rounds = FitOptions().state_warmup_rounds;
 };
 
 std::vector<Variant> variants_for(const DatasetSpec& d) {
@@ -173,6 +175,11 @@ std::vector<Variant> variants_for(const DatasetSpec& d) {
   full.latent_dim = static_cast<int>(d.number("latent", 2));
   full.lags = parse_lags(d.text("lags", "1,2"));
   std::vector<Variant> out = {{"full model (gated, recurrent)", full}};
+  // The segmentation-first setting of README (fit --initial-state-confidence 0.999 --state-warmup 40).
+  Variant confident{"full model, confident initial states held 40 rounds", full};
+  confident.initial_state_confidence = 0.999;
+  confident.state_warmup_rounds = 40;
+  out.push_back(confident);
   Variant mlp{"Table 1 network (mlp)", full};
   mlp.config.transition = TransitionType::kMlp;
   out.push_back(mlp);
@@ -225,6 +232,8 @@ std::string run_dataset(const DatasetSpec& d, const std::vector<uint64_t>& seeds
     for (uint64_t seed : seeds) {
       FitOptions options;
       options.seed = seed;
+      options.initial_state_confidence = v.initial_state_confidence;
+      options.state_warmup_rounds = v.state_warmup_rounds;
       options.on_round = make_fit_progress(options.max_rounds, quiet, d.name + ": " + v.name + " seed " + std::to_string(seed));
       const auto start = std::chrono::steady_clock::now();
       const FitResult fit = fit_model(split.train, v.config, options);
