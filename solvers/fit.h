@@ -51,6 +51,12 @@ struct FitOptions {
   // time of golf-sized rounds (S = 4, K = 10) by 30%, but not of walking-sized ones (S = 2),
   // and moved the test NRMSE of CMU walking from 2.60% to 2.80%: off by default.
   double min_state_weight = 0.0;
+  // q(s) of the assigned state in the initial assignment. At the default the first rounds fit
+  // every state's network to all frames a little, and with lags {1,2} the states then split
+  // arbitrarily; near 1 (0.999, with state_warmup_rounds 20) the states keep regimes that the
+  // dynamics tell apart (the oscillator's: accuracy 0.98-0.99 against 0.52-0.65) but predict
+  // slightly worse, and on the pendulum much worse (docs/results.md).
+  double initial_state_confidence = 0.9;
   int convergence_window = 6;        // rounds averaged by the convergence rule
   double elbo_tolerance = 1e-4;      // stop when the windowed mean ELBO per entry improves less
   double kl_weight = 1.0;            // beta on the KL terms (1 = the ELBO; the authors use 0.001)

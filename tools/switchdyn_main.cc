@@ -23,7 +23,8 @@ usage:
   switchdyn fit   --data PATH [PATH...] --model OUT [--states S] [--latent K] [--lags 1,2]
                   [--transition mlp|gated|linear] [--switching recurrent|nonrecurrent]
                   [--seed N] [--threads N] [--kl-weight B] [--max-rounds N] [--min-rounds N]
-                  [--iterations N] [--window N] [--tolerance T] [--state-warmup N] [--min-obs-sd SD] [--strategy alternating|joint]
+                  [--iterations N] [--window N] [--tolerance T] [--min-obs-sd SD] [--strategy alternating|joint]
+                  [--state-warmup N] [--initial-state-confidence P]
                   [--normalize channel-mean|global|channel|none] [--sampled-reconstruction]
                   [--learn-initial-priors] [--history FILE.csv] [--verbose | --quiet]
                   [--checkpoint FILE [--checkpoint-every N]] [--resume FILE]
@@ -37,9 +38,11 @@ usage:
                   roll the learned dynamics from the first max(lags) frames of SEED
   switchdyn forecast --model M --data PATH... --out DIR [--steps H] [--samples N] [--holdout H]
                   forecasts from the end of each sequence with sd (--holdout: score the last H frames)
-  switchdyn impute   --model M --data PATH... --out DIR [--hide F ...]
-                  fill missing entries (posterior mean and sd); with --hide, score against the
-                  truth beside linear interpolation and cubic splines
+  switchdyn impute   --model M --data PATH... --out DIR [--imputer residual-interpolation|posterior-mean]
+                  [--hide F ...]
+                  fill missing entries (default: the posterior mean corrected by the channel's
+                  residual interpolated across the gap; sd: the posterior's); with --hide, score
+                  both beside linear interpolation and cubic splines
   switchdyn experiment --config FILE [--out FILE.md] [--seeds N] [--only NAME] [--quiet]
                   the paper's tables: full model, ablations and baselines over seeds
   switchdyn convert --in FILE [--skeleton ASF] --out FILE.csv [data options]

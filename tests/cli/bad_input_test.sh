@@ -101,6 +101,7 @@ fit: latent 0 | 2 | --latent: expected an integer in 1..256, got 0 | fit --data 
 fit: fractional integer | 2 | --max-rounds: expected an integer, got '2.5' | fit --data good.csv --max-rounds 2.5 --model bad.sdm
 fit: threads 0 | 2 | --threads: expected an integer in 1..256, got 0 | fit --data good.csv --threads 0 --model bad.sdm
 fit: min-rounds above max-rounds | 2 | --min-rounds: expected an integer in 1..5, got 10 | fit --data good.csv --max-rounds 5 --min-rounds 10 --model bad.sdm
+fit: initial state confidence of 1 | 2 | --initial-state-confidence: expected a number in [0.5, 0.9999], got 1 | fit --data good.csv --initial-state-confidence 1 --model bad.sdm
 fit: negative KL weight | 2 | --kl-weight: expected a number in [1e-09, 1e+06], got -1 | fit --data good.csv --kl-weight -1 --model bad.sdm
 fit: NaN tolerance | 2 | --tolerance: expected a number, got 'nan' | fit --data good.csv --tolerance nan --model bad.sdm
 fit: infinite tolerance | 2 | --tolerance: expected a number, got 'inf' | fit --data good.csv --tolerance inf --model bad.sdm
@@ -171,6 +172,7 @@ forecast: one sample | 2 | --samples: expected an integer in 2..1000000, got 1 |
 forecast: holdout longer than the data | 2 | good.csv: 80 frames, but --holdout 79 with lags up to 2 needs at least 82 | forecast --model m.sdm --data good.csv --out bad_out --holdout 79
 forecast: second sequence too short (no partial output) | 2 | forty.csv: 40 frames, but --holdout 50 | forecast --model m.sdm --data good.csv forty.csv --out bad_out --holdout 50
 impute: missing model | 2 | nope.sdm: no such model file | impute --model nope.sdm --data good.csv --out bad_out
+impute: unknown imputer | 2 | --imputer: expected residual-interpolation or posterior-mean, got 'spline' | impute --model m.sdm --data good.csv --out bad_out --imputer spline
 convert: missing input | 2 | nope.csv: no such file | convert --in nope.csv --out bad.csv
 convert: --data instead of --in | 2 | convert reads one file: use --in FILE, not --data | convert --data good.csv --out bad.csv
 convert: output in a missing folder | 2 | --out: no_dir/bad.csv: the folder no_dir does not exist | convert --in good.csv --out no_dir/bad.csv
