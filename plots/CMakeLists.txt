@@ -4,6 +4,7 @@ add_library(switchdyn_plots STATIC
   palette.cc
   canvas.cc
   figures.cc
+  selection_figure.cc
   labels.cc
   flow_field.cc
   motion_inputs.cc

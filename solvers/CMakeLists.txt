@@ -14,4 +14,7 @@ target_sources(switchdyn PRIVATE
   predict.cc
   restarts.cc
   segment.cc
+  state_matching.cc
+  data_splits.cc
+  model_selection.cc
   state_posterior.cc)

@@ -44,6 +44,7 @@ std::string FitOptions::describe() const {
       << " learn_initial_priors=" << learn_initial_priors << " min_obs_sd=" << min_obs_sd << " strategy=" << to_string(strategy)
       << " normalize=" << to_string(normalization) << " generative_iterations=" << generative_iterations
       << " state_warmup_rounds=" << state_warmup_rounds << " threads=" << num_threads << " seed=" << seed;
+  if (initialization != InitializationMethod::kPca) out << " init=" << to_string(initialization);
   return out.str();
 }
 
@@ -547,6 +548,7 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
     model.params = GenerativeParams::zeros(config, sequences.front().num_channels());
     InitializationOptions init;
     init.min_obs_sd = options.min_obs_sd;
+    init.method = options.initialization;
     initialize_model(pointers(data), init, &rng, &model.params, &result.posteriors);
   }
 

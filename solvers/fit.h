@@ -14,6 +14,7 @@
 #include "ceres_model/parameters.h"
 #include "datasets/sequence.h"
 #include "solvers/elbo.h"
+#include "solvers/initialize.h"
 #include "solvers/model.h"
 #include "solvers/normalization.h"
 
@@ -50,6 +51,7 @@ struct FitOptions {
   NormalizationMode normalization = NormalizationMode::kChannelMeanGlobalScale;
   int num_threads = 1;
   uint64_t seed = 0;
+  InitializationMethod initialization = InitializationMethod::kPca;  // fit --init
   // Called after each round (progress display); may be empty.
   std::function<void(int round, const ElboTerms& terms, double seconds)> on_round;
   // Checkpoints (fit --checkpoint): the full state is written atomically to checkpoint_path

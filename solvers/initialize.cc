@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "datasets/errors.h"
 #include "solvers/gap_filling.h"
 
 namespace switchdyn {
@@ -61,6 +62,33 @@ void fit_pca(const std::vector<const RowMatrix*>& data, const InitializationOpti
       }
       offset += x->rows();
     }
+  }
+  params->set_emission(w, b);
+}
+
+// The random baseline's emission: b the data's mean, W Gaussian with entries of the data's
+// per-channel variance over K, so that W z has about the data's spread for unit latents.
+void random_emission(const std::vector<const RowMatrix*>& data, std::mt19937_64* rng, GenerativeParams* params) {
+  const int d = params->num_channels, k = params->config.latent_dim;
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(d), sum_sq = Eigen::VectorXd::Zero(d), count = Eigen::VectorXd::Zero(d);
+  for (const RowMatrix* x : data) {
+    for (long t = 0; t < x->rows(); ++t) {
+      for (int c = 0; c < d; ++c) {
+        const double v = (*x)(t, c);
+        if (std::isnan(v)) continue;
+        sum(c) += v;
+        sum_sq(c) += v * v;
+        count(c) += 1;
+      }
+    }
+  }
+  const Eigen::VectorXd n = count.cwiseMax(1.0);
+  const Eigen::VectorXd b = sum.cwiseQuotient(n);
+  const double variance = std::max((sum_sq.cwiseQuotient(n) - b.cwiseAbs2()).mean(), 1e-6);
+  std::normal_distribution<double> normal(0.0, std::sqrt(variance / k));
+  Eigen::MatrixXd w(d, k);
+  for (int r = 0; r < d; ++r) {
+    for (int c = 0; c < k; ++c) w(r, c) = normal(*rng);
   }
   params->set_emission(w, b);
 }
@@ -292,6 +320,19 @@ void assign_initial_states(const GenerativeParams& params, const InitializationO
   for (size_t n = 0; n < posteriors->size(); ++n) (*posteriors)[n].state_prob = best[n];
 }
 
+void assign_random_states(int num_states, std::mt19937_64* rng, std::vector<VariationalParams>* posteriors) {
+  long frames = 0;
+  for (const auto& q : *posteriors) frames += q.num_frames();
+  std::uniform_int_distribution<int> pick(0, num_states - 1);
+  std::vector<int> labels(frames);
+  for (int& l : labels) l = pick(*rng);
+  if (num_states == 1) {
+    for (auto& q : *posteriors) q.state_prob = RowMatrix::Ones(q.num_frames(), 1);
+    return;
+  }
+  set_hard_states(labels, num_states, posteriors);
+}
+
 void set_square(double* block, const Eigen::MatrixXd& m) {
   const long k = m.rows();
   for (long r = 0; r < k; ++r) {
@@ -365,6 +406,14 @@ void initialize_latent_prior(const std::vector<VariationalParams>& posteriors, G
 
 }  // namespace
 
+std::string to_string(InitializationMethod method) { return method == InitializationMethod::kRandom ? "random" : "pca"; }
+
+InitializationMethod parse_initialization_method(const std::string& text) {
+  if (text == "pca") return InitializationMethod::kPca;
+  if (text == "random") return InitializationMethod::kRandom;
+  throw InputError("--init: expected pca or random, got '" + text + "'");
+}
+
 VariationalParams project_onto_emission(const GenerativeParams& params, const RowMatrix& data) {
   const Eigen::MatrixXd w = params.emission_matrix();
   const Eigen::VectorXd b = params.emission_bias();
@@ -408,14 +457,23 @@ VariationalParams initial_posterior(const GenerativeParams& params, const RowMat
 
 void initialize_model(const std::vector<const RowMatrix*>& data, const InitializationOptions& options, std::mt19937_64* rng,
                       GenerativeParams* params, std::vector<VariationalParams>* posteriors) {
-  fit_pca(data, options, rng, params);
+  const bool random = options.method == InitializationMethod::kRandom;
+  if (random) {
+    random_emission(data, rng, params);
+  } else {
+    fit_pca(data, options, rng, params);
+  }
   posteriors->clear();
   params->obs_sd = 1.0;
   for (const RowMatrix* x : data) posteriors->push_back(initial_posterior(*params, *x));
   params->obs_sd = observation_sd(*params, data, *posteriors, options.min_obs_sd);
   for (size_t n = 0; n < data.size(); ++n) (*posteriors)[n] = initial_posterior(*params, *data[n]);
 
-  assign_initial_states(*params, options, rng, posteriors);
+  if (random) {
+    assign_random_states(params->config.num_states, rng, posteriors);
+  } else {
+    assign_initial_states(*params, options, rng, posteriors);
+  }
   const TransitionLayout layout = params->layout();
   for (int s = 0; s < params->config.num_states; ++s) {
     Eigen::MatrixXd coefficients;

@@ -6,16 +6,28 @@
 //  3. per-state linear autoregressions fitted by weighted least squares, planted into the
 //     transition network so that it starts as exactly that linear model;
 //  4. switching logits from the assignment's transition counts.
+// The random method (a baseline, to measure what the data-driven one buys) replaces 1 and 2 by a
+// random emission (scaled to the data's variance) and a state drawn at random for each frame;
+// 3 and 4 are the same.
 
 #include <cstdint>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "ceres_model/parameters.h"
 
 namespace switchdyn {
 
+enum class InitializationMethod {
+  kPca,     // PCA emission, clustered latent increments, hard EM over per-state regressions
+  kRandom,  // random emission and per-frame random states
+};
+std::string to_string(InitializationMethod method);
+InitializationMethod parse_initialization_method(const std::string& text);  // "pca" or "random"
+
 struct InitializationOptions {
+  InitializationMethod method = InitializationMethod::kPca;
   double min_obs_sd = 1e-2;  // floor of the observation noise sd, in normalised units
   int pca_iterations = 10;   // EM-PCA sweeps when entries are missing
   int kmeans_restarts = 5;

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numeric>
 
+#include "solvers/state_matching.h"
+
 namespace switchdyn {
 
 ErrorSums& ErrorSums::operator+=(const ErrorSums& other) {
@@ -50,28 +52,12 @@ double matched_accuracy(const std::vector<int>& predicted, const std::vector<int
   if (n == 0) return std::nan("");
   Eigen::MatrixXd counts = Eigen::MatrixXd::Zero(num_states, num_labels);
   for (size_t i = 0; i < n; ++i) counts(predicted[i], truth[i]) += 1;
-  double best = 0.0;
-  const int size = std::max(num_states, num_labels);
-  auto count_at = [&](int s, int l) { return s < num_states && l < num_labels ? counts(s, l) : 0.0; };
-  if (size <= 8) {
-    std::vector<int> perm(size);
-    std::iota(perm.begin(), perm.end(), 0);
-    do {
-      double matched = 0.0;
-      for (int s = 0; s < size; ++s) matched += count_at(s, perm[s]);
-      best = std::max(best, matched);
-    } while (std::next_permutation(perm.begin(), perm.end()));
-  } else {
-    Eigen::MatrixXd c = counts;
-    for (int step = 0; step < std::min(num_states, num_labels); ++step) {
-      Eigen::Index s, l;
-      const double v = c.maxCoeff(&s, &l);
-      best += v;
-      c.row(s).setConstant(-1);
-      c.col(l).setConstant(-1);
-    }
+  const std::vector<int> label_of = max_weight_assignment(counts);
+  double matched = 0.0;
+  for (int s = 0; s < num_states; ++s) {
+    if (label_of[s] >= 0) matched += counts(s, label_of[s]);
   }
-  return best / static_cast<double>(n);
+  return matched / static_cast<double>(n);
 }
 
 std::vector<int> most_likely_states(const RowMatrix& state_prob) {

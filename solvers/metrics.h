@@ -27,7 +27,7 @@ ErrorSums error_sums(const RowMatrix& truth, const RowMatrix& estimate, int firs
 RowMatrix persistence_forecast(const RowMatrix& truth);
 
 // Accuracy of predicted state labels against true labels under the best one-to-one matching
-// of states to labels (exhaustive over permutations for up to 8 states, greedy beyond).
+// of states to labels (the Hungarian assignment of solvers/state_matching.h).
 double matched_accuracy(const std::vector<int>& predicted, const std::vector<int>& truth, int num_states, int num_labels);
 
 // Most likely state per row of a T x S probability matrix.

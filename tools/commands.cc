@@ -13,18 +13,26 @@
 #include "solvers/fit.h"
 #include "solvers/inference.h"
 #include "solvers/model_io.h"
+#include "solvers/restarts.h"
 #include "tools/arguments.h"
 #include "tools/data_options.h"
+#include "tools/fit_arguments.h"
 #include "tools/progress.h"
 
 namespace switchdyn {
 namespace {
 
-const std::set<std::string> kFitOptions = {"--states", "--latent", "--lags", "--seed", "--threads", "--model",
-                                           "--transition", "--switching", "--kl-weight", "--max-rounds", "--min-rounds",
-                                           "--iterations", "--window", "--tolerance", "--min-obs-sd", "--strategy", "--normalize",
-                                           "--history", "--state-warmup", "--checkpoint", "--checkpoint-every", "--resume"};
-const std::set<std::string> kFitFlags = {"--sampled-reconstruction", "--learn-initial-priors", "--verbose", "--quiet"};
+std::set<std::string> fit_command_options() {
+  std::set<std::string> options = fit_tuning_options();
+  options.insert({"--states", "--latent", "--lags", "--seed", "--threads", "--model", "--history", "--checkpoint",
+                  "--checkpoint-every", "--resume", "--restarts"});
+  return options;
+}
+std::set<std::string> fit_command_flags() {
+  std::set<std::string> flags = fit_tuning_flags();
+  flags.insert({"--verbose", "--quiet"});
+  return flags;
+}
 const std::set<std::string> kInferOptions = {"--model", "--out", "--protocol", "--predictor", "--seed", "--threads"};
 const std::set<std::string> kInferFlags = {"--quiet"};
 
@@ -35,36 +43,6 @@ volatile std::sig_atomic_t g_stop_signal = 0;
 extern "C" void request_stop(int signal) {
   g_stop_signal = signal;
   std::signal(signal, SIG_DFL);  // a second one stops at once
-}
-
-ModelConfig model_config_from(const Arguments& a) {
-  ModelConfig c;
-  c.num_states = static_cast<int>(a.integer_or("--states", c.num_states, 1, 64));
-  c.latent_dim = static_cast<int>(a.integer_or("--latent", c.latent_dim, 1, 256));
-  if (a.has("--lags")) c.lags = parse_lags(a.text("--lags"));
-  if (a.has("--transition")) c.transition = parse_transition_type(a.text("--transition"));
-  if (a.has("--switching")) c.switching = parse_switch_type(a.text("--switching"));
-  c.validate();
-  return c;
-}
-
-FitOptions fit_options_from(const Arguments& a) {
-  FitOptions o;
-  o.seed = static_cast<uint64_t>(a.integer_or("--seed", 0, 0, 1L << 62));
-  o.num_threads = static_cast<int>(a.integer_or("--threads", 1, 1, 256));
-  o.kl_weight = a.number_or("--kl-weight", o.kl_weight, 1e-9, 1e6);
-  o.max_rounds = static_cast<int>(a.integer_or("--max-rounds", o.max_rounds, 1, 1000000));
-  o.min_rounds = static_cast<int>(a.integer_or("--min-rounds", std::min(o.min_rounds, o.max_rounds), 1, o.max_rounds));
-  o.iterations_per_round = static_cast<int>(a.integer_or("--iterations", o.iterations_per_round, 1, 1000));
-  o.convergence_window = static_cast<int>(a.integer_or("--window", o.convergence_window, 1, 1000));
-  o.state_warmup_rounds = static_cast<int>(a.integer_or("--state-warmup", o.state_warmup_rounds, 0, 1000000));
-  o.elbo_tolerance = a.number_or("--tolerance", o.elbo_tolerance, 0.0, 1.0);
-  o.min_obs_sd = a.number_or("--min-obs-sd", o.min_obs_sd, 1e-8, 1e3);
-  o.sampled_reconstruction = a.has("--sampled-reconstruction");
-  o.learn_initial_priors = a.has("--learn-initial-priors");
-  if (a.has("--strategy")) o.strategy = parse_solve_strategy(a.text("--strategy"));
-  if (a.has("--normalize")) o.normalization = parse_normalization_mode(a.text("--normalize"));
-  return o;
 }
 
 InferOptions infer_options_from(const Arguments& a) {
@@ -92,7 +70,7 @@ void print_inference_summary(const InferenceRun& run) {
 }  // namespace
 
 int run_fit(const std::vector<std::string>& args) {
-  const Arguments a(args, with_data_options(kFitOptions), with_data_flags(kFitFlags));
+  const Arguments a(args, with_data_options(fit_command_options()), with_data_flags(fit_command_flags()));
   const std::string model_path = a.text("--model");
   const ModelConfig config = model_config_from(a);
   FitOptions options = fit_options_from(a);
@@ -113,6 +91,10 @@ int run_fit(const std::vector<std::string>& args) {
     options.checkpoint_path = a.text("--checkpoint");
     check_output_file(options.checkpoint_path, "--checkpoint");
   }
+  const int restarts = static_cast<int>(a.integer_or("--restarts", 1, 1, 1000));
+  if (restarts > 1 && (a.has("--checkpoint") || a.has("--resume"))) {
+    throw UsageError("--restarts cannot be combined with --checkpoint or --resume");
+  }
   FitCheckpoint resume;
   if (a.has("--resume")) {
     resume = load_checkpoint(a.text("--resume"));
@@ -128,8 +110,10 @@ int run_fit(const std::vector<std::string>& args) {
     std::signal(SIGTERM, request_stop);
   }
   FitResult result;
+  RestartReport restart_report;
   try {
-    result = fit_model(sequences, config, options);
+    result = restarts > 1 ? fit_with_restarts(sequences, config, options, restarts, &restart_report)
+                          : fit_model(sequences, config, options);
   } catch (const FitInterrupted& e) {
     options.on_round = nullptr;
     std::fprintf(stderr, "switchdyn fit: %s by %s; checkpoint written to %s (continue with --resume %s)\n", e.what(),
@@ -147,6 +131,7 @@ int run_fit(const std::vector<std::string>& args) {
   std::printf("fit: %zu sequences, %ld frames, S=%d K=%d lags {%s} %s: %s\n", sequences.size(), result.model.training_frames,
               config.num_states, config.latent_dim, format_lags(config.lags).c_str(), to_string(config.transition).c_str(),
               result.report.BriefReport().c_str());
+  if (restarts > 1) std::printf("restarts: %s\n", restart_report.BriefReport().c_str());
   std::printf("model written to %s\n", model_path.c_str());
   return 0;
 }

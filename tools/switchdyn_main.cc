@@ -12,6 +12,7 @@
 #include "tools/arguments.h"
 #include "tools/commands.h"
 #include "tools/experiment_command.h"
+#include "tools/selection_commands.h"
 #include "tools/data_options.h"
 #include "tools/viz_commands.h"
 
@@ -27,8 +28,11 @@ usage:
                   [--normalize channel-mean|global|channel|none] [--sampled-reconstruction]
                   [--learn-initial-priors] [--history FILE.csv] [--verbose | --quiet]
                   [--checkpoint FILE [--checkpoint-every N]] [--resume FILE]
+                  [--init pca|random] [--restarts N]
                   --checkpoint: the full fit state every N rounds (default 10) and on
                   SIGINT/SIGTERM (exit 130/143); --resume continues it to the same model
+                  --restarts: N fits from seeds seed + i*1000003, poor ones stopped at round 20,
+                  the best training ELBO kept; prints their ELBO spread and state agreement
   switchdyn infer --model MODEL --data PATH [PATH...] --out DIR [--protocol smoothed|filtered]
                   [--predictor residual-carry|latent] [--seed N] [--threads N] [--quiet]
   switchdyn segment  --model M --data PATH... --out DIR [--method marginal|viterbi] [--min-duration N]
@@ -40,6 +44,14 @@ usage:
   switchdyn impute   --model M --data PATH... --out DIR [--hide F ...]
                   fill missing entries (posterior mean and sd); with --hide, score against the
                   truth beside linear interpolation and cubic splines
+  switchdyn select --data PATH... --out DIR [--states 1..8] [--latent 2,5,10] [--lags 1,2 [1 ...]]
+                  [--folds N | --holdout F] [--seeds N] [--restarts N] [--threads N]
+                  [--criterion elbo|nrmse|bic] [--title T] [fit options]
+                  fit the grid on each split (N folds, default 5; or the last F held out), score
+                  held-out ELBO/frame, held-out NRMSE and training BIC; recommend the smallest
+                  model within 1 SE of the best (docs/model_selection.md)
+  switchdyn compare-states --models A.sdm B.sdm --data PATH... | --infer DIR_A DIR_B [--out FILE.csv]
+                  match the states of two fits one-to-one (Hungarian, on posterior overlap)
   switchdyn experiment --config FILE [--out FILE.md] [--seeds N] [--only NAME] [--quiet]
                   the paper's tables: full model, ablations and baselines over seeds
   switchdyn convert --in FILE [--skeleton ASF] --out FILE.csv [data options]
@@ -88,10 +100,12 @@ int main(int argc, char** argv) {
     if (command == "forecast") return switchdyn::run_forecast(args);
     if (command == "impute") return switchdyn::run_impute(args);
     if (command == "experiment") return switchdyn::run_experiment(args);
+    if (command == "select") return switchdyn::run_select(args);
+    if (command == "compare-states") return switchdyn::run_compare_states(args);
     if (command == "plot") return switchdyn::run_plot(args);
     if (command == "view") return switchdyn::run_view(args);
     if (command == "export-bvh") return switchdyn::run_export_bvh(args);
-    std::fprintf(stderr, "switchdyn: unknown command '%s' (commands: fit, infer, segment, generate, forecast, impute, convert, demo, plot, view, export-bvh; see --help)\n", command.c_str());
+    std::fprintf(stderr, "switchdyn: unknown command '%s' (commands: fit, infer, segment, generate, forecast, impute, select, compare-states, experiment, convert, demo, plot, view, export-bvh; see --help)\n", command.c_str());
     return 2;
   } catch (const switchdyn::UsageError& e) {
     std::fprintf(stderr, "switchdyn %s: %s\n", command.c_str(), e.what());

@@ -1,0 +1,269 @@
+#include "solvers/model_selection.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <mutex>
+#include <thread>
+
+#include "ceres_model/transition.h"
+#include "datasets/errors.h"
+#include "solvers/elbo.h"
+#include "solvers/inference.h"
+#include "solvers/restarts.h"
+
+namespace switchdyn {
+
+std::string to_string(Criterion criterion) {
+  switch (criterion) {
+    case Criterion::kHeldoutElbo: return "elbo";
+    case Criterion::kHeldoutNrmse: return "nrmse";
+    case Criterion::kBic: return "bic";
+  }
+  return "?";
+}
+
+std::string describe(Criterion criterion) {
+  switch (criterion) {
+    case Criterion::kHeldoutElbo: return "held-out ELBO per frame";
+    case Criterion::kHeldoutNrmse: return "held-out one-step NRMSE%";
+    case Criterion::kBic: return "training BIC per frame";
+  }
+  return "?";
+}
+
+Criterion parse_criterion(const std::string& text) {
+  if (text == "elbo") return Criterion::kHeldoutElbo;
+  if (text == "nrmse") return Criterion::kHeldoutNrmse;
+  if (text == "bic") return Criterion::kBic;
+  throw InputError("--criterion: expected elbo, nrmse or bic, got '" + text + "'");
+}
+
+bool higher_is_better(Criterion criterion) { return criterion == Criterion::kHeldoutElbo; }
+
+long count_free_parameters(const ModelConfig& config, int channels, bool learn_initial_priors) {
+  const long s = config.num_states, k = config.latent_dim;
+  long p = channels * k + channels + 1;  // W, b, obs_sd
+  p += s * TransitionLayout(config).size();
+  if (s > 1) {
+    p += s * (s - 1);                                                        // switching biases
+    if (config.switching == SwitchType::kRecurrent) p += s * (s - 1) * k;  // switching weights
+    p += s - 1;                                                              // first state
+  }
+  if (learn_initial_priors) p += config.max_lag() * 2 * k;
+  return p;
+}
+
+OneSeChoice one_standard_error_rule(const std::vector<double>& mean, const std::vector<double>& se,
+                                    const std::vector<long>& complexity, bool higher_is_better) {
+  OneSeChoice c;
+  const double sign = higher_is_better ? 1.0 : -1.0;
+  for (size_t i = 0; i < mean.size(); ++i) {
+    if (std::isnan(mean[i])) continue;
+    if (c.best < 0 || sign * mean[i] > sign * mean[c.best]) c.best = static_cast<int>(i);
+  }
+  if (c.best < 0) return c;
+  const double margin = std::isfinite(se[c.best]) ? se[c.best] : 0.0;
+  c.threshold = mean[c.best] - sign * margin;
+  for (size_t i = 0; i < mean.size(); ++i) {
+    if (std::isnan(mean[i]) || sign * mean[i] < sign * c.threshold) continue;
+    if (c.chosen < 0 || complexity[i] < complexity[c.chosen]) c.chosen = static_cast<int>(i);
+  }
+  return c;
+}
+
+HeldoutScores score_heldout(const Model& model, const std::vector<Sequence>& test, const InferOptions& options) {
+  const InferenceRun run = run_inference(model, test, PredictionProtocol::kSmoothed, options);
+  const std::vector<RowMatrix> normalised = normalise_for_model(model, test);
+  double elbo = 0.0;
+  long frames = 0;
+  for (size_t n = 0; n < test.size(); ++n) {
+    const VariationalParams& q = run.sequences[n].posterior;
+    elbo += evaluate_elbo(model.params, normalised[n], q, q.mean).elbo();
+    // Into the data's units: the density of x is that of the normalised x over the scale.
+    for (long t = 0; t < test[n].values.rows(); ++t) {
+      for (long c = 0; c < test[n].values.cols(); ++c) {
+        if (!std::isnan(test[n].values(t, c))) elbo -= std::log(model.normalization.scale(c));
+      }
+    }
+    frames += test[n].num_frames();
+  }
+  return {elbo / static_cast<double>(std::max<long>(frames, 1)), run.prediction_error.nrmse_percent()};
+}
+
+std::vector<ModelConfig> selection_grid(const ModelConfig& base, const std::vector<int>& states,
+                                        const std::vector<int>& latent, const std::vector<std::vector<int>>& lags) {
+  std::vector<ModelConfig> grid;
+  for (const std::vector<int>& l : lags) {
+    for (int k : latent) {
+      for (int s : states) {
+        ModelConfig c = base;
+        c.num_states = s;
+        c.latent_dim = k;
+        c.lags = l;
+        c.validate();
+        grid.push_back(c);
+      }
+    }
+  }
+  return grid;
+}
+
+std::string describe_setting(const ModelConfig& config) {
+  return "S=" + std::to_string(config.num_states) + " K=" + std::to_string(config.latent_dim) + " lags {" +
+         format_lags(config.lags) + "}";
+}
+
+namespace {
+
+double training_log_scale(const Model& model, const std::vector<Sequence>& train) {
+  double sum = 0.0;
+  for (const Sequence& s : train) {
+    for (long t = 0; t < s.values.rows(); ++t) {
+      for (long c = 0; c < s.values.cols(); ++c) {
+        if (!std::isnan(s.values(t, c))) sum += std::log(model.normalization.scale(c));
+      }
+    }
+  }
+  return sum;
+}
+
+ReplicateScore fit_and_score(const DataSplit& split, const ModelConfig& config, const SelectionOptions& options,
+                             uint64_t seed) {
+  const auto start = std::chrono::steady_clock::now();
+  FitOptions fit_options = options.fit;
+  fit_options.seed = seed;
+  fit_options.on_round = nullptr;
+  const FitResult fit = options.restarts > 1 ? fit_with_restarts(split.train, config, fit_options, options.restarts)
+                                             : fit_model(split.train, config, fit_options);
+  ReplicateScore r;
+  r.seed = seed;
+  InferOptions infer = options.infer;
+  infer.seed = seed;
+  infer.on_round = nullptr;
+  const HeldoutScores held = score_heldout(fit.model, split.test, infer);
+  r.score[static_cast<int>(Criterion::kHeldoutElbo)] = held.elbo_per_frame;
+  r.score[static_cast<int>(Criterion::kHeldoutNrmse)] = held.nrmse_percent;
+  r.train_elbo = fit.report.final_terms.elbo() - training_log_scale(fit.model, split.train);
+  const double frames = static_cast<double>(fit.model.training_frames);
+  const long p = count_free_parameters(config, static_cast<int>(fit.model.columns.size()), options.fit.learn_initial_priors);
+  r.score[static_cast<int>(Criterion::kBic)] = (-2.0 * r.train_elbo + p * std::log(frames)) / frames;
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
+
+}  // namespace
+
+std::string SelectionResult::explanation(Criterion criterion) const {
+  const int i = static_cast<int>(criterion);
+  const OneSeChoice& c = choice[i];
+  if (c.chosen < 0) return "no setting could be scored by the " + describe(criterion);
+  const SettingSummary& best = settings[c.best];
+  const SettingSummary& chosen = settings[c.chosen];
+  char text[512];
+  if (c.best == c.chosen) {
+    std::snprintf(text, sizeof text,
+                  "%s (%ld parameters): the best %s (%.4g +/- %.2g SE over %d fits), and no smaller model is within "
+                  "one SE of it",
+                  describe_setting(chosen.config).c_str(), chosen.parameters, describe(criterion).c_str(), best.mean[i],
+                  best.se[i], best.replicates);
+  } else {
+    std::snprintf(text, sizeof text,
+                  "%s (%ld parameters): the smallest model whose %s (%.4g) is within one SE of the best, %s "
+                  "(%.4g +/- %.2g SE over %d fits; threshold %.4g)",
+                  describe_setting(chosen.config).c_str(), chosen.parameters, describe(criterion).c_str(),
+                  chosen.mean[i], describe_setting(best.config).c_str(), best.mean[i], best.se[i], best.replicates,
+                  c.threshold);
+  }
+  return text;
+}
+
+SelectionResult run_selection(const std::vector<DataSplit>& splits, const std::vector<ModelConfig>& grid,
+                              const SelectionOptions& options) {
+  if (splits.empty() || grid.empty()) throw InputError("model selection: nothing to fit (no splits or no settings)");
+  SelectionResult result;
+  for (const DataSplit& s : splits) result.split_names.push_back(s.name);
+  const int channels = splits.front().train.front().num_channels();
+  for (const ModelConfig& c : grid) {
+    SettingSummary summary;
+    summary.config = c;
+    summary.parameters = count_free_parameters(c, channels, options.fit.learn_initial_priors);
+    result.settings.push_back(summary);
+  }
+  // Every (setting, split, seed) is one independent job; the biggest models go first, so the
+  // last jobs to finish are short ones.
+  struct Job {
+    int setting, split;
+    uint64_t seed;
+  };
+  std::vector<Job> jobs;
+  for (int g = 0; g < static_cast<int>(grid.size()); ++g) {
+    for (int s = 0; s < static_cast<int>(splits.size()); ++s) {
+      for (int k = 0; k < std::max(options.seeds, 1); ++k) jobs.push_back({g, s, options.fit.seed + static_cast<uint64_t>(k)});
+    }
+  }
+  std::stable_sort(jobs.begin(), jobs.end(), [&](const Job& a, const Job& b) {
+    return result.settings[a.setting].parameters > result.settings[b.setting].parameters;
+  });
+  result.replicates.resize(jobs.size());
+  std::atomic<size_t> next{0};
+  std::mutex mutex;
+  std::exception_ptr error;
+  int done = 0;
+  auto worker = [&]() {
+    for (size_t j = next++; j < jobs.size(); j = next++) {
+      try {
+        ReplicateScore r = fit_and_score(splits[jobs[j].split], grid[jobs[j].setting], options, jobs[j].seed);
+        r.setting = jobs[j].setting;
+        r.split = jobs[j].split;
+        result.replicates[j] = r;
+        std::lock_guard<std::mutex> lock(mutex);
+        ++done;
+        if (options.on_fit) options.on_fit(done, static_cast<int>(jobs.size()));
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!error) error = std::current_exception();
+        next = jobs.size();  // stop handing out work
+      }
+    }
+  };
+  const int workers = std::clamp(options.jobs, 1, static_cast<int>(jobs.size()));
+  std::vector<std::thread> pool;
+  for (int w = 1; w < workers; ++w) pool.emplace_back(worker);
+  worker();
+  for (std::thread& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+  std::stable_sort(result.replicates.begin(), result.replicates.end(), [](const ReplicateScore& a, const ReplicateScore& b) {
+    return std::tie(a.setting, a.split, a.seed) < std::tie(b.setting, b.split, b.seed);
+  });
+
+  std::vector<long> complexity;
+  for (SettingSummary& summary : result.settings) complexity.push_back(summary.parameters);
+  for (int i = 0; i < kNumCriteria; ++i) {
+    std::vector<double> means, ses;
+    for (int g = 0; g < static_cast<int>(grid.size()); ++g) {
+      double sum = 0.0, sum_sq = 0.0;
+      int n = 0;
+      for (const ReplicateScore& r : result.replicates) {
+        if (r.setting != g || !std::isfinite(r.score[i])) continue;
+        sum += r.score[i];
+        sum_sq += r.score[i] * r.score[i];
+        ++n;
+      }
+      SettingSummary& summary = result.settings[g];
+      summary.replicates = n;
+      summary.mean[i] = n ? sum / n : std::nan("");
+      const double variance = n > 1 ? std::max(0.0, (sum_sq - sum * sum / n) / (n - 1)) : 0.0;
+      summary.se[i] = n ? std::sqrt(variance / n) : std::nan("");
+      means.push_back(summary.mean[i]);
+      ses.push_back(summary.se[i]);
+    }
+    result.choice[i] = one_standard_error_rule(means, ses, complexity, higher_is_better(static_cast<Criterion>(i)));
+  }
+  return result;
+}
+
+}  // namespace switchdyn

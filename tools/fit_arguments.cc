@@ -1,0 +1,52 @@
+#include "tools/fit_arguments.h"
+
+#include <algorithm>
+
+#include "solvers/initialize.h"
+
+namespace switchdyn {
+
+const std::set<std::string>& fit_tuning_options() {
+  static const std::set<std::string> options = {"--transition", "--switching", "--kl-weight", "--max-rounds",
+                                                "--min-rounds", "--iterations", "--window", "--tolerance",
+                                                "--min-obs-sd", "--strategy", "--normalize", "--state-warmup", "--init"};
+  return options;
+}
+
+const std::set<std::string>& fit_tuning_flags() {
+  static const std::set<std::string> flags = {"--sampled-reconstruction", "--learn-initial-priors"};
+  return flags;
+}
+
+ModelConfig model_config_from(const Arguments& a) {
+  ModelConfig c;
+  c.num_states = static_cast<int>(a.integer_or("--states", c.num_states, 1, 64));
+  c.latent_dim = static_cast<int>(a.integer_or("--latent", c.latent_dim, 1, 256));
+  if (a.has("--lags")) c.lags = parse_lags(a.text("--lags"));
+  if (a.has("--transition")) c.transition = parse_transition_type(a.text("--transition"));
+  if (a.has("--switching")) c.switching = parse_switch_type(a.text("--switching"));
+  c.validate();
+  return c;
+}
+
+FitOptions fit_options_from(const Arguments& a) {
+  FitOptions o;
+  o.seed = static_cast<uint64_t>(a.integer_or("--seed", 0, 0, 1L << 62));
+  o.num_threads = static_cast<int>(a.integer_or("--threads", 1, 1, 256));
+  o.kl_weight = a.number_or("--kl-weight", o.kl_weight, 1e-9, 1e6);
+  o.max_rounds = static_cast<int>(a.integer_or("--max-rounds", o.max_rounds, 1, 1000000));
+  o.min_rounds = static_cast<int>(a.integer_or("--min-rounds", std::min(o.min_rounds, o.max_rounds), 1, o.max_rounds));
+  o.iterations_per_round = static_cast<int>(a.integer_or("--iterations", o.iterations_per_round, 1, 1000));
+  o.convergence_window = static_cast<int>(a.integer_or("--window", o.convergence_window, 1, 1000));
+  o.state_warmup_rounds = static_cast<int>(a.integer_or("--state-warmup", o.state_warmup_rounds, 0, 1000000));
+  o.elbo_tolerance = a.number_or("--tolerance", o.elbo_tolerance, 0.0, 1.0);
+  o.min_obs_sd = a.number_or("--min-obs-sd", o.min_obs_sd, 1e-8, 1e3);
+  o.sampled_reconstruction = a.has("--sampled-reconstruction");
+  o.learn_initial_priors = a.has("--learn-initial-priors");
+  if (a.has("--strategy")) o.strategy = parse_solve_strategy(a.text("--strategy"));
+  if (a.has("--normalize")) o.normalization = parse_normalization_mode(a.text("--normalize"));
+  if (a.has("--init")) o.initialization = parse_initialization_method(a.text("--init"));
+  return o;
+}
+
+}  // namespace switchdyn

@@ -1,0 +1,23 @@
+#pragma once
+// The model shape and fitting options from a command's arguments, shared by `fit` and by
+// `select` (which fits a grid of shapes with the same fitting options).
+
+#include <set>
+#include <string>
+
+#include "ceres_model/model_config.h"
+#include "solvers/fit.h"
+#include "tools/arguments.h"
+
+namespace switchdyn {
+
+// Options that tune how a fit runs (not its shape, output or checkpointing).
+const std::set<std::string>& fit_tuning_options();  // --kl-weight, --max-rounds, --init, ...
+const std::set<std::string>& fit_tuning_flags();    // --sampled-reconstruction, --learn-initial-priors
+
+// --states, --latent, --lags, --transition, --switching (defaults: the paper's pendulum model).
+ModelConfig model_config_from(const Arguments& a);
+// The tuning options above, --seed and --threads.
+FitOptions fit_options_from(const Arguments& a);
+
+}  // namespace switchdyn
