@@ -18,3 +18,8 @@ if(benchmark_FOUND)
 else()
   message(STATUS "Google Benchmark not found: switchdyn_micro_bench is not built (apt install libbenchmark-dev)")
 endif()
+
+# Does `select` find the true number of states of simulated data? (docs/model_selection.md)
+add_executable(switchdyn_selection_check selection_check.cc)
+target_link_libraries(switchdyn_selection_check PRIVATE switchdyn)
+target_compile_options(switchdyn_selection_check PRIVATE -Wall -Wextra)

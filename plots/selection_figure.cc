@@ -53,10 +53,6 @@ void draw_panel(Canvas& canvas, const SelectionPanel& panel, const Axes& frame) 
   if (!std::isfinite(a.x0)) {
     a.x0 = 0, a.x1 = 1, a.y0 = 0, a.y1 = 1;
   }
-  if (panel.deciding) {
-    a.y0 = std::min(a.y0, panel.threshold);
-    a.y1 = std::max(a.y1, panel.threshold);
-  }
   a.x0 -= 0.4;
   a.x1 += 0.4;
   pad_range(&a.y0, &a.y1, 0.08);
@@ -82,6 +78,14 @@ void draw_panel(Canvas& canvas, const SelectionPanel& panel, const Axes& frame) 
         canvas.line(x - 7, y - 7, x + 7, y + 7, kInk, 1.6);
         canvas.line(x - 7, y + 7, x + 7, y - 7, kInk, 1.6);
       }
+      if (panel.deciding && ci < static_cast<int>(panel.within.size()) && i < panel.within[ci].size() &&
+          panel.within[ci][i]) {
+        cairo_new_path(canvas.cr());
+        cairo_arc(canvas.cr(), x, y, 6.5, 0, 2 * M_PI);
+        canvas.set_colour(kChosen, 0.8);
+        cairo_set_line_width(canvas.cr(), 1.0);
+        cairo_stroke(canvas.cr());
+      }
       if (ci == panel.chosen_curve && static_cast<int>(i) == panel.chosen_point) {
         cairo_new_path(canvas.cr());
         cairo_arc(canvas.cr(), x, y, 9.0, 0, 2 * M_PI);
@@ -91,15 +95,6 @@ void draw_panel(Canvas& canvas, const SelectionPanel& panel, const Axes& frame) 
       }
     }
     canvas.polyline(xs, ys, colour, 1.8);
-  }
-  if (panel.deciding) {
-    const double y = a.py(panel.threshold);
-    cairo_save(canvas.cr());
-    const double dash[] = {6.0, 4.0};
-    cairo_set_dash(canvas.cr(), dash, 2, 0);
-    canvas.line(a.left, y, a.right(), y, kChosen, 1.2);
-    cairo_restore(canvas.cr());
-    canvas.text(a.right() - 4, y - 3, "best - 1 SE", 11, Align::kEnd, Align::kEnd, kChosen);
   }
   cairo_reset_clip(canvas.cr());
 }
@@ -133,7 +128,7 @@ void draw_selection(const SelectionFigure& figure, const std::string& path) {
   for (size_t c = 0; c < figure.panels.front().curves.size(); ++c) {
     legend.push_back({figure.panels.front().curves[c].label, state_colour(static_cast<int>(c))});
   }
-  legend.push_back({"recommended (ringed)", kChosen});
+  legend.push_back({"thin ring: within 1 SE of the best; thick: recommended", kChosen});
   draw_legend(canvas, width - 20, 8, legend, 11);
   double y = top + figure.panel_height + 55;
   for (const std::string& line : wrap(canvas, figure.caption, width - 40, kFontSize)) {

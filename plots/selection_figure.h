@@ -1,8 +1,8 @@
 #pragma once
 // The model-selection figure of `switchdyn select`: one panel per score, the score's mean
 // against the number of states S with +/- 1 SE bars, one line per latent dimension K (and lag
-// set); the one-SE threshold of the deciding score dashed, the recommended setting ringed and
-// the reason written beneath. Plain data in, a PNG or SVG out.
+// set); in the deciding panel the settings within one (paired) SE of the best ringed thin, the
+// recommended one ringed thick, and the reason written beneath. Plain data in, PNG or SVG out.
 
 #include <string>
 #include <vector>
@@ -18,7 +18,7 @@ struct SelectionPanel {
   std::string title;       // "held-out ELBO per frame (higher is better)"
   std::vector<SelectionCurve> curves;
   bool deciding = false;   // the panel whose score chose the recommendation
-  double threshold = 0.0;  // drawn when deciding
+  std::vector<std::vector<bool>> within;  // per curve and point: within one SE of the best (deciding panel)
   int chosen_curve = -1, chosen_point = -1;  // ringed (in every panel)
   int best_curve = -1, best_point = -1;      // marked with a star-like cross in this panel
 };

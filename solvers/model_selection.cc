@@ -75,6 +75,44 @@ OneSeChoice one_standard_error_rule(const std::vector<double>& mean, const std::
   return c;
 }
 
+PairedChoice paired_one_standard_error_rule(const std::vector<std::vector<double>>& scores,
+                                            const std::vector<long>& complexity, bool higher_is_better) {
+  PairedChoice c;
+  const double sign = higher_is_better ? 1.0 : -1.0;
+  std::vector<double> mean(scores.size(), std::nan(""));
+  for (size_t g = 0; g < scores.size(); ++g) {
+    double sum = 0.0;
+    int n = 0;
+    for (double v : scores[g]) {
+      if (!std::isfinite(v)) continue;
+      sum += v;
+      ++n;
+    }
+    if (n) mean[g] = sum / n;
+    if (n && (c.best < 0 || sign * mean[g] > sign * mean[c.best])) c.best = static_cast<int>(g);
+  }
+  c.within.assign(scores.size(), false);
+  if (c.best < 0) return c;
+  for (size_t g = 0; g < scores.size(); ++g) {
+    // Differences to the best on the replicates both have: their mean and its SE.
+    double sum = 0.0, sum_sq = 0.0;
+    int n = 0;
+    for (size_t r = 0; r < scores[g].size() && r < scores[c.best].size(); ++r) {
+      if (!std::isfinite(scores[g][r]) || !std::isfinite(scores[c.best][r])) continue;
+      const double d = sign * (scores[g][r] - scores[c.best][r]);  // <= 0 on average: the best is best
+      sum += d;
+      sum_sq += d * d;
+      ++n;
+    }
+    if (n == 0) continue;
+    const double mean_difference = sum / n;
+    const double se = n > 1 ? std::sqrt(std::max(0.0, (sum_sq - sum * sum / n) / (n - 1)) / n) : 0.0;
+    c.within[g] = mean_difference >= -se;
+    if (c.within[g] && (c.chosen < 0 || complexity[g] < complexity[c.chosen])) c.chosen = static_cast<int>(g);
+  }
+  return c;
+}
+
 HeldoutScores score_heldout(const Model& model, const std::vector<Sequence>& test, const InferOptions& options) {
   const InferenceRun run = run_inference(model, test, PredictionProtocol::kSmoothed, options);
   const std::vector<RowMatrix> normalised = normalise_for_model(model, test);
@@ -159,26 +197,31 @@ ReplicateScore fit_and_score(const DataSplit& split, const ModelConfig& config, 
 
 std::string SelectionResult::explanation(Criterion criterion) const {
   const int i = static_cast<int>(criterion);
-  const OneSeChoice& c = choice[i];
+  const PairedChoice& c = choice[i];
   if (c.chosen < 0) return "no setting could be scored by the " + describe(criterion);
   const SettingSummary& best = settings[c.best];
   const SettingSummary& chosen = settings[c.chosen];
   char text[512];
   if (c.best == c.chosen) {
     std::snprintf(text, sizeof text,
-                  "%s (%ld parameters): the best %s (%.4g +/- %.2g SE over %d fits), and no smaller model is within "
-                  "one SE of it",
+                  "%s (%ld parameters) has the best mean %s (%.4g over %d fits), and every smaller model is worse "
+                  "by more than one SE of its paired difference",
                   describe_setting(chosen.config).c_str(), chosen.parameters, describe(criterion).c_str(), best.mean[i],
-                  best.se[i], best.replicates);
+                  best.replicates);
   } else {
     std::snprintf(text, sizeof text,
-                  "%s (%ld parameters): the smallest model whose %s (%.4g) is within one SE of the best, %s "
-                  "(%.4g +/- %.2g SE over %d fits; threshold %.4g)",
+                  "%s (%ld parameters) is the smallest model within one paired SE of the best mean %s, that of %s "
+                  "(%.4g against %.4g over %d fits)",
                   describe_setting(chosen.config).c_str(), chosen.parameters, describe(criterion).c_str(),
-                  chosen.mean[i], describe_setting(best.config).c_str(), best.mean[i], best.se[i], best.replicates,
-                  c.threshold);
+                  describe_setting(best.config).c_str(), chosen.mean[i], best.mean[i], best.replicates);
   }
-  return text;
+  std::string out = text;
+  const OneSeChoice& u = unpaired_choice[i];
+  if (u.chosen >= 0 && u.chosen != c.chosen) {
+    out += "; the unpaired rule (the best's SE over fits, " + std::to_string(best.se[i]).substr(0, 6) + ") would pick " +
+           describe_setting(settings[u.chosen].config);
+  }
+  return out;
 }
 
 SelectionResult run_selection(const std::vector<DataSplit>& splits, const std::vector<ModelConfig>& grid,
@@ -261,7 +304,11 @@ SelectionResult run_selection(const std::vector<DataSplit>& splits, const std::v
       means.push_back(summary.mean[i]);
       ses.push_back(summary.se[i]);
     }
-    result.choice[i] = one_standard_error_rule(means, ses, complexity, higher_is_better(static_cast<Criterion>(i)));
+    result.unpaired_choice[i] = one_standard_error_rule(means, ses, complexity, higher_is_better(static_cast<Criterion>(i)));
+    // Replicates are sorted by (setting, split, seed), the same order within every setting.
+    std::vector<std::vector<double>> paired(grid.size());
+    for (const ReplicateScore& r : result.replicates) paired[r.setting].push_back(r.score[i]);
+    result.choice[i] = paired_one_standard_error_rule(paired, complexity, higher_is_better(static_cast<Criterion>(i)));
   }
   return result;
 }

@@ -8,7 +8,11 @@
 //    for the log-likelihood it bounds).
 // The recommendation is the smallest model (fewest free parameters) whose mean score is within
 // one standard error of the best mean (the one-standard-error rule): a bigger model has to beat
-// the smaller ones by more than the scores' own noise.
+// the smaller ones by more than the scores' own noise. The standard error is that of the
+// difference to the best, paired by split and seed: every setting is scored on the same
+// held-out data, and how hard a fold's data is (which moves all settings' scores together, by
+// far more than they differ on the pendulum and the simulated data) is not noise in the
+// comparison. The classic unpaired rule (the best's own SE over folds) is reported beside it.
 
 #include <cstdint>
 #include <functional>
@@ -40,6 +44,16 @@ struct OneSeChoice {
 };
 OneSeChoice one_standard_error_rule(const std::vector<double>& mean, const std::vector<double>& se,
                                     const std::vector<long>& complexity, bool higher_is_better);
+
+// The paired rule: scores[g][r] is setting g's score on replicate r (the same split and seed for
+// every g; NaN: missing, left out of that pair). within[g]: the setting
+// is no worse than the best by more than one SE of their paired difference.
+struct PairedChoice {
+  int best = -1, chosen = -1;
+  std::vector<bool> within;
+};
+PairedChoice paired_one_standard_error_rule(const std::vector<std::vector<double>>& scores,
+                                            const std::vector<long>& complexity, bool higher_is_better);
 
 struct HeldoutScores {
   double elbo_per_frame = 0.0;
@@ -78,7 +92,8 @@ struct SelectionResult {
   std::vector<SettingSummary> settings;
   std::vector<ReplicateScore> replicates;
   std::vector<std::string> split_names;
-  OneSeChoice choice[kNumCriteria];
+  PairedChoice choice[kNumCriteria];       // the recommendation (paired rule)
+  OneSeChoice unpaired_choice[kNumCriteria];  // the classic rule, for comparison
   // Why the criterion's recommendation is what it is, in one sentence.
   std::string explanation(Criterion criterion) const;
 };

@@ -44,6 +44,12 @@ add_test(NAME cli_kill_and_resume
                  ${CMAKE_CURRENT_BINARY_DIR}/resume)
 set_tests_properties(cli_kill_and_resume PROPERTIES TIMEOUT 600)
 
+# select, fit --restarts/--init and compare-states end to end.
+add_test(NAME cli_selection
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/selection_test.sh $<TARGET_FILE:switchdyn_cli>
+                 ${CMAKE_CURRENT_BINARY_DIR}/selection)
+set_tests_properties(cli_selection PROPERTIES TIMEOUT 600)
+
 # A folder of 500 small sequences fits and segments.
 add_test(NAME cli_many_sequences
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/many_sequences_test.sh $<TARGET_FILE:switchdyn_cli>

@@ -110,9 +110,9 @@ SelectionFigure selection_figure(const SelectionResult& result, Criterion decidi
     SelectionPanel panel;
     panel.title = describe(criterion) + (higher_is_better(criterion) ? " (higher is better)" : " (lower is better)");
     panel.deciding = criterion == deciding;
-    panel.threshold = result.choice[i].threshold;
     for (size_t k = 0; k < keys.size(); ++k) {
       SelectionCurve curve;
+      std::vector<bool> within;
       curve.label = "K=" + std::to_string(keys[k].first) + (several_lags ? " lags {" + format_lags(keys[k].second) + "}" : "");
       for (size_t g = 0; g < result.settings.size(); ++g) {
         const SettingSummary& s = result.settings[g];
@@ -126,16 +126,18 @@ SelectionFigure selection_figure(const SelectionResult& result, Criterion decidi
           panel.best_curve = static_cast<int>(k);
           panel.best_point = point;
         }
+        within.push_back(result.choice[i].within[g]);
         curve.states.push_back(s.config.num_states);
         curve.mean.push_back(s.mean[i]);
         curve.se.push_back(s.se[i]);
       }
       panel.curves.push_back(curve);
+      panel.within.push_back(within);
     }
     figure.panels.push_back(panel);
   }
   figure.caption = "Recommended by the " + describe(deciding) + ": " + result.explanation(deciding) +
-                   ". Bars: +/- 1 SE over " + std::to_string(result.split_names.size()) + " split(s) x seeds; x: best of each score.";
+                   ". Bars: +/- 1 SE of the mean over " + std::to_string(result.split_names.size()) + " split(s) x seeds; x: best of each score.";
   return figure;
 }
 
@@ -215,7 +217,7 @@ int run_select(const std::vector<std::string>& args) {
     std::printf("%-26s %6ld %5d  %-20s %-20s %-20s%s\n", describe_setting(s.config).c_str(), s.parameters, s.replicates,
                 cell(0).c_str(), cell(1).c_str(), cell(2).c_str(), marks.c_str());
   }
-  const OneSeChoice& chosen = result.choice[static_cast<int>(criterion)];
+  const PairedChoice& chosen = result.choice[static_cast<int>(criterion)];
   std::printf("recommended: %s\nwhy: %s\n", describe_setting(result.settings[chosen.chosen].config).c_str(),
               result.explanation(criterion).c_str());
   std::printf("outputs written to %s (selection.csv, fits.csv, selection.png, recommendation.txt)\n", out.c_str());

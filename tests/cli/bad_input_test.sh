@@ -177,6 +177,25 @@ convert: output in a missing folder | 2 | --out: no_dir/bad.csv: the folder no_d
 demo: too few frames | 2 | --frames: expected an integer in 20..1000000, got 5 | demo --frames 5 --out bad_out
 experiment: missing config | 2 | nope.cfg: cannot open the experiment config | experiment --config nope.cfg --out bad.csv
 plot: missing infer folder | 2 | nope: no such file or folder | plot all --model m.sdm --infer nope --data good.csv --out bad_out
+fit: restarts 0 | 2 | --restarts: expected an integer in 1..1000, got 0 | fit --data good.csv --restarts 0 --model bad.sdm
+fit: restarts with a checkpoint | 2 | --restarts cannot be combined with --checkpoint or --resume | fit --data good.csv --restarts 3 --checkpoint bad.csv --model bad.sdm
+fit: unknown initialisation | 2 | --init: expected pca or random, got 'foo' | fit --data good.csv --init foo --model bad.sdm
+select: missing --out | 2 | missing required option --out | select --data good.csv
+select: states range reversed | 2 | --states: expected integers in 1..64 such as 1..4 or 2,5,10, got '3..1' | select --data good.csv --states 3..1 --out bad_out
+select: a state count twice | 2 | --states: a value is listed twice in '1..3,2' | select --data good.csv --states 1..3,2 --out bad_out
+select: latent 0 | 2 | --latent: expected integers in 1..256 such as 1..4 or 2,5,10, got '0' | select --data good.csv --latent 0 --out bad_out
+select: bad lag set | 2 | --lags: expected comma-separated positive integers | select --data good.csv --lags 1,2 x --out bad_out
+select: --folds with --holdout | 2 | give --folds N or --holdout F, not both | select --data good.csv --folds 3 --holdout 0.2 --out bad_out
+select: one fold | 2 | --folds: expected an integer in 2..1000, got 1 | select --data good.csv --folds 1 --out bad_out
+select: holdout fraction above 1 | 2 | --holdout: expected a number in [0.01, 0.99], got 1.5 | select --data good.csv --holdout 1.5 --out bad_out
+select: blocks too short | 2 | good.csv: --folds 40 (a block) leaves 2 frames, fewer than the 6 a fit or test needs | select --data good.csv --folds 40 --out bad_out
+select: unknown criterion | 2 | --criterion: expected elbo, nrmse or bic, got 'foo' | select --data good.csv --criterion foo --out bad_out
+select: --out is a file | 2 | --out: plain_file exists and is not a folder | select --data good.csv --states 1 --folds 2 --max-rounds 2 --min-rounds 1 --out plain_file
+compare-states: no inputs | 2 | give --models A.sdm B.sdm with --data, or --infer DIR_A DIR_B | compare-states --out bad.csv
+compare-states: one model | 2 | --models: expected two model files, got 1 | compare-states --models m.sdm --data good.csv
+compare-states: missing model | 2 | nope.sdm: no such model file | compare-states --models m.sdm nope.sdm --data good.csv
+compare-states: --infer with --data | 2 | --infer compares saved posteriors; --data goes with --models | compare-states --infer a b --data good.csv
+compare-states: other channels | 2 | two.csv: channels do not match the model | compare-states --models m.sdm m.sdm --data two.csv
 ROWS
 )
 

@@ -264,10 +264,12 @@ TEST(Restarts, KeepTheBestElboAndReportAgreement) {
   RestartReport report;
   const FitResult best = fit_with_restarts({simulate_pendulum(o)}, ModelConfig(), options, 3, &report);
   ASSERT_EQ(report.elbos.size(), 3u);
-  for (double elbo : report.elbos) EXPECT_GE(report.elbos[report.best], elbo);
+  for (size_t i = 0; i < report.elbos.size(); ++i) {
+    if (!report.screened_out[i]) EXPECT_GE(report.elbos[report.best], report.elbos[i]);
+  }
   EXPECT_DOUBLE_EQ(best.report.final_terms.elbo(), report.elbos[report.best]);
   EXPECT_DOUBLE_EQ(report.state_agreement[report.best], 1.0);
-  EXPECT_EQ(report.seeds, (std::vector<uint64_t>{0, 1, 2}));
+  EXPECT_EQ(report.seeds, (std::vector<uint64_t>{0, restart_seed(0, 1), restart_seed(0, 2)}));
 }
 
 }  // namespace

@@ -1,0 +1,54 @@
+// Model-selection check on data with a known number of states (docs/model_selection.md): per
+// seed, simulates a switching oscillator with 3 regimes, writes it as CSV (so that the
+// `switchdyn select` runs in the docs can read it), runs the selection and prints which S each
+// criterion recommends.
+// usage: switchdyn_selection_check OUT_DIR [SEEDS] [JOBS]
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+
+#include "datasets/csv.h"
+#include "datasets/switching_oscillator.h"
+#include "solvers/model_selection.h"
+
+using namespace switchdyn;
+
+SwitchingOscillatorOptions three_regimes(uint64_t seed) {
+  SwitchingOscillatorOptions o;
+  o.num_frames = 600;
+  o.num_channels = 6;
+  o.angular_speeds = {0.08, 0.3, 0.6};
+  o.radii = {1.0, 0.5, 1.4};
+  o.noise_sd = 0.02;
+  o.seed = seed;
+  o.map_seed = 7;
+  return o;
+}
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: %s OUT_DIR [SEEDS] [JOBS]\n", argv[0]);
+    return 2;
+  }
+  const std::string out = argv[1];
+  const int seeds = argc > 2 ? std::atoi(argv[2]) : 5;
+  const int jobs = argc > 3 ? std::atoi(argv[3]) : 2;
+  std::filesystem::create_directories(out);
+  ModelConfig base;
+  const std::vector<ModelConfig> grid = selection_grid(base, {1, 2, 3, 4, 5}, {2}, {{1, 2}});
+  std::printf("| seed | elbo | nrmse | bic |\n|---|---|---|---|\n");
+  for (int seed = 0; seed < seeds; ++seed) {
+    const LabelledSequence data = simulate_switching_oscillator(three_regimes(static_cast<uint64_t>(seed)));
+    write_csv(out + "/oscillator3_seed" + std::to_string(seed) + ".csv", data.sequence.columns, data.sequence.values);
+    SelectionOptions options;
+    options.fit.seed = static_cast<uint64_t>(seed);
+    options.jobs = jobs;
+    const SelectionResult r = run_selection(fold_splits({data.sequence}, 5, 6), grid, options);
+    std::printf("| %d |", seed);
+    for (int i = 0; i < kNumCriteria; ++i) std::printf(" S=%d |", r.settings[r.choice[i].chosen].config.num_states);
+    std::printf("\n");
+    std::fflush(stdout);
+  }
+  return 0;
+}

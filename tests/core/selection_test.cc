@@ -1,0 +1,210 @@
+// State matching (Hungarian assignment), data splits, the one-standard-error rule, model
+// selection on simulated data with a known number of states, and fit restarts.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <numeric>
+#include <random>
+
+#include "datasets/pendulum.h"
+#include "datasets/switching_oscillator.h"
+#include "solvers/data_splits.h"
+#include "solvers/metrics.h"
+#include "solvers/model_selection.h"
+#include "solvers/restarts.h"
+#include "solvers/state_matching.h"
+
+namespace switchdyn {
+namespace {
+
+// The best assignment by trying every injective map of the smaller side into the larger.
+double brute_force_best(const Eigen::MatrixXd& w) {
+  const bool transpose = w.rows() > w.cols();
+  const Eigen::MatrixXd m = transpose ? Eigen::MatrixXd(w.transpose()) : w;
+  std::vector<int> perm(m.cols());
+  std::iota(perm.begin(), perm.end(), 0);
+  double best = -INFINITY;
+  do {
+    double total = 0.0;
+    for (long r = 0; r < m.rows(); ++r) total += m(r, perm[r]);
+    best = std::max(best, total);
+  } while (std::next_permutation(perm.begin(), perm.end()));
+  return best;
+}
+
+TEST(StateMatching, HungarianEqualsBruteForceOnRandomMatrices) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> uniform(-2.0, 5.0);
+  std::uniform_int_distribution<int> size(1, 6);
+  for (int trial = 0; trial < 300; ++trial) {
+    Eigen::MatrixXd w(size(rng), size(rng));
+    for (long r = 0; r < w.rows(); ++r) {
+      for (long c = 0; c < w.cols(); ++c) w(r, c) = trial % 3 == 0 ? std::round(uniform(rng)) : uniform(rng);  // ties too
+    }
+    const std::vector<int> assignment = max_weight_assignment(w);
+    ASSERT_EQ(assignment.size(), static_cast<size_t>(w.rows()));
+    double total = 0.0;
+    std::vector<int> used;
+    for (long r = 0; r < w.rows(); ++r) {
+      if (assignment[r] < 0) continue;
+      total += w(r, assignment[r]);
+      used.push_back(assignment[r]);
+    }
+    std::sort(used.begin(), used.end());
+    EXPECT_EQ(std::adjacent_find(used.begin(), used.end()), used.end()) << "a column used twice";
+    EXPECT_EQ(static_cast<long>(used.size()), std::min(w.rows(), w.cols()));
+    EXPECT_NEAR(total, brute_force_best(w), 1e-9) << w;
+  }
+}
+
+TEST(StateMatching, RecoversARelabellingOfNoisyPosteriors) {
+  std::mt19937_64 rng(5);
+  std::uniform_int_distribution<int> pick(0, 3);
+  std::uniform_real_distribution<double> noise(0.0, 0.3);
+  const std::vector<int> relabel = {2, 0, 3, 1};
+  RowMatrix a(200, 4), b(200, 4);
+  std::vector<int> truth(200), relabelled(200);
+  for (int t = 0; t < 200; ++t) {
+    truth[t] = pick(rng);
+    relabelled[t] = relabel[truth[t]];
+    for (int s = 0; s < 4; ++s) {
+      a(t, s) = (s == truth[t]) + noise(rng);
+      b(t, s) = (s == relabelled[t]) + noise(rng);
+    }
+    a.row(t) /= a.row(t).sum();
+    b.row(t) /= b.row(t).sum();
+  }
+  const StateMatching m = match_states({a}, {b});
+  EXPECT_EQ(m.b_of_a, relabel);
+  EXPECT_DOUBLE_EQ(m.agreement, 1.0);
+  EXPECT_GT(m.matched_mass, 0.5);
+  EXPECT_DOUBLE_EQ(matched_accuracy(relabelled, truth, 4, 4), 1.0);
+  // One label against four states: the label goes to its most frequent state.
+  long most = 0;
+  for (int s = 0; s < 4; ++s) most = std::max<long>(most, std::count(truth.begin(), truth.end(), s));
+  EXPECT_DOUBLE_EQ(matched_accuracy(truth, std::vector<int>(200, 0), 4, 1), most / 200.0);
+  EXPECT_THROW(match_states({a}, {b.topRows(10)}), std::exception);
+}
+
+TEST(OneStandardErrorRule, PicksTheSmallestWithinOneSeOfTheBest) {
+  // Higher is better: the best is index 2 (mean 10, SE 1); 1 (9.2) and 3 (9.5) are within one SE,
+  // 0 (8.5) is not; the smallest of those within is 1.
+  const std::vector<double> mean = {8.5, 9.2, 10.0, 9.5};
+  const std::vector<double> se = {0.2, 0.3, 1.0, 0.1};
+  const std::vector<long> size = {10, 20, 30, 40};
+  OneSeChoice c = one_standard_error_rule(mean, se, size, true);
+  EXPECT_EQ(c.best, 2);
+  EXPECT_EQ(c.chosen, 1);
+  EXPECT_DOUBLE_EQ(c.threshold, 9.0);
+  // Lower is better: best is index 0 (8.5, SE 0.2); nothing else is below 8.7.
+  c = one_standard_error_rule(mean, se, size, false);
+  EXPECT_EQ(c.best, 0);
+  EXPECT_EQ(c.chosen, 0);
+  // Complexity, not position, decides; NaN scores are skipped.
+  c = one_standard_error_rule({10.0, std::nan(""), 9.9}, {0.5, 0.0, 0.1}, {50, 1, 5}, true);
+  EXPECT_EQ(c.best, 0);
+  EXPECT_EQ(c.chosen, 2);
+  EXPECT_EQ(one_standard_error_rule({std::nan("")}, {0.0}, {1}, true).chosen, -1);
+}
+
+Sequence ramp(const std::string& name, int frames) {
+  Sequence s;
+  s.name = name;
+  s.columns = {"x"};
+  s.values.resize(frames, 1);
+  for (int t = 0; t < frames; ++t) s.values(t, 0) = t;
+  return s;
+}
+
+TEST(DataSplits, BlocksOfOneSequenceAndFoldsOfSequences) {
+  const std::vector<DataSplit> blocks = fold_splits({ramp("a", 100)}, 4, 5);
+  ASSERT_EQ(blocks.size(), 4u);
+  for (int f = 0; f < 4; ++f) {
+    ASSERT_EQ(blocks[f].test.size(), 1u);
+    EXPECT_EQ(blocks[f].test[0].num_frames(), 25);
+    EXPECT_EQ(blocks[f].test[0].values(0, 0), 25.0 * f);  // block f, in order
+    int train_frames = 0;
+    for (const Sequence& s : blocks[f].train) train_frames += s.num_frames();
+    EXPECT_EQ(train_frames, 75);
+    EXPECT_EQ(blocks[f].train.size(), f == 0 || f == 3 ? 1u : 2u);  // middle blocks split the rest
+  }
+  std::vector<Sequence> five;
+  for (int i = 0; i < 5; ++i) five.push_back(ramp("s" + std::to_string(i), 30));
+  const std::vector<DataSplit> folds = fold_splits(five, 2, 5);
+  EXPECT_EQ(folds[0].test.size() + folds[1].test.size(), 5u);
+  EXPECT_EQ(folds[0].train.size(), folds[1].test.size());
+  const DataSplit last = holdout_split({ramp("a", 100)}, 0.2, 5);
+  EXPECT_EQ(last.train[0].num_frames(), 80);
+  EXPECT_EQ(last.test[0].values(0, 0), 80.0);
+  EXPECT_EQ(holdout_split(five, 0.2, 5).test.size(), 1u);
+  EXPECT_THROW(fold_splits({ramp("a", 20)}, 5, 6), std::exception);  // blocks of 4 frames
+}
+
+TEST(ModelSelection, ParameterCountsGrowWithStatesAndLatents) {
+  ModelConfig c;
+  c.num_states = 1;
+  const long one = count_free_parameters(c, 6);
+  c.num_states = 2;
+  const long two = count_free_parameters(c, 6);
+  c.latent_dim = 3;
+  EXPECT_LT(one, two);
+  EXPECT_LT(two, count_free_parameters(c, 6));
+  c.switching = SwitchType::kNonRecurrent;
+  EXPECT_LT(count_free_parameters(c, 6), count_free_parameters(ModelConfig{c.num_states, 3}, 6));
+}
+
+TEST(ModelSelection, HeldOutElboFindsThreeStatesInSimulatedData) {
+  SwitchingOscillatorOptions o;
+  o.num_frames = 450;
+  o.num_channels = 4;
+  o.angular_speeds = {0.08, 0.3, 0.6};
+  o.radii = {1.0, 0.5, 1.4};
+  o.seed = 1;
+  o.map_seed = 7;
+  const Sequence data = simulate_switching_oscillator(o).sequence;
+  SelectionOptions options;
+  options.jobs = 2;
+  options.fit.max_rounds = 60;
+  const std::vector<ModelConfig> grid = selection_grid(ModelConfig{}, {1, 2, 3}, {2}, {{1, 2}});
+  const SelectionResult r = run_selection(fold_splits({data}, 3, 6), grid, options);
+  ASSERT_EQ(r.settings.size(), 3u);
+  ASSERT_EQ(r.replicates.size(), 9u);
+  for (const SettingSummary& s : r.settings) EXPECT_EQ(s.replicates, 3);
+  const int chosen = r.choice[static_cast<int>(Criterion::kHeldoutElbo)].chosen;
+  EXPECT_EQ(r.settings[chosen].config.num_states, 3) << r.explanation(Criterion::kHeldoutElbo);
+  EXPECT_NE(r.explanation(Criterion::kHeldoutElbo).find("S="), std::string::npos);
+}
+
+TEST(Restarts, KeepTheBestElboScreenAndReportAgreement) {
+  PendulumOptions o;
+  o.num_frames = 120;
+  o.noise_sd = 0.01;
+  FitOptions options;
+  options.max_rounds = 30;
+  RestartReport report;
+  RestartScreening screening;
+  screening.round = 10;
+  const FitResult best = fit_with_restarts({simulate_pendulum(o)}, ModelConfig(), options, 4, &report, screening);
+  ASSERT_EQ(report.elbos.size(), 4u);
+  EXPECT_FALSE(report.screened_out[0]);  // the first is always run to the end
+  for (size_t i = 0; i < report.elbos.size(); ++i) {
+    if (!report.screened_out[i]) EXPECT_GE(report.elbos[report.best], report.elbos[i]);
+  }
+  EXPECT_DOUBLE_EQ(best.report.final_terms.elbo(), report.elbos[report.best]);
+  EXPECT_DOUBLE_EQ(report.state_agreement[report.best], 1.0);
+  EXPECT_EQ(report.seeds[0], 0u);
+  EXPECT_EQ(report.seeds[1], restart_seed(0, 1));
+  // Restarts of neighbouring seeds never share a draw.
+  for (int i = 0; i < 5; ++i) {
+    for (int j = 0; j < 5; ++j) EXPECT_NE(restart_seed(1, i), restart_seed(0, j));
+  }
+  // A screening bar no fit can pass stops every restart after the first.
+  screening.margin = -1e9;
+  fit_with_restarts({simulate_pendulum(o)}, ModelConfig(), options, 3, &report, screening);
+  EXPECT_EQ(report.completed(), 1);
+  EXPECT_EQ(report.best, 0);
+}
+
+}  // namespace
+}  // namespace switchdyn
