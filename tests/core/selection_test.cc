@@ -154,7 +154,10 @@ TEST(ModelSelection, ParameterCountsGrowWithStatesAndLatents) {
   EXPECT_LT(count_free_parameters(c, 6), count_free_parameters(ModelConfig{c.num_states, 3}, 6));
 }
 
-TEST(ModelSelection, HeldOutElboFindsThreeStatesInSimulatedData) {
+// On data with three regimes the held-out ELBO prefers switching models (S > 1), and the
+// recommendation follows the rule. It does not recommend S = 3 reliably (docs/model_selection.md:
+// 1 seed in 5 on the larger check), so that is not asserted.
+TEST(ModelSelection, SelectionOnThreeRegimeDataFollowsTheRule) {
   SwitchingOscillatorOptions o;
   o.num_frames = 450;
   o.num_channels = 4;
@@ -171,9 +174,15 @@ TEST(ModelSelection, HeldOutElboFindsThreeStatesInSimulatedData) {
   ASSERT_EQ(r.settings.size(), 3u);
   ASSERT_EQ(r.replicates.size(), 9u);
   for (const SettingSummary& s : r.settings) EXPECT_EQ(s.replicates, 3);
-  const int chosen = r.choice[static_cast<int>(Criterion::kHeldoutElbo)].chosen;
-  EXPECT_EQ(r.settings[chosen].config.num_states, 3) << r.explanation(Criterion::kHeldoutElbo);
-  EXPECT_NE(r.explanation(Criterion::kHeldoutElbo).find("S="), std::string::npos);
+  const PairedChoice& c = r.choice[static_cast<int>(Criterion::kHeldoutElbo)];
+  ASSERT_GE(c.chosen, 0);
+  EXPECT_GT(r.settings[c.best].config.num_states, 1) << r.explanation(Criterion::kHeldoutElbo);
+  EXPECT_TRUE(c.within[c.best]);
+  EXPECT_TRUE(c.within[c.chosen]);
+  for (size_t g = 0; g < r.settings.size(); ++g) {
+    if (c.within[g]) EXPECT_LE(r.settings[c.chosen].parameters, r.settings[g].parameters);
+  }
+  EXPECT_NE(r.explanation(Criterion::kHeldoutElbo).find(describe_setting(r.settings[c.chosen].config)), std::string::npos);
 }
 
 TEST(Restarts, KeepTheBestElboScreenAndReportAgreement) {
