@@ -1,14 +1,20 @@
 // Model-selection check on data with a known number of states (docs/model_selection.md): per
-// seed, simulates a switching oscillator with 3 regimes, writes it as CSV (so that the
-// `switchdyn select` runs in the docs can read it), runs the selection and prints which S each
-// criterion recommends.
-// usage: switchdyn_selection_check OUT_DIR [SEEDS] [JOBS]
+// seed, simulates data with 3 regimes, writes it as CSV (so that the `switchdyn select` runs in
+// the docs can read it), runs the selection over S = 1..5 (K = 2, lags {1,2}, 5 blocked folds)
+// and prints which S each criterion recommends.
+//  - linear: the switching linear model class (datasets/switching_linear.h, its defaults);
+//  - oscillator: the switching oscillator with three speeds and radii (radius eases between
+//    regimes, so transitions are nonlinear transients of their own).
+// The fitted models' transition is the last argument (default gated, the CLI's default).
+// usage: switchdyn_selection_check OUT_DIR [SEEDS] [JOBS] [linear|oscillator] [RESTARTS] [gated|linear|mlp]
 
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <string>
 
 #include "datasets/csv.h"
+#include "datasets/switching_linear.h"
 #include "datasets/switching_oscillator.h"
 #include "solvers/model_selection.h"
 
@@ -28,22 +34,40 @@ SwitchingOscillatorOptions three_regimes(uint64_t seed) {
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: %s OUT_DIR [SEEDS] [JOBS]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s OUT_DIR [SEEDS] [JOBS] [linear|oscillator] [RESTARTS] [gated|linear|mlp]\n", argv[0]);
     return 2;
   }
   const std::string out = argv[1];
   const int seeds = argc > 2 ? std::atoi(argv[2]) : 5;
   const int jobs = argc > 3 ? std::atoi(argv[3]) : 2;
-  std::filesystem::create_directories(out);
+  const std::string kind = argc > 4 ? argv[4] : "linear";
+  const int restarts = argc > 5 ? std::atoi(argv[5]) : 1;
   ModelConfig base;
+  if (argc > 6) base.transition = parse_transition_type(argv[6]);
+  if (kind != "linear" && kind != "oscillator") {
+    std::fprintf(stderr, "data: expected linear or oscillator, got '%s'\n", kind.c_str());
+    return 2;
+  }
+  std::filesystem::create_directories(out);
   const std::vector<ModelConfig> grid = selection_grid(base, {1, 2, 3, 4, 5}, {2}, {{1, 2}});
-  std::printf("| seed | elbo | nrmse | bic |\n|---|---|---|---|\n");
+  std::printf("| seed |");
+  for (int i = 0; i < kNumCriteria; ++i) std::printf(" %s |", to_string(static_cast<Criterion>(i)).c_str());
+  std::printf("\n|---|---|---|---|---|\n");
   for (int seed = 0; seed < seeds; ++seed) {
-    const LabelledSequence data = simulate_switching_oscillator(three_regimes(static_cast<uint64_t>(seed)));
-    write_csv(out + "/oscillator3_seed" + std::to_string(seed) + ".csv", data.sequence.columns, data.sequence.values);
+    LabelledSequence data;
+    if (kind == "linear") {
+      SwitchingLinearOptions o;
+      o.seed = static_cast<uint64_t>(seed);
+      o.map_seed = 7;
+      data = simulate_switching_linear(o);
+    } else {
+      data = simulate_switching_oscillator(three_regimes(static_cast<uint64_t>(seed)));
+    }
+    write_csv(out + "/" + kind + "3_seed" + std::to_string(seed) + ".csv", data.sequence.columns, data.sequence.values);
     SelectionOptions options;
     options.fit.seed = static_cast<uint64_t>(seed);
     options.jobs = jobs;
+    options.restarts = restarts;
     const SelectionResult r = run_selection(fold_splits({data.sequence}, 5, 6), grid, options);
     std::printf("| %d |", seed);
     for (int i = 0; i < kNumCriteria; ++i) std::printf(" S=%d |", r.settings[r.choice[i].chosen].config.num_states);

@@ -2,6 +2,7 @@ target_sources(switchdyn PRIVATE
   csv.cc
   pendulum.cc
   switching_oscillator.cc
+  switching_linear.cc
   text_scan.cc
   bvh.cc
   asf_amc.cc

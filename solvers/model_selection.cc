@@ -13,12 +13,14 @@
 #include "datasets/errors.h"
 #include "solvers/elbo.h"
 #include "solvers/inference.h"
+#include "solvers/predict.h"
 #include "solvers/restarts.h"
 
 namespace switchdyn {
 
 std::string to_string(Criterion criterion) {
   switch (criterion) {
+    case Criterion::kHeldoutPredictive: return "predictive";
     case Criterion::kHeldoutElbo: return "elbo";
     case Criterion::kHeldoutNrmse: return "nrmse";
     case Criterion::kBic: return "bic";
@@ -28,6 +30,7 @@ std::string to_string(Criterion criterion) {
 
 std::string describe(Criterion criterion) {
   switch (criterion) {
+    case Criterion::kHeldoutPredictive: return "held-out one-step predictive log-likelihood per frame";
     case Criterion::kHeldoutElbo: return "held-out ELBO per frame";
     case Criterion::kHeldoutNrmse: return "held-out one-step NRMSE%";
     case Criterion::kBic: return "training BIC per frame";
@@ -36,13 +39,16 @@ std::string describe(Criterion criterion) {
 }
 
 Criterion parse_criterion(const std::string& text) {
+  if (text == "predictive") return Criterion::kHeldoutPredictive;
   if (text == "elbo") return Criterion::kHeldoutElbo;
   if (text == "nrmse") return Criterion::kHeldoutNrmse;
   if (text == "bic") return Criterion::kBic;
-  throw InputError("--criterion: expected elbo, nrmse or bic, got '" + text + "'");
+  throw InputError("--criterion: expected predictive, elbo, nrmse or bic, got '" + text + "'");
 }
 
-bool higher_is_better(Criterion criterion) { return criterion == Criterion::kHeldoutElbo; }
+bool higher_is_better(Criterion criterion) {
+  return criterion == Criterion::kHeldoutElbo || criterion == Criterion::kHeldoutPredictive;
+}
 
 long count_free_parameters(const ModelConfig& config, int channels, bool learn_initial_priors) {
   const long s = config.num_states, k = config.latent_dim;
@@ -113,12 +119,25 @@ PairedChoice paired_one_standard_error_rule(const std::vector<std::vector<double
   return c;
 }
 
-HeldoutScores score_heldout(const Model& model, const std::vector<Sequence>& test, const InferOptions& options) {
+HeldoutScores score_heldout(const Model& model, const std::vector<Sequence>& test, const InferOptions& options,
+                            bool predictive) {
   const InferenceRun run = run_inference(model, test, PredictionProtocol::kSmoothed, options);
   const std::vector<RowMatrix> normalised = normalise_for_model(model, test);
-  double elbo = 0.0;
-  long frames = 0;
+  double elbo = 0.0, log_density = 0.0;
+  long frames = 0, predicted = 0;
   for (size_t n = 0; n < test.size(); ++n) {
+    if (predictive) {
+      Eigen::VectorXd density;
+      predict_filtered(model, normalised[n], FilteredOptions(), nullptr, &density);
+      for (long t = 0; t < density.size(); ++t) {
+        if (std::isnan(density(t))) continue;
+        log_density += density(t);
+        for (long c = 0; c < test[n].values.cols(); ++c) {
+          if (!std::isnan(test[n].values(t, c))) log_density -= std::log(model.normalization.scale(c));
+        }
+        ++predicted;
+      }
+    }
     const VariationalParams& q = run.sequences[n].posterior;
     elbo += evaluate_elbo(model.params, normalised[n], q, q.mean).elbo();
     // Into the data's units: the density of x is that of the normalised x over the scale.
@@ -129,7 +148,11 @@ HeldoutScores score_heldout(const Model& model, const std::vector<Sequence>& tes
     }
     frames += test[n].num_frames();
   }
-  return {elbo / static_cast<double>(std::max<long>(frames, 1)), run.prediction_error.nrmse_percent()};
+  HeldoutScores out;
+  out.predictive_per_frame = predictive && predicted ? log_density / static_cast<double>(predicted) : std::nan("");
+  out.elbo_per_frame = elbo / static_cast<double>(std::max<long>(frames, 1));
+  out.nrmse_percent = run.prediction_error.nrmse_percent();
+  return out;
 }
 
 std::vector<ModelConfig> selection_grid(const ModelConfig& base, const std::vector<int>& states,
@@ -183,6 +206,7 @@ ReplicateScore fit_and_score(const DataSplit& split, const ModelConfig& config, 
   infer.seed = seed;
   infer.on_round = nullptr;
   const HeldoutScores held = score_heldout(fit.model, split.test, infer);
+  r.score[static_cast<int>(Criterion::kHeldoutPredictive)] = held.predictive_per_frame;
   r.score[static_cast<int>(Criterion::kHeldoutElbo)] = held.elbo_per_frame;
   r.score[static_cast<int>(Criterion::kHeldoutNrmse)] = held.nrmse_percent;
   r.train_elbo = fit.report.final_terms.elbo() - training_log_scale(fit.model, split.train);

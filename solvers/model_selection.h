@@ -25,10 +25,10 @@
 
 namespace switchdyn {
 
-enum class Criterion { kHeldoutElbo = 0, kHeldoutNrmse = 1, kBic = 2 };
-constexpr int kNumCriteria = 3;
-std::string to_string(Criterion criterion);           // "elbo", "nrmse", "bic"
-std::string describe(Criterion criterion);            // "held-out ELBO per frame", ...
+enum class Criterion { kHeldoutPredictive = 0, kHeldoutElbo = 1, kHeldoutNrmse = 2, kBic = 3 };
+constexpr int kNumCriteria = 4;
+std::string to_string(Criterion criterion);           // "predictive", "elbo", "nrmse", "bic"
+std::string describe(Criterion criterion);            // "held-out predictive log-lik. per frame", ...
 Criterion parse_criterion(const std::string& text);  // InputError naming --criterion
 bool higher_is_better(Criterion criterion);
 
@@ -56,11 +56,16 @@ PairedChoice paired_one_standard_error_rule(const std::vector<std::vector<double
                                             const std::vector<long>& complexity, bool higher_is_better);
 
 struct HeldoutScores {
+  // Mean over predicted frames (t >= max(lags)) of log p(x_t | x_{<t}), filtered protocol
+  // (predictive_log_density, solvers/predict.h), in the data's units.
+  double predictive_per_frame = 0.0;
   double elbo_per_frame = 0.0;
   double nrmse_percent = 0.0;
 };
-// Inference on the held-out sequences with the model fixed.
-HeldoutScores score_heldout(const Model& model, const std::vector<Sequence>& test, const InferOptions& options);
+// Inference on the held-out sequences with the model fixed; the predictive score only when
+// `predictive` (it costs a filtered pass, one small inference per frame).
+HeldoutScores score_heldout(const Model& model, const std::vector<Sequence>& test, const InferOptions& options,
+                            bool predictive = true);
 
 struct SelectionOptions {
   FitOptions fit;        // seed: the first seed; num_threads: per fit
@@ -75,7 +80,7 @@ struct SelectionOptions {
 struct ReplicateScore {
   int setting = 0, split = 0;
   uint64_t seed = 0;
-  double score[kNumCriteria] = {0, 0, 0};
+  double score[kNumCriteria] = {0, 0, 0, 0};
   double train_elbo = 0.0;
   double seconds = 0.0;
 };
@@ -84,8 +89,8 @@ struct SettingSummary {
   ModelConfig config;
   long parameters = 0;
   int replicates = 0;
-  double mean[kNumCriteria] = {0, 0, 0};
-  double se[kNumCriteria] = {0, 0, 0};  // sd over replicates / sqrt(replicates)
+  double mean[kNumCriteria] = {0, 0, 0, 0};
+  double se[kNumCriteria] = {0, 0, 0, 0};  // sd over replicates / sqrt(replicates)
 };
 
 struct SelectionResult {

@@ -1,5 +1,6 @@
 #include "solvers/predict.h"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -88,6 +89,52 @@ void predict_frame(const GenerativeParams& params, const VariationalParams& q, i
 
 }  // namespace
 
+double predictive_log_density(const GenerativeParams& params, const VariationalParams& q, int t, const double* x) {
+  const ModelConfig& c = params.config;
+  const int k = c.latent_dim, d = params.num_channels;
+  const Eigen::MatrixXd w_all = params.emission_matrix();
+  const Eigen::VectorXd b_all = params.emission_bias();
+  std::vector<int> observed;
+  for (int i = 0; i < d; ++i) {
+    if (!std::isnan(x[i])) observed.push_back(i);
+  }
+  const int n = static_cast<int>(observed.size());
+  if (n == 0) return 0.0;
+  Eigen::MatrixXd w(n, k);
+  Eigen::VectorXd r0(n);
+  for (int j = 0; j < n; ++j) {
+    w.row(j) = w_all.row(observed[j]);
+    r0(j) = x[observed[j]] - b_all(observed[j]);
+  }
+  const double obs_var = params.obs_sd * params.obs_sd;
+  const Eigen::MatrixXd wtw = w.transpose() * w;
+  std::vector<const double*> lagged;
+  for (int lag : c.lags) lagged.push_back(q.mean.row(t - lag).data());
+  const Eigen::VectorXd weights = predictive_state_weights(params, q, t);
+  Eigen::VectorXd mu(k), log_sd(k);
+  std::vector<double> terms;
+  for (int s = 0; s < c.num_states; ++s) {
+    if (!(weights(s) > 0.0)) continue;
+    transition_moments(params.layout(), params.transition[s].data(), lagged.data(), mu.data(), log_sd.data());
+    // Cov = obs_var I + W D W^T, D = diag(sd^2). Woodbury with M = D^-1 + W^T W / obs_var:
+    //   Cov^-1 = I / obs_var - W M^-1 W^T / obs_var^2,  log det Cov = n log obs_var + log det D + log det M.
+    const Eigen::VectorXd r = r0 - w * mu;
+    const Eigen::VectorXd inv_d = (-2.0 * log_sd.array()).exp().matrix();
+    Eigen::MatrixXd m = wtw / obs_var;
+    m.diagonal() += inv_d;
+    const Eigen::LLT<Eigen::MatrixXd> llt(m);
+    const Eigen::VectorXd wr = w.transpose() * r;
+    const double quad = r.squaredNorm() / obs_var - wr.dot(llt.solve(wr)) / (obs_var * obs_var);
+    const Eigen::MatrixXd l = llt.matrixL();
+    const double log_det = n * std::log(obs_var) + 2.0 * log_sd.sum() + 2.0 * l.diagonal().array().log().sum();
+    terms.push_back(std::log(weights(s)) - 0.5 * (quad + log_det + n * std::log(2.0 * std::acos(-1.0))));
+  }
+  const double top = *std::max_element(terms.begin(), terms.end());
+  double sum = 0.0;
+  for (double v : terms) sum += std::exp(v - top);
+  return top + std::log(sum);
+}
+
 Prediction predict_one_step(const GenerativeParams& params, const VariationalParams& q) {
   Prediction out = reconstruct(params, q);
   const Eigen::MatrixXd w = params.emission_matrix();
@@ -108,7 +155,7 @@ InferOptions FilteredOptions::quick_infer_options() {
 }
 
 Prediction predict_filtered(const Model& model, const RowMatrix& x, const FilteredOptions& options,
-                            RowMatrix* filtered_reconstruction) {
+                            RowMatrix* filtered_reconstruction, Eigen::VectorXd* log_density) {
   const GenerativeParams& params = model.params;
   const int lag = params.config.max_lag();
   const int window = options.window > 0 ? options.window : 2 * lag + 8;
@@ -120,9 +167,11 @@ Prediction predict_filtered(const Model& model, const RowMatrix& x, const Filter
   const Eigen::MatrixXd w = params.emission_matrix();
   const Eigen::VectorXd b = params.emission_bias();
   if (filtered_reconstruction) *filtered_reconstruction = out.mean;
+  if (log_density) log_density->setConstant(frames, std::nan(""));
   for (int t = lag; t < frames; ++t) {
     if (t > lag) refine_posterior_range(model, x, std::max(0, t - window), t, options.infer, &q);
     predict_frame(params, q, t, w, b, out.mean.row(t).data(), out.sd.row(t).data());
+    if (log_density) (*log_density)(t) = predictive_log_density(params, q, t, x.row(t).data());
     if (filtered_reconstruction) filtered_reconstruction->row(t - 1) = q.mean.row(t - 1) * w.transpose() + b.transpose();
   }
   return out;

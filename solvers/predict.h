@@ -50,10 +50,19 @@ struct FilteredOptions {
   static InferOptions quick_infer_options();
 };
 
+// log p(x_t | x_{<t}) of frame t's observed entries (normalised units) under the predictive
+// mixture sum_s w_s N(W mu_s + b, W diag(sd_s^2) W^T + obs_sd^2 I), w_s and mu_s, sd_s from the
+// posterior means of frames < t (the same moments as predict_one_step, but the full mixture
+// with the channels' shared latent covariance, not a per-channel moment match). Uncertainty
+// of the lagged latents themselves is not propagated. NaN entries are marginalised out;
+// 0 when none is observed.
+double predictive_log_density(const GenerativeParams& params, const VariationalParams& posterior, int t, const double* x);
+
 // Filtered protocol; filtered_reconstruction (when not null) receives row t-1's reconstruction
-// from the inference of step t (frames < t), what kResidualCarry needs.
+// from the inference of step t (frames < t), what kResidualCarry needs; log_density (when not
+// null) predictive_log_density of every row t >= max(lags) under that inference (NaN before).
 Prediction predict_filtered(const Model& model, const RowMatrix& normalised, const FilteredOptions& options,
-                            RowMatrix* filtered_reconstruction = nullptr);
+                            RowMatrix* filtered_reconstruction = nullptr, Eigen::VectorXd* log_density = nullptr);
 
 // kResidualCarry from a kLatent prediction: adds to row t >= first_row the last residual
 // data - reconstruction observed before t, channel by channel (0 before any).

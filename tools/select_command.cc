@@ -205,8 +205,8 @@ int run_select(const std::vector<std::string>& args) {
   }
   staged.commit();
 
-  std::printf("%-26s %6s %5s  %-20s %-20s %-20s\n", "setting", "params", "fits", "held-out ELBO/frame", "held-out NRMSE%",
-              "BIC/frame");
+  std::printf("%-26s %6s %5s  %-20s %-20s %-20s %-20s\n", "setting", "params", "fits", "held-out pred. LL/fr",
+              "held-out ELBO/frame", "held-out NRMSE%", "BIC/frame");
   for (size_t g = 0; g < result.settings.size(); ++g) {
     const SettingSummary& s = result.settings[g];
     std::string marks;
@@ -214,8 +214,8 @@ int run_select(const std::vector<std::string>& args) {
       if (result.choice[i].chosen == static_cast<int>(g)) marks += " <" + to_string(static_cast<Criterion>(i));
     }
     auto cell = [&](int i) { return number(s.mean[i], "%.4f") + " +/- " + number(s.se[i], "%.3f"); };
-    std::printf("%-26s %6ld %5d  %-20s %-20s %-20s%s\n", describe_setting(s.config).c_str(), s.parameters, s.replicates,
-                cell(0).c_str(), cell(1).c_str(), cell(2).c_str(), marks.c_str());
+    std::printf("%-26s %6ld %5d  %-20s %-20s %-20s %-20s%s\n", describe_setting(s.config).c_str(), s.parameters,
+                s.replicates, cell(0).c_str(), cell(1).c_str(), cell(2).c_str(), cell(3).c_str(), marks.c_str());
   }
   const PairedChoice& chosen = result.choice[static_cast<int>(criterion)];
   std::printf("recommended: %s\nwhy: %s\n", describe_setting(result.settings[chosen.chosen].config).c_str(),

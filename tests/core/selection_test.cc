@@ -3,15 +3,19 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/LU>
+
 #include <algorithm>
 #include <numeric>
 #include <random>
 
 #include "datasets/pendulum.h"
+#include "datasets/switching_linear.h"
 #include "datasets/switching_oscillator.h"
 #include "solvers/data_splits.h"
 #include "solvers/metrics.h"
 #include "solvers/model_selection.h"
+#include "solvers/predict.h"
 #include "solvers/restarts.h"
 #include "solvers/state_matching.h"
 
@@ -106,6 +110,78 @@ TEST(OneStandardErrorRule, PicksTheSmallestWithinOneSeOfTheBest) {
   EXPECT_EQ(c.best, 0);
   EXPECT_EQ(c.chosen, 2);
   EXPECT_EQ(one_standard_error_rule({std::nan("")}, {0.0}, {1}, true).chosen, -1);
+}
+
+// log of sum_s w_s N(x_obs; W_obs mu_s + b_obs, W_obs D_s W_obs^T + obs_sd^2 I), with dense covariances.
+double dense_predictive_log_density(const GenerativeParams& p, const VariationalParams& q, int t, const Eigen::VectorXd& x) {
+  const ModelConfig& c = p.config;
+  std::vector<int> obs;
+  for (int i = 0; i < x.size(); ++i) {
+    if (!std::isnan(x(i))) obs.push_back(i);
+  }
+  const Eigen::MatrixXd w_all = p.emission_matrix();
+  const Eigen::VectorXd b_all = p.emission_bias();
+  std::vector<const double*> lagged;
+  for (int lag : c.lags) lagged.push_back(q.mean.row(t - lag).data());
+  const Eigen::VectorXd weights = predictive_state_weights(p, q, t);
+  double total = 0.0;
+  for (int s = 0; s < c.num_states; ++s) {
+    Eigen::VectorXd mu(c.latent_dim), log_sd(c.latent_dim);
+    transition_moments(p.layout(), p.transition[s].data(), lagged.data(), mu.data(), log_sd.data());
+    const Eigen::MatrixXd cov_full = w_all * (2.0 * log_sd.array()).exp().matrix().asDiagonal() * w_all.transpose() +
+                                     p.obs_sd * p.obs_sd * Eigen::MatrixXd::Identity(x.size(), x.size());
+    const int n = static_cast<int>(obs.size());
+    Eigen::MatrixXd cov(n, n);
+    Eigen::VectorXd r(n);
+    for (int i = 0; i < n; ++i) {
+      r(i) = x(obs[i]) - (w_all.row(obs[i]).dot(mu) + b_all(obs[i]));
+      for (int j = 0; j < n; ++j) cov(i, j) = cov_full(obs[i], obs[j]);
+    }
+    const double log_det = std::log(cov.determinant());
+    const double quad = r.dot(cov.inverse() * r);
+    total += weights(s) * std::exp(-0.5 * (quad + log_det + n * std::log(2.0 * M_PI)));
+  }
+  return std::log(total);
+}
+
+TEST(PredictiveDensity, EqualsTheDenseGaussianMixtureAndMarginalisesMissingEntries) {
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (TransitionType type : {TransitionType::kLinear, TransitionType::kGated}) {
+    ModelConfig c;
+    c.num_states = 3;
+    c.latent_dim = 2;
+    c.transition = type;
+    GenerativeParams p = GenerativeParams::zeros(c, 5);
+    Eigen::MatrixXd w(5, 2);
+    Eigen::VectorXd b(5);
+    for (long i = 0; i < w.size(); ++i) w.data()[i] = normal(rng);
+    for (long i = 0; i < b.size(); ++i) b(i) = normal(rng);
+    p.set_emission(w, b);
+    p.obs_sd = 0.3;
+    for (auto& block : p.transition) {
+      for (double& v : block) v = 0.4 * normal(rng);
+    }
+    for (auto& block : p.switch_weights) {
+      for (double& v : block) v = normal(rng);
+    }
+    for (auto& block : p.switch_bias) {
+      for (double& v : block) v = normal(rng);
+    }
+    VariationalParams q;
+    q.mean = RowMatrix::Random(6, 2);
+    q.log_sd = RowMatrix::Constant(6, 2, -1.0);
+    q.state_prob = RowMatrix::Constant(6, 3, 1.0 / 3.0);
+    q.state_prob.row(4) << 0.7, 0.2, 0.1;
+    Eigen::VectorXd x(5);
+    for (int i = 0; i < 5; ++i) x(i) = normal(rng);
+    EXPECT_NEAR(predictive_log_density(p, q, 5, x.data()), dense_predictive_log_density(p, q, 5, x), 1e-9);
+    x(1) = std::nan("");
+    x(3) = std::nan("");
+    EXPECT_NEAR(predictive_log_density(p, q, 5, x.data()), dense_predictive_log_density(p, q, 5, x), 1e-9);
+    x.setConstant(std::nan(""));
+    EXPECT_EQ(predictive_log_density(p, q, 5, x.data()), 0.0);
+  }
 }
 
 Sequence ramp(const std::string& name, int frames) {
