@@ -46,6 +46,7 @@ std::string FitOptions::describe() const {
       << " state_warmup_rounds=" << state_warmup_rounds << " initial_state_confidence=" << initial_state_confidence
       << " transition_frames=" << transition_frames << " min_state_weight=" << min_state_weight
       << " threads=" << num_threads << " seed=" << seed;
+  if (initialization != InitializationMethod::kPca) out << " init=" << to_string(initialization);
   return out.str();
 }
 
@@ -606,6 +607,7 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
     InitializationOptions init;
     init.min_obs_sd = options.min_obs_sd;
     init.state_confidence = options.initial_state_confidence;
+    init.method = options.initialization;
     initialize_model(pointers(data), init, &rng, &model.params, &result.posteriors);
   }
 
