@@ -6,7 +6,8 @@
 //  - oscillator: the switching oscillator with three speeds and radii (radius eases between
 //    regimes, so transitions are nonlinear transients of their own).
 // The fitted models' transition is the last argument (default gated, the CLI's default).
-// usage: switchdyn_selection_check OUT_DIR [SEEDS] [JOBS] [linear|oscillator] [RESTARTS] [gated|linear|mlp]
+// RESTARTS 0 only writes the data (DIR/KIND3_seedN.csv) and its regimes (..._labels.csv).
+// usage: switchdyn_selection_check OUT_DIR [SEEDS] [JOBS] [linear|oscillator] [RESTARTS] [gated|linear|mlp] [FRAMES]
 
 #include <cstdio>
 #include <cstdlib>
@@ -34,7 +35,7 @@ SwitchingOscillatorOptions three_regimes(uint64_t seed) {
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: %s OUT_DIR [SEEDS] [JOBS] [linear|oscillator] [RESTARTS] [gated|linear|mlp]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s OUT_DIR [SEEDS] [JOBS] [linear|oscillator] [RESTARTS] [gated|linear|mlp] [FRAMES]\n", argv[0]);
     return 2;
   }
   const std::string out = argv[1];
@@ -44,6 +45,7 @@ int main(int argc, char** argv) {
   const int restarts = argc > 5 ? std::atoi(argv[5]) : 1;
   ModelConfig base;
   if (argc > 6) base.transition = parse_transition_type(argv[6]);
+  const int frames = argc > 7 ? std::atoi(argv[7]) : 600;
   if (kind != "linear" && kind != "oscillator") {
     std::fprintf(stderr, "data: expected linear or oscillator, got '%s'\n", kind.c_str());
     return 2;
@@ -59,16 +61,41 @@ int main(int argc, char** argv) {
       SwitchingLinearOptions o;
       o.seed = static_cast<uint64_t>(seed);
       o.map_seed = 7;
+      o.num_frames = frames;
       data = simulate_switching_linear(o);
     } else {
-      data = simulate_switching_oscillator(three_regimes(static_cast<uint64_t>(seed)));
+      SwitchingOscillatorOptions o = three_regimes(static_cast<uint64_t>(seed));
+      o.num_frames = frames;
+      data = simulate_switching_oscillator(o);
     }
-    write_csv(out + "/" + kind + "3_seed" + std::to_string(seed) + ".csv", data.sequence.columns, data.sequence.values);
+    const std::string stem = out + "/" + kind + "3_seed" + std::to_string(seed);
+    write_csv(stem + ".csv", data.sequence.columns, data.sequence.values);
+    RowMatrix labels(static_cast<long>(data.labels.size()), 1);
+    for (size_t t = 0; t < data.labels.size(); ++t) labels(static_cast<long>(t), 0) = data.labels[t];
+    write_csv(stem + "_labels.csv", {"regime"}, labels);
+    if (restarts == 0) continue;  // only the data
     SelectionOptions options;
     options.fit.seed = static_cast<uint64_t>(seed);
     options.jobs = jobs;
     options.restarts = restarts;
     const SelectionResult r = run_selection(fold_splits({data.sequence}, 5, 6), grid, options);
+    // Mean and SE of every score per setting, beside the data.
+    if (FILE* f = std::fopen((out + "/" + kind + "3_seed" + std::to_string(seed) + "_scores.csv").c_str(), "w")) {
+      std::fprintf(f, "states");
+      for (int i = 0; i < kNumCriteria; ++i) {
+        const std::string name = to_string(static_cast<Criterion>(i));
+        std::fprintf(f, ",%s_mean,%s_se,%s_within", name.c_str(), name.c_str(), name.c_str());
+      }
+      std::fprintf(f, "\n");
+      for (size_t g = 0; g < r.settings.size(); ++g) {
+        std::fprintf(f, "%d", r.settings[g].config.num_states);
+        for (int i = 0; i < kNumCriteria; ++i) {
+          std::fprintf(f, ",%.4f,%.4f,%d", r.settings[g].mean[i], r.settings[g].se[i], static_cast<int>(r.choice[i].within[g]));
+        }
+        std::fprintf(f, "\n");
+      }
+      std::fclose(f);
+    }
     std::printf("| %d |", seed);
     for (int i = 0; i < kNumCriteria; ++i) std::printf(" S=%d |", r.settings[r.choice[i].chosen].config.num_states);
     std::printf("\n");

@@ -156,7 +156,7 @@ int run_select(const std::vector<std::string>& args) {
     lags.push_back(parse_lags(text));
   }
   if (a.has("--folds") && a.has("--holdout")) throw UsageError("give --folds N or --holdout F, not both");
-  const Criterion criterion = parse_criterion(a.text_or("--criterion", "elbo"));
+  const Criterion criterion = parse_criterion(a.text_or("--criterion", "predictive"));
   ModelConfig base;
   if (a.has("--transition")) base.transition = parse_transition_type(a.text("--transition"));
   if (a.has("--switching")) base.switching = parse_switch_type(a.text("--switching"));

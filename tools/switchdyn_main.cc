@@ -46,10 +46,11 @@ usage:
                   truth beside linear interpolation and cubic splines
   switchdyn select --data PATH... --out DIR [--states 1..8] [--latent 2,5,10] [--lags 1,2 [1 ...]]
                   [--folds N | --holdout F] [--seeds N] [--restarts N] [--threads N]
-                  [--criterion elbo|nrmse|bic] [--title T] [fit options]
+                  [--criterion predictive|elbo|nrmse|bic] [--title T] [fit options]
                   fit the grid on each split (N folds, default 5; or the last F held out), score
-                  held-out ELBO/frame, held-out NRMSE and training BIC; recommend the smallest
-                  model within 1 SE of the best (docs/model_selection.md)
+                  the held-out one-step predictive log-likelihood (default), held-out ELBO/frame,
+                  held-out NRMSE and training BIC; recommend the smallest model within 1 SE of
+                  the best (docs/model_selection.md)
   switchdyn compare-states --models A.sdm B.sdm --data PATH... | --infer DIR_A DIR_B [--out FILE.csv]
                   match the states of two fits one-to-one (Hungarian, on posterior overlap)
   switchdyn experiment --config FILE [--out FILE.md] [--seeds N] [--only NAME] [--quiet]

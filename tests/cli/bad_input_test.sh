@@ -189,7 +189,7 @@ select: --folds with --holdout | 2 | give --folds N or --holdout F, not both | s
 select: one fold | 2 | --folds: expected an integer in 2..1000, got 1 | select --data good.csv --folds 1 --out bad_out
 select: holdout fraction above 1 | 2 | --holdout: expected a number in [0.01, 0.99], got 1.5 | select --data good.csv --holdout 1.5 --out bad_out
 select: blocks too short | 2 | good.csv: --folds 40 (a block) leaves 2 frames, fewer than the 6 a fit or test needs | select --data good.csv --folds 40 --out bad_out
-select: unknown criterion | 2 | --criterion: expected elbo, nrmse or bic, got 'foo' | select --data good.csv --criterion foo --out bad_out
+select: unknown criterion | 2 | --criterion: expected predictive, elbo, nrmse or bic, got 'foo' | select --data good.csv --criterion foo --out bad_out
 select: --out is a file | 2 | --out: plain_file exists and is not a folder | select --data good.csv --states 1 --folds 2 --max-rounds 2 --min-rounds 1 --out plain_file
 compare-states: no inputs | 2 | give --models A.sdm B.sdm with --data, or --infer DIR_A DIR_B | compare-states --out bad.csv
 compare-states: one model | 2 | --models: expected two model files, got 1 | compare-states --models m.sdm --data good.csv

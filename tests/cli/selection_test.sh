@@ -23,8 +23,8 @@ check "one row per setting" test "$(tail -n +2 sel/selection.csv | wc -l)" -eq 2
 check "one row per fit (2 settings x 3 folds)" test "$(tail -n +2 sel/fits.csv | wc -l)" -eq 6
 recommended=$(sed -n 's/^recommended: S=\([0-9]*\) K=\([0-9]*\).*/\1,\2/p' sel/recommendation.txt)
 check "recommendation.txt names a setting" test -n "$recommended"
-check "selection.csv marks the same setting as recommended by elbo" \
-  bash -c "grep -E '^$recommended,.*(,| )elbo' sel/selection.csv"
+check "selection.csv marks the same setting as recommended by predictive (the default)" \
+  bash -c "grep -E '^$recommended,.*(,| )predictive' sel/selection.csv"
 check "stdout gives the same recommendation" grep -q "^recommended: S=${recommended%,*} K=${recommended#*,}" select.log
 check "select with --holdout" "$bin" select --data "$train" --states 1,2 --holdout 0.3 $quick --out sel_holdout --quiet
 check "holdout: one fit per setting" test "$(tail -n +2 sel_holdout/fits.csv | wc -l)" -eq 2

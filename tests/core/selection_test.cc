@@ -261,6 +261,57 @@ TEST(ModelSelection, SelectionOnThreeRegimeDataFollowsTheRule) {
   EXPECT_NE(r.explanation(Criterion::kHeldoutElbo).find(describe_setting(r.settings[c.chosen].config)), std::string::npos);
 }
 
+TEST(SwitchingLinear, SticksToRegimesAndIsReproducible) {
+  SwitchingLinearOptions o;
+  o.num_frames = 2000;
+  const LabelledSequence a = simulate_switching_linear(o), b = simulate_switching_linear(o);
+  EXPECT_EQ(a.sequence.values, b.sequence.values);
+  ASSERT_EQ(a.labels.size(), 2000u);
+  int switches = 0;
+  std::vector<int> count(3, 0);
+  for (size_t t = 0; t < a.labels.size(); ++t) {
+    ++count[a.labels[t]];
+    if (t > 0 && a.labels[t] != a.labels[t - 1]) ++switches;
+  }
+  EXPECT_GT(switches, 20);  // about 2000 * (1 - 0.98) = 40
+  EXPECT_LT(switches, 70);
+  for (int c : count) EXPECT_GT(c, 300);
+  o.decays.pop_back();
+  EXPECT_THROW(simulate_switching_linear(o), std::exception);
+}
+
+// On data from the switching linear class with two regimes of distinct rotation speed, fitted
+// with that class, the held-out one-step predictive log-likelihood is higher with two states than
+// with one, on every fold (a second state has to be predicted before it is seen, so this is earned
+// out of sample). Measured on data seeds 1-5: S = 2 ahead on all 15 folds, by 0.2-0.6 nats/frame.
+TEST(ModelSelection, PredictiveScorePrefersTheSwitchOnTwoRegimeLinearData) {
+  SwitchingLinearOptions o;
+  o.num_frames = 400;
+  o.angular_speeds = {0.1, 0.8};
+  o.decays = {0.98, 0.96};
+  o.stay_probability = 0.95;  // regimes of about 20 frames: both in every fold's training part
+  o.seed = 3;
+  o.map_seed = 7;
+  const Sequence data = simulate_switching_linear(o).sequence;
+  ModelConfig base;
+  base.transition = TransitionType::kLinear;
+  SelectionOptions options;
+  options.jobs = 2;
+  options.fit.max_rounds = 60;
+  const std::vector<ModelConfig> grid = selection_grid(base, {1, 2}, {2}, {{1, 2}});
+  const SelectionResult r = run_selection(fold_splits({data}, 3, 6), grid, options);
+  const int i = static_cast<int>(Criterion::kHeldoutPredictive);
+  ASSERT_EQ(r.settings.size(), 2u);
+  // Replicates are sorted by setting then split: S = 1 on folds 0..2, then S = 2.
+  ASSERT_EQ(r.replicates.size(), 6u);
+  for (int f = 0; f < 3; ++f) {
+    EXPECT_TRUE(std::isfinite(r.replicates[f].score[i]));
+    EXPECT_GT(r.replicates[3 + f].score[i], r.replicates[f].score[i]) << "fold " << f;
+  }
+  EXPECT_GT(r.settings[1].mean[i], r.settings[0].mean[i]) << r.explanation(Criterion::kHeldoutPredictive);
+  EXPECT_EQ(r.choice[i].best, 1);
+}
+
 TEST(Restarts, KeepTheBestElboScreenAndReportAgreement) {
   PendulumOptions o;
   o.num_frames = 120;
