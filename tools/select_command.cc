@@ -108,7 +108,9 @@ SelectionFigure selection_figure(const SelectionResult& result, Criterion decidi
   for (int i = 0; i < kNumCriteria; ++i) {
     const Criterion criterion = static_cast<Criterion>(i);
     SelectionPanel panel;
-    panel.title = describe(criterion) + (higher_is_better(criterion) ? " (higher is better)" : " (lower is better)");
+    // The predictive score's full name does not fit a panel's width.
+    const std::string name = criterion == Criterion::kHeldoutPredictive ? "held-out pred. log-lik./frame" : describe(criterion);
+    panel.title = name + (higher_is_better(criterion) ? " (higher is better)" : " (lower is better)");
     panel.deciding = criterion == deciding;
     for (size_t k = 0; k < keys.size(); ++k) {
       SelectionCurve curve;
