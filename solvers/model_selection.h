@@ -1,8 +1,12 @@
 #pragma once
 // Choosing the number of states S and latent dimensions K (and the lags): every setting of a
 // grid is fitted on the training part of each split and seed, and scored by
+//  - the held-out one-step predictive log-likelihood per frame, log p(x_t | x_{<t}) with the
+//    filtered protocol (solvers/predict.h): a state is paid for before the frame it explains is
+//    seen, so spare states cost density instead of buying it (the default criterion);
 //  - the ELBO per frame of the held-out data with the generative model fixed (the data's own
-//    units, so that folds with other normalisations compare),
+//    units, so that folds with other normalisations compare; q is fitted to the held-out
+//    frames themselves, so more states get more freedom to explain them),
 //  - the held-out one-step NRMSE% (smoothed protocol, the default predictor),
 //  - BIC on the training fit, -2 ELBO + p ln(frames), per training frame (the ELBO stands in
 //    for the log-likelihood it bounds).

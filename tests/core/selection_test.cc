@@ -1,5 +1,6 @@
-// State matching (Hungarian assignment), data splits, the one-standard-error rule, model
-// selection on simulated data with a known number of states, and fit restarts.
+// State matching (Hungarian assignment), data splits, the one-standard-error rule, the
+// predictive density behind the held-out predictive score, the switching linear simulator,
+// model selection on simulated data with a known number of states, and fit restarts.
 
 #include <gtest/gtest.h>
 
