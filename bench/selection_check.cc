@@ -6,7 +6,8 @@
 //  - oscillator: the switching oscillator with three speeds and radii (radius eases between
 //    regimes, so transitions are nonlinear transients of their own).
 // The fitted models' transition is the last argument (default gated, the CLI's default).
-// RESTARTS 0 only writes the data (DIR/KIND3_seedN.csv) and its regimes (..._labels.csv).
+// RESTARTS 0 only writes the data (DIR/KIND3_seedN.csv) and its regimes (..._labels.csv); for
+// linear data the generating model's held-out scores go to stderr (RESTARTS -1: and no selection).
 // usage: switchdyn_selection_check OUT_DIR [SEEDS] [JOBS] [linear|oscillator] [RESTARTS] [gated|linear|mlp] [FRAMES]
 
 #include <cstdio>
@@ -18,6 +19,7 @@
 #include "datasets/switching_linear.h"
 #include "datasets/switching_oscillator.h"
 #include "solvers/model_selection.h"
+#include "solvers/normalization.h"
 
 using namespace switchdyn;
 
@@ -31,6 +33,42 @@ SwitchingOscillatorOptions three_regimes(uint64_t seed) {
   o.seed = seed;
   o.map_seed = 7;
   return o;
+}
+
+// The generating model of simulate_switching_linear as a switchdyn Model (linear transitions,
+// plain Markov switching, the true map), in the normalisation a fit on `data` would use: its
+// held-out scores are what a fit that recovered the truth would get (the oracle).
+Model true_linear_model(const SwitchingLinearOptions& o, const Sequence& data) {
+  ModelConfig c;
+  c.num_states = static_cast<int>(o.angular_speeds.size());
+  c.latent_dim = 2;
+  c.lags = {1, 2};
+  c.transition = TransitionType::kLinear;
+  c.switching = SwitchType::kNonRecurrent;
+  Model m;
+  m.columns = data.columns;
+  m.normalization = Normalization::compute({&data.values}, NormalizationMode::kChannelMeanGlobalScale);
+  m.params = GenerativeParams::zeros(c, data.num_channels());
+  const Eigen::VectorXd inv_scale = m.normalization.scale.cwiseInverse();
+  m.params.set_emission(inv_scale.asDiagonal() * switching_linear_map(o), -m.normalization.offset.cwiseProduct(inv_scale));
+  m.params.obs_sd = o.noise_sd * inv_scale(0);
+  const TransitionLayout layout = m.params.layout();
+  for (int s = 0; s < c.num_states; ++s) {
+    std::vector<double>& w = m.params.transition[s];
+    const double r = o.decays[s], a = o.angular_speeds[s];
+    const double lag1[4] = {r * std::cos(a), -r * std::sin(a), r * std::sin(a), r * std::cos(a)};
+    for (int i = 0; i < 4; ++i) w[layout.linear(0) + i] = lag1[i];
+    // log sd passes through kLogSdLimit * tanh(x / kLogSdLimit).
+    for (int i = 0; i < 2; ++i) w[layout.log_sd_head() + i] = kLogSdLimit * std::atanh(std::log(o.process_sd) / kLogSdLimit);
+    for (int to = 0; to < c.num_states; ++to) {
+      m.params.switch_bias[s][to] = std::log(to == s ? o.stay_probability : (1.0 - o.stay_probability) / (c.num_states - 1));
+    }
+    m.params.initial_state_logits[s] = s == 0 ? 0.0 : -5.0;
+  }
+  for (std::vector<double>& prior : m.params.initial_latent) {
+    prior = {0.0, 0.0, std::log(0.5), std::log(0.5)};
+  }
+  return m;
 }
 
 int main(int argc, char** argv) {
@@ -74,6 +112,22 @@ int main(int argc, char** argv) {
     for (size_t t = 0; t < data.labels.size(); ++t) labels(static_cast<long>(t), 0) = data.labels[t];
     write_csv(stem + "_labels.csv", {"regime"}, labels);
     if (restarts == 0) continue;  // only the data
+    if (kind == "linear") {
+      // The oracle's held-out scores on the same blocks (mean over folds).
+      SwitchingLinearOptions o;
+      o.seed = static_cast<uint64_t>(seed);
+      o.map_seed = 7;
+      o.num_frames = frames;
+      double predictive = 0.0, elbo = 0.0;
+      const std::vector<DataSplit> splits = fold_splits({data.sequence}, 5, 6);
+      for (const DataSplit& split : splits) {
+        const HeldoutScores h = score_heldout(true_linear_model(o, data.sequence), split.test, InferOptions());
+        predictive += h.predictive_per_frame / splits.size();
+        elbo += h.elbo_per_frame / splits.size();
+      }
+      std::fprintf(stderr, "seed %d: true model held-out predictive %.4f, ELBO %.4f per frame\n", seed, predictive, elbo);
+    }
+    if (restarts < 0) continue;  // only the data and the true model's scores
     SelectionOptions options;
     options.fit.seed = static_cast<uint64_t>(seed);
     options.jobs = jobs;

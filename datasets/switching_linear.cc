@@ -8,6 +8,14 @@
 
 namespace switchdyn {
 
+Eigen::MatrixXd switching_linear_map(const SwitchingLinearOptions& o) {
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::mt19937_64 map_rng(o.map_seed);
+  Eigen::MatrixXd map(o.num_channels, 2);
+  for (int r = 0; r < o.num_channels; ++r) map.row(r) << normal(map_rng), normal(map_rng);
+  return map;
+}
+
 LabelledSequence simulate_switching_linear(const SwitchingLinearOptions& o) {
   const int regimes = static_cast<int>(o.angular_speeds.size());
   if (regimes < 1 || o.decays.size() != o.angular_speeds.size()) {
@@ -18,9 +26,7 @@ LabelledSequence simulate_switching_linear(const SwitchingLinearOptions& o) {
     throw InputError("switching linear: need >= 2 frames and channels, stay_probability in [0, 1], sds >= 0");
   }
   std::normal_distribution<double> normal(0.0, 1.0);
-  std::mt19937_64 map_rng(o.map_seed);
-  Eigen::MatrixXd map(o.num_channels, 2);
-  for (int r = 0; r < o.num_channels; ++r) map.row(r) << normal(map_rng), normal(map_rng);
+  const Eigen::MatrixXd map = switching_linear_map(o);
   std::vector<Eigen::Matrix2d> dynamics;
   for (int s = 0; s < regimes; ++s) {
     const double c = std::cos(o.angular_speeds[s]), n = std::sin(o.angular_speeds[s]);

@@ -28,4 +28,7 @@ struct SwitchingLinearOptions {
 
 LabelledSequence simulate_switching_linear(const SwitchingLinearOptions& options);
 
+// The simulator's map from the latent to the channels (D x 2), from map_seed.
+Eigen::MatrixXd switching_linear_map(const SwitchingLinearOptions& options);
+
 }  // namespace switchdyn
