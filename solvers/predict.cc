@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "datasets/errors.h"
@@ -129,6 +130,7 @@ double predictive_log_density(const GenerativeParams& params, const VariationalP
     const double log_det = n * std::log(obs_var) + 2.0 * log_sd.sum() + 2.0 * l.diagonal().array().log().sum();
     terms.push_back(std::log(weights(s)) - 0.5 * (quad + log_det + n * std::log(2.0 * std::acos(-1.0))));
   }
+  if (terms.empty()) return -std::numeric_limits<double>::infinity();
   const double top = *std::max_element(terms.begin(), terms.end());
   double sum = 0.0;
   for (double v : terms) sum += std::exp(v - top);
