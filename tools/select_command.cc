@@ -108,7 +108,9 @@ SelectionFigure selection_figure(const SelectionResult& result, Criterion decidi
   for (int i = 0; i < kNumCriteria; ++i) {
     const Criterion criterion = static_cast<Criterion>(i);
     SelectionPanel panel;
-    panel.title = describe(criterion) + (higher_is_better(criterion) ? " (higher is better)" : " (lower is better)");
+    // The predictive score's full name does not fit a panel's width.
+    const std::string name = criterion == Criterion::kHeldoutPredictive ? "held-out pred. log-lik./frame" : describe(criterion);
+    panel.title = name + (higher_is_better(criterion) ? " (higher is better)" : " (lower is better)");
     panel.deciding = criterion == deciding;
     for (size_t k = 0; k < keys.size(); ++k) {
       SelectionCurve curve;
@@ -156,7 +158,7 @@ int run_select(const std::vector<std::string>& args) {
     lags.push_back(parse_lags(text));
   }
   if (a.has("--folds") && a.has("--holdout")) throw UsageError("give --folds N or --holdout F, not both");
-  const Criterion criterion = parse_criterion(a.text_or("--criterion", "elbo"));
+  const Criterion criterion = parse_criterion(a.text_or("--criterion", "predictive"));
   ModelConfig base;
   if (a.has("--transition")) base.transition = parse_transition_type(a.text("--transition"));
   if (a.has("--switching")) base.switching = parse_switch_type(a.text("--switching"));
