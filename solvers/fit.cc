@@ -183,9 +183,9 @@ void solve_part(ceres::Problem* problem, int iterations, int num_threads, TrustR
   options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
   options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   if (generative) configure_generative_solver(free_parameters(*problem), &options);
-  // Eigen's simplicial factorisation: the same steps as CHOLMOD's supernodal one on these small
-  // banded systems, with less set-up per solve (pendulum fit 9% less CPU time).
-  if (!generative) options.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
+  // (Eigen's simplicial factorisation took 9% less CPU time on the pendulum, but Ceres' Eigen
+  // path frees memory its inlined Eigen templates allocated differently in this binary: an
+  // AddressSanitizer bad-free. CHOLMOD, the default, has no such mixing.)
   // Up to `iterations` accepted steps, and at most as many rejected ones again.
   StopAfterAcceptedSteps stop(iterations);
   options.max_num_iterations = 2 * iterations;
