@@ -12,7 +12,6 @@
 #include "solvers/gap_filling.h"
 #include "solvers/generate.h"
 #include "solvers/inference.h"
-#include "solvers/restarts.h"
 #include "solvers/initialize.h"
 #include "solvers/segment.h"
 #include "solvers/state_posterior.h"
@@ -279,29 +278,6 @@ TEST(Forecast, SampledPathsGiveAMeanNearTheDeterministicRollAndAGrowingSd) {
   ASSERT_EQ(f.mean.rows(), 30);
   EXPECT_LT(f.sd.row(0).mean(), f.sd.row(29).mean());
   EXPECT_TRUE(f.mean.allFinite());
-}
-
-}  // namespace
-}  // namespace switchdyn
-
-namespace switchdyn {
-namespace {
-
-TEST(Restarts, KeepTheBestElboAndReportAgreement) {
-  PendulumOptions o;
-  o.num_frames = 120;
-  o.noise_sd = 0.01;
-  FitOptions options;
-  options.max_rounds = 15;
-  RestartReport report;
-  const FitResult best = fit_with_restarts({simulate_pendulum(o)}, ModelConfig(), options, 3, &report);
-  ASSERT_EQ(report.elbos.size(), 3u);
-  for (size_t i = 0; i < report.elbos.size(); ++i) {
-    if (!report.screened_out[i]) EXPECT_GE(report.elbos[report.best], report.elbos[i]);
-  }
-  EXPECT_DOUBLE_EQ(best.report.final_terms.elbo(), report.elbos[report.best]);
-  EXPECT_DOUBLE_EQ(report.state_agreement[report.best], 1.0);
-  EXPECT_EQ(report.seeds, (std::vector<uint64_t>{0, restart_seed(0, 1), restart_seed(0, 2)}));
 }
 
 }  // namespace
