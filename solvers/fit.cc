@@ -77,7 +77,7 @@ struct RoundSettings {
   double min_state_weight = 0.0;  // variational terms of states with less q(s) are left out
   // Checkpoints (training only): save receives the state after a round (its model holds only
   // the parameters), every checkpoint_every rounds and when *interrupt is set.
-  std::function<void(const FitCheckpoint&)> save_checkpoint;
+  std::function<void(const FitCheckpoint&)> save_checkpoint = nullptr;
   int checkpoint_every = 0;
   const volatile std::sig_atomic_t* interrupt = nullptr;
   const FitCheckpoint* resume = nullptr;
