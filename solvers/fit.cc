@@ -71,7 +71,7 @@ struct RoundSettings {
   int num_threads;
   double min_obs_sd;
   std::function<void(int, const ElboTerms&, double)> on_round;
-  int generative_iterations = 1;  // Ceres iterations of each transition/switching solve
+  int generative_iterations = 1;  // accepted Ceres steps of each transition/switching solve
   int state_warmup_rounds = 0;    // first rounds of a fit that keep the initial q(s)
   int transition_frames = 0;      // frames sampled per state for the transition solves (0: all)
   double min_state_weight = 0.0;  // variational terms of states with less q(s) are left out
