@@ -21,6 +21,13 @@ double missing_fraction(const Sequence& sequence) {
   return static_cast<double>(sequence.values.array().isNaN().count()) / sequence.values.size();
 }
 
+Sequence frames_of(const Sequence& sequence, int begin, int end, const std::string& suffix) {
+  Sequence piece = sequence;
+  piece.values = sequence.values.middleRows(begin, end - begin);
+  piece.name = sequence.name + suffix;
+  return piece;
+}
+
 namespace {
 
 std::string read_whole_file(const std::string& path) {

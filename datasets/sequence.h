@@ -28,4 +28,7 @@ struct Sequence {
 // Fraction of entries that are missing (NaN).
 double missing_fraction(const Sequence& sequence);
 
+// Frames [begin, end) of a sequence as a sequence of its own, named name + suffix.
+Sequence frames_of(const Sequence& sequence, int begin, int end, const std::string& suffix);
+
 }  // namespace switchdyn

@@ -8,13 +8,6 @@
 namespace switchdyn {
 namespace {
 
-Sequence frames_of(const Sequence& s, int begin, int end, const std::string& suffix) {
-  Sequence piece = s;
-  piece.values = s.values.middleRows(begin, end - begin);
-  piece.name = s.name + suffix;
-  return piece;
-}
-
 void require_frames(const Sequence& s, int frames, int min_frames, const std::string& what) {
   if (frames < min_frames) {
     throw InputError((s.source.empty() ? s.name : s.source) + ": " + what + " leaves " + std::to_string(frames) +

@@ -100,13 +100,6 @@ std::vector<int> pendulum_labels(const Sequence& s) {
   return labels;
 }
 
-Sequence rows_of(const Sequence& s, int begin, int count, const std::string& suffix) {
-  Sequence out = s;
-  out.values = s.values.middleRows(begin, count);
-  out.name = s.name + suffix;
-  return out;
-}
-
 Split load_split(const DatasetSpec& d) {
   Split split;
   const std::string simulate = d.text("simulate", "");
@@ -115,8 +108,8 @@ Split load_split(const DatasetSpec& d) {
     o.num_frames = static_cast<int>(d.number("frames", 400));
     const Sequence all = simulate_pendulum(o);
     const int half = all.num_frames() / 2;
-    split.train = {rows_of(all, 0, half, "_train")};
-    split.test = {rows_of(all, half, all.num_frames() - half, "_test")};
+    split.train = {frames_of(all, 0, half, "_train")};
+    split.test = {frames_of(all, half, all.num_frames(), "_test")};
     split.test_labels = {pendulum_labels(split.test[0])};
     return split;
   }
@@ -152,8 +145,8 @@ Split load_split(const DatasetSpec& d) {
     split.train.clear();
     for (const Sequence& s : whole) {
       const int test_frames = std::max(3, static_cast<int>(s.num_frames() * holdout));
-      split.train.push_back(rows_of(s, 0, s.num_frames() - test_frames, ""));
-      split.test.push_back(rows_of(s, s.num_frames() - test_frames, test_frames, ""));
+      split.train.push_back(frames_of(s, 0, s.num_frames() - test_frames, ""));
+      split.test.push_back(frames_of(s, s.num_frames() - test_frames, s.num_frames(), ""));
     }
   }
   if (d.text("labels", "") == "pendulum") {
