@@ -260,6 +260,10 @@ GenerativeProblems::GenerativeProblems(GenerativeParams* params, const std::vect
   sampled_weights_.resize(s);
   for (int state = 0; state < s; ++state) {
     ceres::Problem* problem = add_problem();
+    if (samples_frames()) {  // filled by sample_transition_frames before each solve
+      transition_problem_[state] = static_cast<int>(problems_.size()) - 1;
+      continue;
+    }
     for (const FrameRef& frame : transition_frames_) {
       add_transition_term(problem, frame, state, &frame.terms->posterior->state_prob(frame.t, state));
     }
@@ -303,16 +307,22 @@ GenerativeProblems::GenerativeProblems(GenerativeParams* params, const std::vect
     }
     if (problem->NumResidualBlocks() == 0) problems_.pop_back();
   }
-  // Drop problems without a free block (e.g. a sequence too short for any transition term).
+  // Drop problems without a free block (e.g. a sequence too short for any transition term),
+  // but not the sampled transition problems, empty until their first draw.
   std::vector<std::unique_ptr<ceres::Problem>> kept;
   std::vector<int> new_index(problems_.size(), -1);
   for (size_t i = 0; i < problems_.size(); ++i) {
-    if (problems_[i]->NumResidualBlocks() == 0) continue;
+    const bool sampled = samples_frames() && i < transition_problem_.size();
+    if (problems_[i]->NumResidualBlocks() == 0 && !sampled) continue;
     new_index[i] = static_cast<int>(kept.size());
     kept.push_back(std::move(problems_[i]));
   }
   problems_ = std::move(kept);
   for (int& index : transition_problem_) index = index < 0 ? -1 : new_index[index];
+}
+
+bool GenerativeProblems::samples_frames() const {
+  return options_.transition_frames > 0 && static_cast<long>(transition_frames_.size()) > options_.transition_frames;
 }
 
 void GenerativeProblems::add_transition_term(ceres::Problem* problem, const FrameRef& frame, int state,
@@ -333,8 +343,8 @@ void GenerativeProblems::add_transition_term(ceres::Problem* problem, const Fram
 }
 
 void GenerativeProblems::sample_transition_frames(std::mt19937_64* rng) {
+  if (!samples_frames()) return;
   const int budget = options_.transition_frames;
-  if (budget <= 0 || static_cast<long>(transition_frames_.size()) <= budget) return;
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   for (int state = 0; state < static_cast<int>(transition_problem_.size()); ++state) {
     const double u = uniform(*rng);  // drawn for every state, so the stream does not depend on q

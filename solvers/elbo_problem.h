@@ -123,6 +123,7 @@ class GenerativeProblems {
     int t;
   };
   ceres::Problem* add_problem();
+  bool samples_frames() const;  // more frames than options_.transition_frames (> 0)
   void add_transition_term(ceres::Problem* problem, const FrameRef& frame, int state, const double* weight);
   void hold_variational(ceres::Problem* problem, const SequenceTerms& terms);
 

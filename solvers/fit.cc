@@ -295,6 +295,7 @@ class SplitSolver {
     generative_order_ = biggest_first(blocks);
     parallel_for(generative_->size(), settings_.num_threads, [&](int i) {
       const int n = generative_order_[i];
+      if (generative_->num_residual_blocks(n) == 0) return;  // a sampled state that holds no frame yet
       solve_part(&generative_->problem(n), settings_.generative_iterations, 1, &generative_memory_[n], true);
     });
   }
