@@ -186,9 +186,14 @@ void solve_part(ceres::Problem* problem, int iterations, int num_threads, TrustR
   // (Eigen's simplicial factorisation took 9% less CPU time on the pendulum, but Ceres' Eigen
   // path frees memory its inlined Eigen templates allocated differently in this binary: an
   // AddressSanitizer bad-free. CHOLMOD, the default, has no such mixing.)
-  // Up to `iterations` accepted steps, and at most as many rejected ones again.
+  // Up to `iterations` accepted steps, and at most `iterations` + kExtraTries rejected ones.
+  // With as many rejections as steps only, a fresh noise draw far from the last one could end
+  // a round without a step, and the generative solve then fitted the draw the variational
+  // solve had not absorbed: the ELBO fell by a third in the last round of 2 of 10 pendulum
+  // fits (test NRMSE 0.32% against a 0.15% median). 10 extra tries: median 0.153%, worst 0.176%.
+  constexpr int kExtraTries = 10;
   StopAfterAcceptedSteps stop(iterations);
-  options.max_num_iterations = 2 * iterations;
+  options.max_num_iterations = 2 * iterations + kExtraTries;
   options.num_threads = num_threads;
   options.logging_type = ceres::SILENT;
   options.minimizer_progress_to_stdout = false;

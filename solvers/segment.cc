@@ -18,7 +18,7 @@ std::vector<int> viterbi_states(const GenerativeParams& params, const Variationa
   auto evidence = [&](int t, int state) {
     if (t < params.config.max_lag()) return 0.0;
     for (size_t j = 0; j < lags.size(); ++j) lagged[j] = q.mean.row(t - lags[j]).data();
-    return transition_log_density(params, state, q.mean.row(t).data(), lagged.data());
+    return expected_transition_log_density(params, state, q.mean.row(t).data(), q.log_sd.row(t).data(), lagged.data());
   };
   const Eigen::VectorXd logits = Eigen::Map<const Eigen::VectorXd>(params.initial_state_logits.data(), s);
   const double log_normaliser = logits.maxCoeff() + std::log((logits.array() - logits.maxCoeff()).exp().sum());

@@ -28,7 +28,8 @@ struct StateSummary {
   int visits = 0;              // number of segments
 };
 
-// Most likely state sequence under the model, given the posterior latent means.
+// Most likely state sequence under the model, given q(z): each frame's evidence is the expected
+// transition log density under q(z_t) at the lagged means, as in q(s) (eq. 7).
 std::vector<int> viterbi_states(const GenerativeParams& params, const VariationalParams& posterior);
 
 // Runs shorter than min_duration frames are absorbed by a neighbouring segment (the one whose

@@ -23,13 +23,19 @@ Eigen::MatrixXd switch_probabilities(const GenerativeParams& params, const doubl
 }
 
 double transition_log_density(const GenerativeParams& params, int state, const double* z, const double* const* lagged) {
+  return expected_transition_log_density(params, state, z, nullptr, lagged);
+}
+
+double expected_transition_log_density(const GenerativeParams& params, int state, const double* mean_z,
+                                       const double* log_sd_z, const double* const* lagged) {
   const int k = params.config.latent_dim;
   std::vector<double> mean(k), log_sd(k);
   transition_moments(params.layout(), params.transition[state].data(), lagged, mean.data(), log_sd.data());
   double log_density = 0.0;
   for (int i = 0; i < k; ++i) {
-    const double u = (z[i] - mean[i]) * std::exp(-log_sd[i]);
-    log_density += -0.5 * u * u - log_sd[i] - 0.5 * std::log(2 * M_PI);
+    const double u = (mean_z[i] - mean[i]) * std::exp(-log_sd[i]);
+    const double variance_ratio = log_sd_z ? std::exp(2 * (log_sd_z[i] - log_sd[i])) : 0.0;
+    log_density += -0.5 * (u * u + variance_ratio) - log_sd[i] - 0.5 * std::log(2 * M_PI);
   }
   return log_density;
 }
@@ -56,7 +62,10 @@ void update_state_posteriors(const GenerativeParams& params, const RowMatrix& z,
     }
     if (t >= max_lag) {
       for (size_t j = 0; j < lags.size(); ++j) lagged[j] = z.row(t - lags[j]).data();
-      for (int state = 0; state < s; ++state) log_q(state) += transition_log_density(params, state, z.row(t).data(), lagged.data());
+      for (int state = 0; state < s; ++state) {
+        log_q(state) += expected_transition_log_density(params, state, posterior->mean.row(t).data(),
+                                                        posterior->log_sd.row(t).data(), lagged.data());
+      }
     }
     const Eigen::VectorXd e = (log_q.array() - log_q.maxCoeff()).exp();
     q.row(t) = (e / e.sum()).transpose();

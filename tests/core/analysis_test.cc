@@ -146,7 +146,7 @@ TEST(Viterbi, FindsTheBestStateSequenceByExhaustiveSearch) {
       for (int t = 1; t < frames; ++t) {
         total += std::log(switch_probabilities(m.params, q.mean.row(t - 1).data())(s[t - 1], s[t]));
         const double* lagged[] = {q.mean.row(t - 1).data()};
-        total += transition_log_density(m.params, s[t], q.mean.row(t).data(), lagged);
+        total += expected_transition_log_density(m.params, s[t], q.mean.row(t).data(), q.log_sd.row(t).data(), lagged);
       }
       return total;
     };

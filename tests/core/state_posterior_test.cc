@@ -110,8 +110,12 @@ TEST_P(StatePosteriorTest, NormalisedAndEqualToBruteForce) {
         brute_force_moments(p, state, {z.row(t - 1).transpose(), z.row(t - 3).transpose()}, &mean, &log_sd);
         likelihood = 1.0;
         for (int i = 0; i < k; ++i) {
+          // The expectation over q(z_t) of the log density: that of the mean less half the
+          // ratio of q's variance to the transition's.
           const double sd = std::exp(log_sd(i));
-          likelihood *= std::exp(-0.5 * std::pow((z(t, i) - mean(i)) / sd, 2)) / (std::sqrt(2 * M_PI) * sd);
+          const double variance_ratio = std::exp(2 * q.log_sd(t, i)) / (sd * sd);
+          likelihood *= std::exp(-0.5 * std::pow((q.mean(t, i) - mean(i)) / sd, 2) - 0.5 * variance_ratio) /
+                        (std::sqrt(2 * M_PI) * sd);
         }
       }
       unnormalised(state) = prior * likelihood;
@@ -119,6 +123,28 @@ TEST_P(StatePosteriorTest, NormalisedAndEqualToBruteForce) {
     const Vector expected = unnormalised / unnormalised.sum();
     for (int state = 0; state < s; ++state) EXPECT_NEAR(q.state_prob(t, state), expected(state), 1e-9) << "t=" << t;
     previous = q.state_prob.row(t).transpose();
+  }
+}
+
+// The closed-form expectation against a Monte-Carlo average of the density at samples of q(z_t).
+TEST(ExpectedTransitionLogDensity, MatchesMonteCarloAverage) {
+  std::mt19937_64 rng(5);
+  const GenerativeParams p = random_model(TransitionType::kGated, SwitchType::kRecurrent, rng);
+  const double mean_z[2] = {0.3, -0.7}, log_sd_z[2] = {-0.4, -1.2};
+  const double lag1[2] = {0.1, 0.2}, lag3[2] = {-0.5, 0.4};
+  const double* lagged[2] = {lag1, lag3};
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (int state = 0; state < 3; ++state) {
+    double sum = 0.0;
+    const int draws = 200000;
+    for (int i = 0; i < draws; ++i) {
+      const double z[2] = {mean_z[0] + std::exp(log_sd_z[0]) * normal(rng), mean_z[1] + std::exp(log_sd_z[1]) * normal(rng)};
+      sum += transition_log_density(p, state, z, lagged);
+    }
+    const double closed_form = expected_transition_log_density(p, state, mean_z, log_sd_z, lagged);
+    EXPECT_NEAR(closed_form, sum / draws, 0.02 * (1.0 + std::abs(closed_form))) << "state " << state;
+    // Without the variance, the density at the mean: larger by half the variance ratios.
+    EXPECT_GT(expected_transition_log_density(p, state, mean_z, nullptr, lagged), closed_form);
   }
 }
 
