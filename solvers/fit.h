@@ -134,10 +134,12 @@ struct FitResult {
 // Options of inference on new data (generative blocks held constant).
 struct InferOptions {
   int max_rounds = 60;
-  int min_rounds = 10;
+  int min_rounds = 5;
   int iterations_per_round = 3;  // accepted steps per round (5 gave the same test NRMSE, 45% slower)
   double min_state_weight = 0.0;  // as FitOptions::min_state_weight
-  int convergence_window = 5;
+  // Converged when the last 3 rounds gain no more than the 3 before (so at least 6 rounds): the same test
+  // NRMSE as 10 and 5 on the pendulum (10 seeds), CMU and walking-sized data, 30% less time.
+  int convergence_window = 3;
   double elbo_tolerance = 1e-4;
   double kl_weight = 1.0;
   bool sampled_reconstruction = false;
