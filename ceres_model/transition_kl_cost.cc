@@ -24,8 +24,8 @@ bool TransitionKlCost::Evaluate(double const* const* p, double* residuals, doubl
     Eigen::MatrixXd samples, sample_by_log_sd;  // K x lags
     std::vector<const double*> lagged;
     TransitionDerivatives derivatives;
-    Eigen::MatrixXd by_mean, by_log_sd, by_input;
-    Eigen::VectorXd by_own_log_sd;
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> by_input;  // 2K x K
+    Eigen::VectorXd mean_slope, top_slope, own_slope;
   };
   thread_local Workspace ws;
   // Reparameterised lagged samples z~_j = m_j + e^{ls_j} eps_j.
@@ -52,50 +52,52 @@ bool TransitionKlCost::Evaluate(double const* const* p, double* residuals, doubl
   gaussian_kl_residuals(k, m, ls, d.mean.data(), d.log_sd.data(), *state_weight_ * kl_weight_, residuals);
   if (!jacobians) return true;
 
-  // d r / d mean and d r / d log sd of the transition (2K x K each, diagonal blocks).
-  Eigen::MatrixXd& by_mean = ws.by_mean;
-  Eigen::MatrixXd& by_log_sd = ws.by_log_sd;
-  Eigen::VectorXd& by_own_log_sd = ws.by_own_log_sd;
-  by_mean.setZero(2 * k, k);
-  by_log_sd.setZero(2 * k, k);
-  by_own_log_sd.resize(k);
+  // d r / d mean and d r / d log sd of the transition are 2K x K but diagonal blocks:
+  //   d r_i / d mu_i = mean_slope_i,  d r_i / d lsp_i = top_slope_i,  d r_{K+i} / d lsp_i = -own_slope_i,
+  // and d r_{K+i} / d ls_i = own_slope_i. Each Jacobian below is formed row by row from them:
+  // K x N work instead of a (2K x K) x (K x N) product.
+  Eigen::VectorXd& mean_slope = ws.mean_slope;
+  Eigen::VectorXd& top_slope = ws.top_slope;
+  Eigen::VectorXd& own_slope = ws.own_slope;
+  mean_slope.resize(k);
+  top_slope.resize(k);
+  own_slope.resize(k);
   for (int i = 0; i < k; ++i) {
-    const double inv_sd = std::exp(-d.log_sd(i));
-    const double slope = 2 * root_weight * excess_root_derivative(2 * (ls[i] - d.log_sd(i)));
-    by_mean(i, i) = -root_weight * inv_sd;
-    by_log_sd(i, i) = -residuals[i];
-    by_log_sd(k + i, i) = -slope;
-    by_own_log_sd(i) = slope;
+    mean_slope(i) = -root_weight * std::exp(-d.log_sd(i));
+    top_slope(i) = -residuals[i];
+    own_slope(i) = 2 * root_weight * excess_root_derivative(2 * (ls[i] - d.log_sd(i)));
   }
   using RowJacobian = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
+  // Rows of d r / d x for a transition input x with d mu / d x = by_mu and d lsp / d x = by_lsp.
+  auto chain = [&](const Eigen::MatrixXd& by_mu, const Eigen::MatrixXd& by_lsp, RowJacobian j) {
+    for (int i = 0; i < k; ++i) {
+      j.row(i) = mean_slope(i) * by_mu.row(i) + top_slope(i) * by_lsp.row(i);
+      j.row(k + i) = -own_slope(i) * by_lsp.row(i);
+    }
+  };
   if (jacobians[0]) {
     RowJacobian j(jacobians[0], 2 * k, k);
     j.setZero();
-    j.topRows(k) = -by_mean.topRows(k);
+    j.topRows(k).diagonal() = -mean_slope;
   }
   if (jacobians[1]) {
     RowJacobian j(jacobians[1], 2 * k, k);
     j.setZero();
-    j.bottomRows(k).diagonal() = by_own_log_sd;
+    j.bottomRows(k).diagonal() = own_slope;
   }
   for (int lag = 0; lag < lags; ++lag) {
     if (!jacobians[2 + 2 * lag] && !jacobians[3 + 2 * lag]) continue;
-    Eigen::MatrixXd& by_input = ws.by_input;
-    by_input.noalias() = by_mean * d.mean_by_input[lag];
-    by_input.noalias() += by_log_sd * d.log_sd_by_input[lag];
+    auto& by_input = ws.by_input;
+    by_input.resize(2 * k, k);
+    chain(d.mean_by_input[lag], d.log_sd_by_input[lag], RowJacobian(by_input.data(), 2 * k, k));
     if (jacobians[2 + 2 * lag]) RowJacobian(jacobians[2 + 2 * lag], 2 * k, k) = by_input;
     if (jacobians[3 + 2 * lag]) {
       RowJacobian(jacobians[3 + 2 * lag], 2 * k, k) = by_input * ws.sample_by_log_sd.col(lag).asDiagonal();
     }
   }
+  // (the weight Jacobian is the cost of the transition solves)
   if (jacobians[weights_block]) {
-    // by_mean and by_log_sd are diagonal blocks: row by row, K x P work instead of a
-    // (2K x K) x (K x P) product (the weight Jacobian is the cost of the transition solves).
-    RowJacobian j(jacobians[weights_block], 2 * k, layout_.size());
-    for (int i = 0; i < k; ++i) {
-      j.row(i) = by_mean(i, i) * d.mean_by_weights.row(i) + by_log_sd(i, i) * d.log_sd_by_weights.row(i);
-      j.row(k + i) = by_log_sd(k + i, i) * d.log_sd_by_weights.row(i);
-    }
+    chain(d.mean_by_weights, d.log_sd_by_weights, RowJacobian(jacobians[weights_block], 2 * k, layout_.size()));
   }
   return true;
 }

@@ -8,13 +8,7 @@
 
 namespace switchdyn {
 
-Eigen::MatrixXd switching_linear_map(const SwitchingLinearOptions& o) {
-  std::normal_distribution<double> normal(0.0, 1.0);
-  std::mt19937_64 map_rng(o.map_seed);
-  Eigen::MatrixXd map(o.num_channels, 2);
-  for (int r = 0; r < o.num_channels; ++r) map.row(r) << normal(map_rng), normal(map_rng);
-  return map;
-}
+Eigen::MatrixXd switching_linear_map(const SwitchingLinearOptions& o) { return random_channel_map(o.num_channels, o.map_seed); }
 
 LabelledSequence simulate_switching_linear(const SwitchingLinearOptions& o) {
   const int regimes = static_cast<int>(o.angular_speeds.size());

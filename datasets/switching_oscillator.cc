@@ -7,6 +7,14 @@
 
 namespace switchdyn {
 
+Eigen::MatrixXd random_channel_map(int channels, uint64_t seed) {
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::mt19937_64 rng(seed);
+  Eigen::MatrixXd map(channels, 2);
+  for (int r = 0; r < channels; ++r) map.row(r) << normal(rng), normal(rng);
+  return map;
+}
+
 LabelledSequence simulate_switching_oscillator(const SwitchingOscillatorOptions& o) {
   const int regimes = static_cast<int>(o.angular_speeds.size());
   if (regimes < 1 || o.radii.size() != o.angular_speeds.size()) {
@@ -15,10 +23,8 @@ LabelledSequence simulate_switching_oscillator(const SwitchingOscillatorOptions&
   if (o.num_frames < 2 || o.num_channels < 2 || o.min_duration < 1 || o.max_duration < o.min_duration) {
     throw InputError("switching oscillator: need >= 2 frames and channels and 1 <= min_duration <= max_duration");
   }
+  const Eigen::MatrixXd map = random_channel_map(o.num_channels, o.map_seed);
   std::normal_distribution<double> normal(0.0, 1.0);
-  std::mt19937_64 map_rng(o.map_seed);
-  Eigen::MatrixXd map(o.num_channels, 2);
-  for (int r = 0; r < o.num_channels; ++r) map.row(r) << normal(map_rng), normal(map_rng);
   std::mt19937_64 rng(o.seed);
   std::uniform_int_distribution<int> duration(o.min_duration, o.max_duration);
 

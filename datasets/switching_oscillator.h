@@ -30,4 +30,8 @@ struct LabelledSequence {
 
 LabelledSequence simulate_switching_oscillator(const SwitchingOscillatorOptions& options);
 
+// The simulators' fixed linear map from a 2-D latent into `channels` channels (D x 2, standard
+// normal entries drawn from `seed`, row by row).
+Eigen::MatrixXd random_channel_map(int channels, uint64_t seed);
+
 }  // namespace switchdyn

@@ -37,6 +37,15 @@ std::vector<std::string> wrap(Canvas& canvas, const std::string& text, double wi
   return lines;
 }
 
+// An unfilled circle in the recommendation colour around a plotted point.
+void ring(Canvas& canvas, double x, double y, double radius, double line_width, double alpha) {
+  cairo_new_path(canvas.cr());
+  cairo_arc(canvas.cr(), x, y, radius, 0, 2 * M_PI);
+  canvas.set_colour(kChosen, alpha);
+  cairo_set_line_width(canvas.cr(), line_width);
+  cairo_stroke(canvas.cr());
+}
+
 void draw_panel(Canvas& canvas, const SelectionPanel& panel, const Axes& frame) {
   Axes a = frame;
   a.x0 = INFINITY, a.x1 = -INFINITY, a.y0 = INFINITY, a.y1 = -INFINITY;
@@ -80,18 +89,10 @@ void draw_panel(Canvas& canvas, const SelectionPanel& panel, const Axes& frame) 
       }
       if (panel.deciding && ci < static_cast<int>(panel.within.size()) && i < panel.within[ci].size() &&
           panel.within[ci][i]) {
-        cairo_new_path(canvas.cr());
-        cairo_arc(canvas.cr(), x, y, 6.5, 0, 2 * M_PI);
-        canvas.set_colour(kChosen, 0.8);
-        cairo_set_line_width(canvas.cr(), 1.0);
-        cairo_stroke(canvas.cr());
+        ring(canvas, x, y, 6.5, 1.0, 0.8);
       }
       if (ci == panel.chosen_curve && static_cast<int>(i) == panel.chosen_point) {
-        cairo_new_path(canvas.cr());
-        cairo_arc(canvas.cr(), x, y, 9.0, 0, 2 * M_PI);
-        canvas.set_colour(kChosen);
-        cairo_set_line_width(canvas.cr(), 2.4);
-        cairo_stroke(canvas.cr());
+        ring(canvas, x, y, 9.0, 2.4, 1.0);
       }
     }
     canvas.polyline(xs, ys, colour, 1.8);
@@ -107,11 +108,12 @@ void draw_selection(const SelectionFigure& figure, const std::string& path) {
   const int n = static_cast<int>(figure.panels.size());
   const int width = static_cast<int>(left_margin + n * figure.panel_width + (n - 1) * gap + 30);
   // Measure the caption on a scratch surface, then size the figure to fit it.
-  int caption_lines = 0;
+  std::vector<std::string> caption;
   {
     Canvas scratch(path + ".png", 10, 10);  // never written: only measures text
-    caption_lines = static_cast<int>(wrap(scratch, figure.caption, width - 40, kFontSize).size());
+    caption = wrap(scratch, figure.caption, width - 40, kFontSize);
   }
+  const int caption_lines = static_cast<int>(caption.size());
   const int legend_rows = static_cast<int>(figure.panels.front().curves.size());
   const int height = static_cast<int>(top + figure.panel_height + 60 + caption_lines * (kFontSize + 6) + 20);
   Canvas canvas(path, width, std::max(height, static_cast<int>(top + figure.panel_height + 40 + legend_rows * 4)));
@@ -131,7 +133,7 @@ void draw_selection(const SelectionFigure& figure, const std::string& path) {
   legend.push_back({"thin ring: within 1 SE of the best; thick: recommended", kChosen});
   draw_legend(canvas, width - 20, 8, legend, 11);
   double y = top + figure.panel_height + 55;
-  for (const std::string& line : wrap(canvas, figure.caption, width - 40, kFontSize)) {
+  for (const std::string& line : caption) {
     canvas.text(20, y, line, kFontSize, Align::kStart, Align::kCentre, kInk);
     y += kFontSize + 6;
   }

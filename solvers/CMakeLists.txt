@@ -17,4 +17,5 @@ target_sources(switchdyn PRIVATE
   state_matching.cc
   data_splits.cc
   model_selection.cc
+  parallel.cc
   state_posterior.cc)

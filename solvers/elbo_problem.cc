@@ -20,31 +20,49 @@ struct Term {
   int state = -1;  // the state whose q_t(s) weighs the term (-1: none)
 };
 
-// The Gaussian KL terms of frame t: the initial-latent prior for t < max(lags), else one
-// TransitionKlCost per state at the round's lagged samples.
-std::vector<Term> latent_kl_terms(GenerativeParams* params, const SequenceTerms& terms, int t, double kl_weight) {
-  const ModelConfig& config = params->config;
+// q_t(s) * KL(q(z_t) || p(z_t | z~_{t-lags}, s)) for frame t >= max(lags), weighed by *weight
+// (q_t(s) itself, or a sampled frame's share of it).
+Term transition_term(GenerativeParams* params, const SequenceTerms& terms, int t, int state, const double* weight,
+                     double kl_weight) {
   VariationalParams& q = *terms.posterior;
-  double* mean = q.mean.row(t).data();
-  double* log_sd = q.log_sd.row(t).data();
-  if (t < config.max_lag()) {
-    return {{InitialLatentKlCost::Create(config.latent_dim, kl_weight), {mean, log_sd, params->initial_latent[t].data()}, -1}};
-  }
-  const TransitionLayout layout = params->layout();
   std::vector<const double*> lag_noise;
-  std::vector<double*> blocks = {mean, log_sd};
-  for (int lag : config.lags) {
+  std::vector<double*> blocks = {q.mean.row(t).data(), q.log_sd.row(t).data()};
+  for (int lag : params->config.lags) {
     lag_noise.push_back(terms.noise->row(t - lag).data());
     blocks.push_back(q.mean.row(t - lag).data());
     blocks.push_back(q.log_sd.row(t - lag).data());
   }
+  blocks.push_back(params->transition[state].data());
+  return {new TransitionKlCost(params->layout(), lag_noise, weight, kl_weight), blocks, state};
+}
+
+// The Gaussian KL terms of frame t: the initial-latent prior for t < max(lags), else one
+// TransitionKlCost per state whose q_t(s) is at least min_state_weight.
+std::vector<Term> latent_kl_terms(GenerativeParams* params, const SequenceTerms& terms, int t, double kl_weight,
+                                  double min_state_weight = 0.0) {
+  const ModelConfig& config = params->config;
+  VariationalParams& q = *terms.posterior;
+  if (t < config.max_lag()) {
+    return {{InitialLatentKlCost::Create(config.latent_dim, kl_weight),
+             {q.mean.row(t).data(), q.log_sd.row(t).data(), params->initial_latent[t].data()}, -1}};
+  }
   std::vector<Term> out;
   for (int s = 0; s < config.num_states; ++s) {
-    std::vector<double*> state_blocks = blocks;
-    state_blocks.push_back(params->transition[s].data());
-    out.push_back({new TransitionKlCost(layout, lag_noise, &q.state_prob(t, s), kl_weight), state_blocks, s});
+    if (q.state_prob(t, s) < min_state_weight) continue;
+    out.push_back(transition_term(params, terms, t, s, &q.state_prob(t, s), kl_weight));
   }
   return out;
+}
+
+// q_{t-1}(from) * KL(q(s_t) || p(s_t | s_{t-1} = from, z~_{t-1})) for frame t >= 1, recurrent switching.
+void add_recurrent_state_kl(ceres::Problem* problem, GenerativeParams* params, const SequenceTerms& terms, int t,
+                            int from, const double* weight, double kl_weight) {
+  VariationalParams& q = *terms.posterior;
+  problem->AddResidualBlock(RecurrentStateKlCost::Create(params->config.num_states, params->config.latent_dim,
+                                                         terms.noise->row(t - 1).data(), &q.state_prob(t, 0), weight,
+                                                         kl_weight),
+                            nullptr, q.mean.row(t - 1).data(), q.log_sd.row(t - 1).data(),
+                            params->switch_weights[from].data(), params->switch_bias[from].data());
 }
 
 void add_latent_kl_terms(ceres::Problem* problem, GenerativeParams* params, const SequenceTerms& terms, int t,
@@ -133,10 +151,7 @@ void ElboProblem::add_state_kl(const SequenceTerms& terms, int t) {
   for (int from = 0; from < s; ++from) {
     const double* weight = &q.state_prob(t - 1, from);
     if (config.switching == SwitchType::kRecurrent) {
-      problem_->AddResidualBlock(RecurrentStateKlCost::Create(s, config.latent_dim, terms.noise->row(t - 1).data(),
-                                                              &q.state_prob(t, 0), weight, options_.kl_weight),
-                                 nullptr, q.mean.row(t - 1).data(), q.log_sd.row(t - 1).data(),
-                                 params_->switch_weights[from].data(), params_->switch_bias[from].data());
+      add_recurrent_state_kl(problem_.get(), params_, terms, t, from, weight, options_.kl_weight);
     } else {
       problem_->AddResidualBlock(StateKlCost::Create(s, &q.state_prob(t, 0), weight, options_.kl_weight), nullptr,
                                  params_->switch_bias[from].data());
@@ -210,21 +225,14 @@ void VariationalProblem::build() {
       const double* noise = options_.sampled_reconstruction ? terms.noise->row(t).data() : nullptr;
       problem_->AddResidualBlock(new FrameReconstructionCost(projections_, t, k, noise), nullptr, mean, log_sd);
     }
-    for (const Term& term : latent_kl_terms(params_, terms, t, options_.kl_weight)) {
-      if (term.state >= 0 && q.state_prob(t, term.state) < min_weight) {
-        delete term.cost;
-        continue;
-      }
+    for (const Term& term : latent_kl_terms(params_, terms, t, options_.kl_weight, min_weight)) {
       problem_->AddResidualBlock(term.cost, nullptr, term.blocks);
     }
     // Only the recurrent switch depends on z; the other categorical terms are constant here.
     if (s > 1 && t > 0 && config.switching == SwitchType::kRecurrent) {
       for (int from = 0; from < s; ++from) {
         if (q.state_prob(t - 1, from) < min_weight) continue;
-        problem_->AddResidualBlock(RecurrentStateKlCost::Create(s, k, terms.noise->row(t - 1).data(), &q.state_prob(t, 0),
-                                                                &q.state_prob(t - 1, from), options_.kl_weight),
-                                   nullptr, q.mean.row(t - 1).data(), q.log_sd.row(t - 1).data(),
-                                   params_->switch_weights[from].data(), params_->switch_bias[from].data());
+        add_recurrent_state_kl(problem_.get(), params_, terms, t, from, &q.state_prob(t - 1, from), options_.kl_weight);
       }
     }
   }
@@ -278,10 +286,7 @@ GenerativeProblems::GenerativeProblems(GenerativeParams* params, const std::vect
       for (int t = std::max(terms.first_free, 1); t < frames_end(terms); ++t) {
         const double* weight = &q.state_prob(t - 1, from);
         if (config.switching == SwitchType::kRecurrent) {
-          problem->AddResidualBlock(RecurrentStateKlCost::Create(s, k, terms.noise->row(t - 1).data(), &q.state_prob(t, 0),
-                                                                 weight, options_.kl_weight),
-                                    nullptr, q.mean.row(t - 1).data(), q.log_sd.row(t - 1).data(),
-                                    params_->switch_weights[from].data(), params_->switch_bias[from].data());
+          add_recurrent_state_kl(problem, params_, terms, t, from, weight, options_.kl_weight);
         } else {
           problem->AddResidualBlock(StateKlCost::Create(s, &q.state_prob(t, 0), weight, options_.kl_weight), nullptr,
                                     params_->switch_bias[from].data());
@@ -327,19 +332,8 @@ bool GenerativeProblems::samples_frames() const {
 
 void GenerativeProblems::add_transition_term(ceres::Problem* problem, const FrameRef& frame, int state,
                                              const double* weight) {
-  const ModelConfig& config = params_->config;
-  VariationalParams& q = *frame.terms->posterior;
-  const int t = frame.t;
-  std::vector<const double*> lag_noise;
-  std::vector<double*> blocks = {q.mean.row(t).data(), q.log_sd.row(t).data()};
-  for (int lag : config.lags) {
-    lag_noise.push_back(frame.terms->noise->row(t - lag).data());
-    blocks.push_back(q.mean.row(t - lag).data());
-    blocks.push_back(q.log_sd.row(t - lag).data());
-  }
-  blocks.push_back(params_->transition[state].data());
-  problem->AddResidualBlock(new TransitionKlCost(params_->layout(), lag_noise, weight, options_.kl_weight), nullptr,
-                            blocks);
+  const Term term = transition_term(params_, *frame.terms, frame.t, state, weight, options_.kl_weight);
+  problem->AddResidualBlock(term.cost, nullptr, term.blocks);
 }
 
 void GenerativeProblems::sample_transition_frames(std::mt19937_64* rng) {

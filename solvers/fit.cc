@@ -3,11 +3,7 @@
 #include <ceres/solver.h>
 
 #include <algorithm>
-#include <atomic>
-#include <exception>
 #include <memory>
-#include <mutex>
-#include <thread>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -18,6 +14,7 @@
 #include "solvers/checkpoint.h"
 #include "solvers/elbo_problem.h"
 #include "solvers/initialize.h"
+#include "solvers/parallel.h"
 #include "solvers/state_posterior.h"
 
 #ifndef SWITCHDYN_VERSION
@@ -91,7 +88,6 @@ void update_observation_noise(const std::vector<const RowMatrix*>& data, const s
                               double floor, GenerativeParams* params) {
   const Eigen::MatrixXd w = params->emission_matrix();
   const Eigen::VectorXd b = params->emission_bias();
-  const Eigen::VectorXd w_sq_rows_dummy;
   double sum = 0.0;
   long count = 0;
   for (size_t n = 0; n < data.size(); ++n) {
@@ -208,40 +204,15 @@ void solve_part(ceres::Problem* problem, const RoundSettings& settings, TrustReg
   solve_part(problem, settings.iterations, settings.num_threads, memory);
 }
 
-// Runs task(i) for i in [0, n) on up to `threads` threads, taking the tasks in the order given
-// (callers list the biggest first); the first exception is rethrown after all have joined.
-void parallel_for(int n, int threads, const std::function<void(int)>& task) {
-  threads = std::max(1, std::min(threads, n));
-  if (threads == 1) {
-    for (int i = 0; i < n; ++i) task(i);
-    return;
-  }
-  std::atomic<int> next{0};
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  auto worker = [&]() {
-    for (int i = next++; i < n; i = next++) {
-      try {
-        task(i);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        if (!error) error = std::current_exception();
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
-  worker();
-  for (auto& thread : pool) thread.join();
-  if (error) std::rethrow_exception(error);
-}
-
-// Indices 0..n-1 by decreasing size: the longest tasks start first, so threads finish together.
-std::vector<int> biggest_first(const std::vector<long>& sizes) {
-  std::vector<int> order(sizes.size());
-  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return sizes[a] > sizes[b]; });
-  return order;
+// The problem options a round's settings ask for (every field named: the struct grows).
+ElboProblemOptions elbo_problem_options(const RoundSettings& settings) {
+  ElboProblemOptions options;
+  options.kl_weight = settings.kl_weight;
+  options.sampled_reconstruction = settings.sampled_reconstruction;
+  options.learn_initial_priors = settings.learn_initial_priors;
+  options.transition_frames = settings.transition_frames;
+  options.min_state_weight = settings.min_state_weight;
+  return options;
 }
 
 // The alternating rounds as independent problems (see VariationalProblem and
@@ -251,10 +222,7 @@ class SplitSolver {
  public:
   SplitSolver(GenerativeParams* params, const std::vector<SequenceTerms>& terms, const RoundSettings& settings)
       : params_(params), terms_(terms), settings_(settings) {
-    ElboProblemOptions options{settings.kl_weight, settings.sampled_reconstruction};
-    options.learn_initial_priors = settings.learn_initial_priors;
-    options.transition_frames = settings.transition_frames;
-    options.min_state_weight = settings.min_state_weight;
+    const ElboProblemOptions options = elbo_problem_options(settings);
     std::vector<long> frames;
     for (const SequenceTerms& t : terms) {
       variational_.push_back(std::make_unique<VariationalProblem>(params, t, options));
@@ -297,9 +265,9 @@ class SplitSolver {
     generative_->sample_transition_frames(rng);
     std::vector<long> blocks;
     for (int i = 0; i < generative_->size(); ++i) blocks.push_back(generative_->num_residual_blocks(i));
-    generative_order_ = biggest_first(blocks);
+    const std::vector<int> order = biggest_first(blocks);
     parallel_for(generative_->size(), settings_.num_threads, [&](int i) {
-      const int n = generative_order_[i];
+      const int n = order[i];
       if (generative_->num_residual_blocks(n) == 0) return;  // a sampled state that holds no frame yet
       solve_part(&generative_->problem(n), settings_.generative_iterations, 1, &generative_memory_[n], true);
     });
@@ -311,7 +279,7 @@ class SplitSolver {
   RoundSettings settings_;
   std::vector<std::unique_ptr<VariationalProblem>> variational_;
   std::unique_ptr<GenerativeProblems> generative_;
-  std::vector<int> variational_order_, generative_order_;
+  std::vector<int> variational_order_;
   std::vector<TrustRegionMemory> variational_memory_, generative_memory_;
 };
 
@@ -356,9 +324,7 @@ FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vecto
   std::unique_ptr<ElboProblem> elbo;
   std::unique_ptr<SplitSolver> split;
   if (joint) {
-    elbo = std::make_unique<ElboProblem>(params, terms,
-                                         ElboProblemOptions{settings.kl_weight, settings.sampled_reconstruction,
-                                                            settings.learn_initial_priors});
+    elbo = std::make_unique<ElboProblem>(params, terms, elbo_problem_options(settings));
   } else {
     split = std::make_unique<SplitSolver>(params, terms, settings);
   }
@@ -514,6 +480,17 @@ std::vector<const RowMatrix*> pointers(const std::vector<RowMatrix>& data) {
   std::vector<const RowMatrix*> out;
   for (const auto& x : data) out.push_back(&x);
   return out;
+}
+
+// Rounds of inference: the generative blocks held, one joint variational problem per sequence.
+RoundSettings inference_settings(const InferOptions& options,
+                                 std::function<void(int, const ElboTerms&, double)> on_round) {
+  RoundSettings settings{options.max_rounds, options.min_rounds, options.iterations_per_round,
+                         options.convergence_window, options.elbo_tolerance, options.kl_weight,
+                         options.sampled_reconstruction, false, false, SolveStrategy::kJoint, options.num_threads,
+                         0.0, std::move(on_round)};
+  settings.min_state_weight = options.min_state_weight;
+  return settings;
 }
 
 }  // namespace
@@ -676,12 +653,8 @@ std::vector<VariationalParams> infer_posteriors(const Model& model, const std::v
     ranges.push_back({0, static_cast<int>(x.rows())});
   }
   std::mt19937_64 rng(options.seed);
-  RoundSettings settings{options.max_rounds, options.min_rounds, options.iterations_per_round,
-                               options.convergence_window, options.elbo_tolerance, options.kl_weight,
-                               options.sampled_reconstruction, false, false, SolveStrategy::kJoint, options.num_threads,
-                               0.0, options.on_round};
-  settings.min_state_weight = options.min_state_weight;
-  FitReport r = run_rounds(pointers(normalised), ranges, settings, &rng, &params, &posteriors);
+  FitReport r = run_rounds(pointers(normalised), ranges, inference_settings(options, options.on_round), &rng, &params,
+                           &posteriors);
   if (r.numerical_failure) throw std::runtime_error("inference: " + r.stop_reason + "; is the data far outside the training range?");
   if (report) *report = r;
   return posteriors;
@@ -692,12 +665,8 @@ void refine_posterior_range(const Model& model, const RowMatrix& normalised, int
   GenerativeParams params = model.params;
   std::vector<VariationalParams> posteriors{*posterior};
   std::mt19937_64 rng(options.seed + static_cast<uint64_t>(end));
-  RoundSettings settings{options.max_rounds, options.min_rounds, options.iterations_per_round,
-                               options.convergence_window, options.elbo_tolerance, options.kl_weight,
-                               options.sampled_reconstruction, false, false, SolveStrategy::kJoint, options.num_threads,
-                               0.0, nullptr};
-  settings.min_state_weight = options.min_state_weight;
-  const FitReport r = run_rounds({&normalised}, {{first_free, end}}, settings, &rng, &params, &posteriors);
+  const FitReport r = run_rounds({&normalised}, {{first_free, end}}, inference_settings(options, nullptr), &rng, &params,
+                                 &posteriors);
   if (r.numerical_failure) throw std::runtime_error("filtered inference at frame " + std::to_string(end) + ": " + r.stop_reason);
   *posterior = std::move(posteriors.front());
 }

@@ -6,6 +6,7 @@
 
 #include "datasets/errors.h"
 #include "solvers/gap_filling.h"
+#include "solvers/normalization.h"
 
 namespace switchdyn {
 namespace {
@@ -69,21 +70,9 @@ void fit_pca(const std::vector<const RowMatrix*>& data, const InitializationOpti
 // per-channel variance over K, so that W z has about the data's spread for unit latents.
 void random_emission(const std::vector<const RowMatrix*>& data, std::mt19937_64* rng, GenerativeParams* params) {
   const int d = params->num_channels, k = params->config.latent_dim;
-  Eigen::VectorXd sum = Eigen::VectorXd::Zero(d), sum_sq = Eigen::VectorXd::Zero(d), count = Eigen::VectorXd::Zero(d);
-  for (const RowMatrix* x : data) {
-    for (long t = 0; t < x->rows(); ++t) {
-      for (int c = 0; c < d; ++c) {
-        const double v = (*x)(t, c);
-        if (std::isnan(v)) continue;
-        sum(c) += v;
-        sum_sq(c) += v * v;
-        count(c) += 1;
-      }
-    }
-  }
-  const Eigen::VectorXd n = count.cwiseMax(1.0);
-  const Eigen::VectorXd b = sum.cwiseQuotient(n);
-  const double variance = std::max((sum_sq.cwiseQuotient(n) - b.cwiseAbs2()).mean(), 1e-6);
+  const ChannelMoments moments = ChannelMoments::of(data);
+  const Eigen::VectorXd b = moments.mean();
+  const double variance = std::max(moments.variance().mean(), 1e-6);
   std::normal_distribution<double> normal(0.0, std::sqrt(variance / k));
   Eigen::MatrixXd w(d, k);
   for (int r = 0; r < d; ++r) {

@@ -1,18 +1,16 @@
 #include "solvers/model_selection.h"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <exception>
 #include <mutex>
-#include <thread>
 
 #include "ceres_model/transition.h"
 #include "datasets/errors.h"
 #include "solvers/elbo.h"
 #include "solvers/inference.h"
+#include "solvers/parallel.h"
 #include "solvers/predict.h"
 #include "solvers/restarts.h"
 
@@ -63,6 +61,31 @@ long count_free_parameters(const ModelConfig& config, int channels, bool learn_i
   return p;
 }
 
+namespace {
+
+// Mean of the finite values and its standard error (0 with one value; NaN with none).
+struct MeanAndSe {
+  double mean = std::nan(""), se = std::nan("");
+  int count = 0;
+};
+MeanAndSe mean_and_se(const std::vector<double>& values) {
+  double sum = 0.0, sum_sq = 0.0;
+  MeanAndSe m;
+  for (double v : values) {
+    if (!std::isfinite(v)) continue;
+    sum += v;
+    sum_sq += v * v;
+    ++m.count;
+  }
+  if (m.count == 0) return m;
+  const int n = m.count;
+  m.mean = sum / n;
+  m.se = n > 1 ? std::sqrt(std::max(0.0, (sum_sq - sum * sum / n) / (n - 1)) / n) : 0.0;
+  return m;
+}
+
+}  // namespace
+
 OneSeChoice one_standard_error_rule(const std::vector<double>& mean, const std::vector<double>& se,
                                     const std::vector<long>& complexity, bool higher_is_better) {
   OneSeChoice c;
@@ -87,69 +110,73 @@ PairedChoice paired_one_standard_error_rule(const std::vector<std::vector<double
   const double sign = higher_is_better ? 1.0 : -1.0;
   std::vector<double> mean(scores.size(), std::nan(""));
   for (size_t g = 0; g < scores.size(); ++g) {
-    double sum = 0.0;
-    int n = 0;
-    for (double v : scores[g]) {
-      if (!std::isfinite(v)) continue;
-      sum += v;
-      ++n;
-    }
-    if (n) mean[g] = sum / n;
-    if (n && (c.best < 0 || sign * mean[g] > sign * mean[c.best])) c.best = static_cast<int>(g);
+    const MeanAndSe m = mean_and_se(scores[g]);
+    mean[g] = m.mean;
+    if (m.count && (c.best < 0 || sign * mean[g] > sign * mean[c.best])) c.best = static_cast<int>(g);
   }
   c.within.assign(scores.size(), false);
   if (c.best < 0) return c;
   for (size_t g = 0; g < scores.size(); ++g) {
     // Differences to the best on the replicates both have: their mean and its SE.
-    double sum = 0.0, sum_sq = 0.0;
-    int n = 0;
+    std::vector<double> differences;  // <= 0 on average: the best is best
     for (size_t r = 0; r < scores[g].size() && r < scores[c.best].size(); ++r) {
       if (!std::isfinite(scores[g][r]) || !std::isfinite(scores[c.best][r])) continue;
-      const double d = sign * (scores[g][r] - scores[c.best][r]);  // <= 0 on average: the best is best
-      sum += d;
-      sum_sq += d * d;
-      ++n;
+      differences.push_back(sign * (scores[g][r] - scores[c.best][r]));
     }
-    if (n == 0) continue;
-    const double mean_difference = sum / n;
-    const double se = n > 1 ? std::sqrt(std::max(0.0, (sum_sq - sum * sum / n) / (n - 1)) / n) : 0.0;
-    c.within[g] = mean_difference >= -se;
+    const MeanAndSe d = mean_and_se(differences);
+    if (d.count == 0) continue;
+    c.within[g] = d.mean >= -d.se;
     if (c.within[g] && (c.chosen < 0 || complexity[g] < complexity[c.chosen])) c.chosen = static_cast<int>(g);
   }
   return c;
 }
 
-HeldoutScores score_heldout(const Model& model, const std::vector<Sequence>& test, const InferOptions& options,
-                            bool predictive) {
+namespace {
+
+// sum of log scale_c over the observed entries of row t: what turns a log density of the
+// normalised data into one of the data in its own units.
+double observed_log_scale(const Model& model, const RowMatrix& values, long t) {
+  double sum = 0.0;
+  for (long c = 0; c < values.cols(); ++c) {
+    if (!std::isnan(values(t, c))) sum += std::log(model.normalization.scale(c));
+  }
+  return sum;
+}
+
+double observed_log_scale(const Model& model, const Sequence& sequence) {
+  double sum = 0.0;
+  for (long t = 0; t < sequence.values.rows(); ++t) sum += observed_log_scale(model, sequence.values, t);
+  return sum;
+}
+
+double observed_log_scale(const Model& model, const std::vector<Sequence>& sequences) {
+  double sum = 0.0;
+  for (const Sequence& s : sequences) sum += observed_log_scale(model, s);
+  return sum;
+}
+
+}  // namespace
+
+HeldoutScores score_heldout(const Model& model, const std::vector<Sequence>& test, const InferOptions& options) {
   const InferenceRun run = run_inference(model, test, PredictionProtocol::kSmoothed, options);
   const std::vector<RowMatrix> normalised = normalise_for_model(model, test);
   double elbo = 0.0, log_density = 0.0;
   long frames = 0, predicted = 0;
   for (size_t n = 0; n < test.size(); ++n) {
-    if (predictive) {
-      Eigen::VectorXd density;
-      predict_filtered(model, normalised[n], FilteredOptions(), nullptr, &density);
-      for (long t = 0; t < density.size(); ++t) {
-        if (std::isnan(density(t))) continue;
-        log_density += density(t);
-        for (long c = 0; c < test[n].values.cols(); ++c) {
-          if (!std::isnan(test[n].values(t, c))) log_density -= std::log(model.normalization.scale(c));
-        }
-        ++predicted;
-      }
+    // Into the data's units: the density of x is that of the normalised x over the scale.
+    Eigen::VectorXd density;
+    predict_filtered(model, normalised[n], FilteredOptions(), nullptr, &density);
+    for (long t = 0; t < density.size(); ++t) {
+      if (std::isnan(density(t))) continue;
+      log_density += density(t) - observed_log_scale(model, test[n].values, t);
+      ++predicted;
     }
     const VariationalParams& q = run.sequences[n].posterior;
-    elbo += evaluate_elbo(model.params, normalised[n], q, q.mean).elbo();
-    // Into the data's units: the density of x is that of the normalised x over the scale.
-    for (long t = 0; t < test[n].values.rows(); ++t) {
-      for (long c = 0; c < test[n].values.cols(); ++c) {
-        if (!std::isnan(test[n].values(t, c))) elbo -= std::log(model.normalization.scale(c));
-      }
-    }
+    elbo += evaluate_elbo(model.params, normalised[n], q, q.mean).elbo() - observed_log_scale(model, test[n]);
     frames += test[n].num_frames();
   }
   HeldoutScores out;
-  out.predictive_per_frame = predictive && predicted ? log_density / static_cast<double>(predicted) : std::nan("");
+  out.predictive_per_frame = predicted ? log_density / static_cast<double>(predicted) : std::nan("");
   out.elbo_per_frame = elbo / static_cast<double>(std::max<long>(frames, 1));
   out.nrmse_percent = run.prediction_error.nrmse_percent();
   return out;
@@ -180,18 +207,6 @@ std::string describe_setting(const ModelConfig& config) {
 
 namespace {
 
-double training_log_scale(const Model& model, const std::vector<Sequence>& train) {
-  double sum = 0.0;
-  for (const Sequence& s : train) {
-    for (long t = 0; t < s.values.rows(); ++t) {
-      for (long c = 0; c < s.values.cols(); ++c) {
-        if (!std::isnan(s.values(t, c))) sum += std::log(model.normalization.scale(c));
-      }
-    }
-  }
-  return sum;
-}
-
 ReplicateScore fit_and_score(const DataSplit& split, const ModelConfig& config, const SelectionOptions& options,
                              uint64_t seed) {
   const auto start = std::chrono::steady_clock::now();
@@ -209,7 +224,7 @@ ReplicateScore fit_and_score(const DataSplit& split, const ModelConfig& config, 
   r.score[static_cast<int>(Criterion::kHeldoutPredictive)] = held.predictive_per_frame;
   r.score[static_cast<int>(Criterion::kHeldoutElbo)] = held.elbo_per_frame;
   r.score[static_cast<int>(Criterion::kHeldoutNrmse)] = held.nrmse_percent;
-  r.train_elbo = fit.report.final_terms.elbo() - training_log_scale(fit.model, split.train);
+  r.train_elbo = fit.report.final_terms.elbo() - observed_log_scale(fit.model, split.train);
   const double frames = static_cast<double>(fit.model.training_frames);
   const long p = count_free_parameters(config, static_cast<int>(fit.model.columns.size()), options.fit.learn_initial_priors);
   r.score[static_cast<int>(Criterion::kBic)] = (-2.0 * r.train_elbo + p * std::log(frames)) / frames;
@@ -260,78 +275,54 @@ SelectionResult run_selection(const std::vector<DataSplit>& splits, const std::v
     summary.parameters = count_free_parameters(c, channels, options.fit.learn_initial_priors);
     result.settings.push_back(summary);
   }
-  // Every (setting, split, seed) is one independent job; the biggest models go first, so the
-  // last jobs to finish are short ones.
+  // Every (setting, split, seed) is one independent job, listed in that order; the biggest
+  // models run first, so the last jobs to finish are short ones.
   struct Job {
     int setting, split;
     uint64_t seed;
   };
   std::vector<Job> jobs;
+  std::vector<long> job_size;
   for (int g = 0; g < static_cast<int>(grid.size()); ++g) {
     for (int s = 0; s < static_cast<int>(splits.size()); ++s) {
-      for (int k = 0; k < std::max(options.seeds, 1); ++k) jobs.push_back({g, s, options.fit.seed + static_cast<uint64_t>(k)});
-    }
-  }
-  std::stable_sort(jobs.begin(), jobs.end(), [&](const Job& a, const Job& b) {
-    return result.settings[a.setting].parameters > result.settings[b.setting].parameters;
-  });
-  result.replicates.resize(jobs.size());
-  std::atomic<size_t> next{0};
-  std::mutex mutex;
-  std::exception_ptr error;
-  int done = 0;
-  auto worker = [&]() {
-    for (size_t j = next++; j < jobs.size(); j = next++) {
-      try {
-        ReplicateScore r = fit_and_score(splits[jobs[j].split], grid[jobs[j].setting], options, jobs[j].seed);
-        r.setting = jobs[j].setting;
-        r.split = jobs[j].split;
-        result.replicates[j] = r;
-        std::lock_guard<std::mutex> lock(mutex);
-        ++done;
-        if (options.on_fit) options.on_fit(done, static_cast<int>(jobs.size()));
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!error) error = std::current_exception();
-        next = jobs.size();  // stop handing out work
+      for (int k = 0; k < std::max(options.seeds, 1); ++k) {
+        jobs.push_back({g, s, options.fit.seed + static_cast<uint64_t>(k)});
+        job_size.push_back(result.settings[g].parameters);
       }
     }
-  };
-  const int workers = std::clamp(options.jobs, 1, static_cast<int>(jobs.size()));
-  std::vector<std::thread> pool;
-  for (int w = 1; w < workers; ++w) pool.emplace_back(worker);
-  worker();
-  for (std::thread& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
-  std::stable_sort(result.replicates.begin(), result.replicates.end(), [](const ReplicateScore& a, const ReplicateScore& b) {
-    return std::tie(a.setting, a.split, a.seed) < std::tie(b.setting, b.split, b.seed);
+  }
+  const std::vector<int> order = biggest_first(job_size);
+  result.replicates.resize(jobs.size());
+  std::mutex progress_mutex;
+  int done = 0;
+  parallel_for(static_cast<int>(jobs.size()), options.jobs, [&](int i) {
+    const Job& job = jobs[order[i]];
+    ReplicateScore r = fit_and_score(splits[job.split], grid[job.setting], options, job.seed);
+    r.setting = job.setting;
+    r.split = job.split;
+    result.replicates[order[i]] = r;  // in (setting, split, seed) order
+    std::lock_guard<std::mutex> lock(progress_mutex);
+    ++done;
+    if (options.on_fit) options.on_fit(done, static_cast<int>(jobs.size()));
   });
 
   std::vector<long> complexity;
   for (SettingSummary& summary : result.settings) complexity.push_back(summary.parameters);
   for (int i = 0; i < kNumCriteria; ++i) {
-    std::vector<double> means, ses;
-    for (int g = 0; g < static_cast<int>(grid.size()); ++g) {
-      double sum = 0.0, sum_sq = 0.0;
-      int n = 0;
-      for (const ReplicateScore& r : result.replicates) {
-        if (r.setting != g || !std::isfinite(r.score[i])) continue;
-        sum += r.score[i];
-        sum_sq += r.score[i] * r.score[i];
-        ++n;
-      }
-      SettingSummary& summary = result.settings[g];
-      summary.replicates = n;
-      summary.mean[i] = n ? sum / n : std::nan("");
-      const double variance = n > 1 ? std::max(0.0, (sum_sq - sum * sum / n) / (n - 1)) : 0.0;
-      summary.se[i] = n ? std::sqrt(variance / n) : std::nan("");
-      means.push_back(summary.mean[i]);
-      ses.push_back(summary.se[i]);
-    }
-    result.unpaired_choice[i] = one_standard_error_rule(means, ses, complexity, higher_is_better(static_cast<Criterion>(i)));
-    // Replicates are sorted by (setting, split, seed), the same order within every setting.
+    // Replicates are in (setting, split, seed) order, the same order within every setting.
     std::vector<std::vector<double>> paired(grid.size());
     for (const ReplicateScore& r : result.replicates) paired[r.setting].push_back(r.score[i]);
+    std::vector<double> means, ses;
+    for (int g = 0; g < static_cast<int>(grid.size()); ++g) {
+      const MeanAndSe m = mean_and_se(paired[g]);
+      SettingSummary& summary = result.settings[g];
+      summary.replicates = m.count;
+      summary.mean[i] = m.mean;
+      summary.se[i] = m.se;
+      means.push_back(m.mean);
+      ses.push_back(m.se);
+    }
+    result.unpaired_choice[i] = one_standard_error_rule(means, ses, complexity, higher_is_better(static_cast<Criterion>(i)));
     result.choice[i] = paired_one_standard_error_rule(paired, complexity, higher_is_better(static_cast<Criterion>(i)));
   }
   return result;

@@ -66,10 +66,9 @@ struct HeldoutScores {
   double elbo_per_frame = 0.0;
   double nrmse_percent = 0.0;
 };
-// Inference on the held-out sequences with the model fixed; the predictive score only when
-// `predictive` (it costs a filtered pass, one small inference per frame).
-HeldoutScores score_heldout(const Model& model, const std::vector<Sequence>& test, const InferOptions& options,
-                            bool predictive = true);
+// Inference on the held-out sequences with the model fixed (the predictive score costs a
+// filtered pass, one small inference per frame).
+HeldoutScores score_heldout(const Model& model, const std::vector<Sequence>& test, const InferOptions& options);
 
 struct SelectionOptions {
   FitOptions fit;        // seed: the first seed; num_threads: per fit

@@ -24,28 +24,42 @@ NormalizationMode parse_normalization_mode(const std::string& text) {
   throw InputError("--normalize: expected channel-mean, global, channel or none, got '" + text + "'");
 }
 
-Normalization Normalization::compute(const std::vector<const RowMatrix*>& data, NormalizationMode mode) {
+ChannelMoments ChannelMoments::of(const std::vector<const RowMatrix*>& data) {
   const long d = data.front()->cols();
-  Eigen::VectorXd sum = Eigen::VectorXd::Zero(d), sum_sq = Eigen::VectorXd::Zero(d), count = Eigen::VectorXd::Zero(d);
+  ChannelMoments m{Eigen::VectorXd::Zero(d), Eigen::VectorXd::Zero(d), Eigen::VectorXd::Zero(d)};
   for (const RowMatrix* x : data) {
     for (long t = 0; t < x->rows(); ++t) {
       for (long c = 0; c < d; ++c) {
         const double v = (*x)(t, c);
         if (std::isnan(v)) continue;
-        sum(c) += v;
-        sum_sq(c) += v * v;
-        count(c) += 1;
+        m.sum(c) += v;
+        m.sum_sq(c) += v * v;
+        m.count(c) += 1;
       }
     }
   }
+  return m;
+}
+
+Eigen::VectorXd ChannelMoments::mean() const { return sum.cwiseQuotient(count.cwiseMax(1.0)); }
+
+Eigen::VectorXd ChannelMoments::variance() const {
+  return (sum_sq.cwiseQuotient(count.cwiseMax(1.0)) - mean().cwiseAbs2()).cwiseMax(0.0);
+}
+
+Normalization Normalization::compute(const std::vector<const RowMatrix*>& data, NormalizationMode mode) {
+  const long d = data.front()->cols();
+  const ChannelMoments moments = ChannelMoments::of(data);
+  const Eigen::VectorXd& sum = moments.sum;
+  const Eigen::VectorXd& sum_sq = moments.sum_sq;
+  const Eigen::VectorXd& count = moments.count;
   Normalization n;
   n.offset = Eigen::VectorXd::Zero(d);
   n.scale = Eigen::VectorXd::Ones(d);
   if (mode == NormalizationMode::kNone) return n;
   const double total = count.sum();
-  const Eigen::VectorXd safe_count = count.cwiseMax(1.0);
-  const Eigen::VectorXd channel_mean = sum.cwiseQuotient(safe_count);
-  const Eigen::VectorXd channel_var = (sum_sq.cwiseQuotient(safe_count) - channel_mean.cwiseAbs2()).cwiseMax(0.0);
+  const Eigen::VectorXd channel_mean = moments.mean();
+  const Eigen::VectorXd channel_var = moments.variance();
   constexpr double kTinyScale = 1e-12;  // a constant channel keeps scale 1 rather than dividing by 0
   auto safe = [](double sd) { return sd > kTinyScale ? sd : 1.0; };
   switch (mode) {

@@ -21,6 +21,15 @@ enum class NormalizationMode {
 std::string to_string(NormalizationMode mode);
 NormalizationMode parse_normalization_mode(const std::string& text);
 
+// Per-channel sums over the observed (non-NaN) entries of a set of T x D matrices.
+struct ChannelMoments {
+  Eigen::VectorXd sum, sum_sq, count;  // D each
+
+  static ChannelMoments of(const std::vector<const RowMatrix*>& data);
+  Eigen::VectorXd mean() const;      // 0 for a channel with no observed entry
+  Eigen::VectorXd variance() const;  // population variance, clamped at 0
+};
+
 struct Normalization {
   Eigen::VectorXd offset;  // D: x_normalised = (x - offset) / scale
   Eigen::VectorXd scale;   // D, all > 0

@@ -100,20 +100,17 @@ FitResult fit_with_restarts(const std::vector<Sequence>& sequences, const ModelC
     if (r.elbos.back() > best_elbo) {
       best_elbo = r.elbos.back();
       r.best = i;
-      best_trajectory.clear();
-      for (const RoundRecord& record : fit.report.history) best_trajectory.push_back(record.terms.elbo_per_entry());
+      best_trajectory = trajectory;  // what on_round saw: the ELBO per entry of each recorded round
     }
   }
-  std::vector<RowMatrix> kept;
-  for (const VariationalParams& q : fits[r.best].posteriors) kept.push_back(q.state_prob);
+  auto state_probs = [](const FitResult& fit) {
+    std::vector<RowMatrix> out;
+    for (const VariationalParams& q : fit.posteriors) out.push_back(q.state_prob);
+    return out;
+  };
+  const std::vector<RowMatrix> kept = state_probs(fits[r.best]);
   for (size_t i = 0; i < fits.size(); ++i) {
-    if (r.screened_out[i]) {
-      r.state_agreement.push_back(std::nan(""));
-      continue;
-    }
-    std::vector<RowMatrix> other;
-    for (const VariationalParams& q : fits[i].posteriors) other.push_back(q.state_prob);
-    r.state_agreement.push_back(match_states(other, kept).agreement);
+    r.state_agreement.push_back(r.screened_out[i] ? std::nan("") : match_states(state_probs(fits[i]), kept).agreement);
   }
   return std::move(fits[r.best]);
 }

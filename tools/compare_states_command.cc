@@ -4,7 +4,6 @@
 // posteriors overlap (Hungarian assignment, solvers/state_matching.h).
 
 #include <cstdio>
-#include <filesystem>
 #include <map>
 #include <sstream>
 
@@ -12,7 +11,7 @@
 #include "datasets/errors.h"
 #include "datasets/output_folder.h"
 #include "plots/motion_inputs.h"
-#include "solvers/inference.h"
+#include "solvers/fit.h"
 #include "solvers/model_io.h"
 #include "solvers/state_matching.h"
 #include "tools/arguments.h"
@@ -39,12 +38,13 @@ LabelledPosteriors from_models(const Arguments& args) {
   LabelledPosteriors p;
   p.label_a = paths[0];
   p.label_b = paths[1];
-  const InferenceRun ra = run_inference(first, data.sequences, PredictionProtocol::kSmoothed, options);
-  const InferenceRun rb = run_inference(second, data.sequences, PredictionProtocol::kSmoothed, options);
+  // Only q(s) is compared: the posteriors alone, without the predictions infer also makes.
+  const std::vector<VariationalParams> qa = infer_posteriors(first, normalise_for_model(first, data.sequences), options);
+  const std::vector<VariationalParams> qb = infer_posteriors(second, normalise_for_model(second, data.sequences), options);
   for (size_t n = 0; n < data.sequences.size(); ++n) {
     p.names.push_back(data.sequences[n].name);
-    p.a.push_back(ra.sequences[n].posterior.state_prob);
-    p.b.push_back(rb.sequences[n].posterior.state_prob);
+    p.a.push_back(qa[n].state_prob);
+    p.b.push_back(qb[n].state_prob);
   }
   return p;
 }

@@ -1,10 +1,8 @@
 // switchdyn select: fits every setting of a grid of states, latent dimensions and lags on the
 // training part of each split, scores it on the held-out part, and recommends one setting.
 
-#include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <map>
 #include <thread>
 
 #include "datasets/errors.h"
@@ -18,6 +16,15 @@
 
 namespace switchdyn {
 namespace {
+
+// The criteria whose paired 1-SE rule recommends setting g.
+std::vector<std::string> criteria_recommending(const SelectionResult& result, int g) {
+  std::vector<std::string> names;
+  for (int i = 0; i < kNumCriteria; ++i) {
+    if (result.choice[i].chosen == g) names.push_back(to_string(static_cast<Criterion>(i)));
+  }
+  return names;
+}
 
 // "1..8", "2,5,10" or a mix ("1..3,6"), each value in [min, max], none twice.
 std::vector<int> parse_integer_list(const std::string& option, const std::string& text, int min, int max) {
@@ -75,9 +82,7 @@ void write_tables(const SelectionResult& result, const std::string& dir) {
             << s.parameters << "," << s.replicates;
     for (int i = 0; i < kNumCriteria; ++i) summary << "," << number(s.mean[i], "%.6g") << "," << number(s.se[i], "%.6g");
     std::string by;
-    for (int i = 0; i < kNumCriteria; ++i) {
-      if (result.choice[i].chosen == static_cast<int>(g)) by += (by.empty() ? "" : " ") + to_string(static_cast<Criterion>(i));
-    }
+    for (const std::string& name : criteria_recommending(result, static_cast<int>(g))) by += (by.empty() ? "" : " ") + name;
     summary << "," << by << "\n";
   }
   std::ofstream fits(dir + "/fits.csv");
@@ -149,7 +154,9 @@ int run_select(const std::vector<std::string>& args) {
   std::set<std::string> options = fit_tuning_options();
   options.insert({"--states", "--latent", "--lags", "--folds", "--holdout", "--seeds", "--seed", "--restarts", "--threads",
                   "--criterion", "--out", "--title"});
-  const Arguments a(args, with_data_options(options), with_data_flags({"--quiet"}));
+  std::set<std::string> flags = fit_tuning_flags();
+  flags.insert("--quiet");
+  const Arguments a(args, with_data_options(options), with_data_flags(flags));
   const std::string out = a.text("--out");
   const std::vector<int> states = parse_integer_list("--states", a.text_or("--states", "1..4"), 1, 64);
   const std::vector<int> latent = parse_integer_list("--latent", a.text_or("--latent", "2"), 1, 256);
@@ -212,9 +219,7 @@ int run_select(const std::vector<std::string>& args) {
   for (size_t g = 0; g < result.settings.size(); ++g) {
     const SettingSummary& s = result.settings[g];
     std::string marks;
-    for (int i = 0; i < kNumCriteria; ++i) {
-      if (result.choice[i].chosen == static_cast<int>(g)) marks += " <" + to_string(static_cast<Criterion>(i));
-    }
+    for (const std::string& name : criteria_recommending(result, static_cast<int>(g))) marks += " <" + name;
     auto cell = [&](int i) { return number(s.mean[i], "%.4f") + " +/- " + number(s.se[i], "%.3f"); };
     std::printf("%-26s %6ld %5d  %-20s %-20s %-20s %-20s%s\n", describe_setting(s.config).c_str(), s.parameters,
                 s.replicates, cell(0).c_str(), cell(1).c_str(), cell(2).c_str(), cell(3).c_str(), marks.c_str());

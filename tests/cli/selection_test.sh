@@ -31,6 +31,8 @@ check "holdout: one fit per setting" test "$(tail -n +2 sel_holdout/fits.csv | w
 check "select on sequences as folds" "$bin" select --data "$train" "$test_csv" --states 2 --folds 2 $quick --out sel_seq --quiet
 check "select --criterion nrmse" "$bin" select --data "$train" --states 1,2 --holdout 0.3 --criterion nrmse $quick --out sel_nrmse --quiet
 check "the nrmse recommendation is marked" grep -q "nrmse" sel_nrmse/selection.csv
+check "select takes the fit flags its usage names" "$bin" select --data "$train" --states 2 --holdout 0.3 \
+  --learn-initial-priors --sampled-reconstruction $quick --out sel_flags --quiet
 
 # fit --restarts and --init.
 check "fit --restarts 3" "$bin" fit --data "$train" --restarts 3 $quick --model r.sdm --quiet

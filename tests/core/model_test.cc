@@ -146,5 +146,33 @@ TEST(Fit, RejectsSequencesTooShortForTheLags) {
   EXPECT_THROW(fit_model({short_pendulum(10)}, config, quick_fit()), InputError);
 }
 
+// --learn-initial-priors moves the start-of-sequence priors under either strategy, and only
+// when asked (the joint strategy once dropped the option on the way to its problem).
+TEST(Fit, LearnsTheInitialPriorsOnlyWhenAskedUnderEitherStrategy) {
+  for (SolveStrategy strategy : {SolveStrategy::kAlternating, SolveStrategy::kJoint}) {
+    for (bool learn : {false, true}) {
+      FitOptions o = quick_fit();
+      o.max_rounds = o.min_rounds = 3;
+      o.strategy = strategy;
+      o.learn_initial_priors = learn;
+      FitOptions held = o;
+      held.max_rounds = held.min_rounds = 1;  // initial priors are set before round 1 and kept when held
+      const FitResult fit = fit_model({short_pendulum(60)}, ModelConfig(), o);
+      const FitResult reference = fit_model({short_pendulum(60)}, ModelConfig(), held);
+      double moved = 0.0;
+      for (size_t t = 0; t < fit.model.params.initial_latent.size(); ++t) {
+        for (size_t i = 0; i < fit.model.params.initial_latent[t].size(); ++i) {
+          moved += std::abs(fit.model.params.initial_latent[t][i] - reference.model.params.initial_latent[t][i]);
+        }
+      }
+      if (learn) {
+        EXPECT_GT(moved, 1e-6) << to_string(strategy);
+      } else {
+        EXPECT_EQ(moved, 0.0) << to_string(strategy);
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace switchdyn
