@@ -19,10 +19,12 @@
 
 namespace switchdyn {
 
-class RecurrentStateKlCost {
+// The cost written with Ceres' Jets: kept as the reference that RecurrentStateKlCost's
+// analytic Jacobians are tested against (tests/core/cost_gradient_test.cc).
+class RecurrentStateKlAutodiff {
  public:
-  RecurrentStateKlCost(int num_states, int latent_dim, const double* noise, const double* q, const double* weight,
-                       double kl_weight)
+  RecurrentStateKlAutodiff(int num_states, int latent_dim, const double* noise, const double* q, const double* weight,
+                           double kl_weight)
       : s_(num_states), k_(latent_dim), noise_(noise), q_(q), weight_(weight), kl_weight_(kl_weight) {}
 
   template <typename T>
@@ -48,14 +50,38 @@ class RecurrentStateKlCost {
 
   static ceres::CostFunction* Create(int num_states, int latent_dim, const double* noise, const double* q,
                                      const double* weight, double kl_weight) {
-    auto* cost = new ceres::DynamicAutoDiffCostFunction<RecurrentStateKlCost, kAutodiffStride>(
-        new RecurrentStateKlCost(num_states, latent_dim, noise, q, weight, kl_weight));
+    auto* cost = new ceres::DynamicAutoDiffCostFunction<RecurrentStateKlAutodiff, kAutodiffStride>(
+        new RecurrentStateKlAutodiff(num_states, latent_dim, noise, q, weight, kl_weight));
     cost->AddParameterBlock(latent_dim);
     cost->AddParameterBlock(latent_dim);
     cost->AddParameterBlock(num_states * latent_dim);
     cost->AddParameterBlock(num_states);
     cost->SetNumResiduals(1);
     return cost;
+  }
+
+ private:
+  int s_, k_;
+  const double* noise_;
+  const double* q_;
+  const double* weight_;
+  double kl_weight_;
+};
+
+// The same cost with analytic Jacobians (a quarter of the autodiff cost at S = K = 2; it is
+// evaluated for every frame and previous state in every variational iteration). With
+// g = d KL / d logits = Q softmax(logits) - q (Q = sum of q) and r = sqrt(2 w beta KL + floor):
+//   d r / d c = (w beta / r) g,  d r / d Phi_{rc} = (w beta / r) g_r z~_c,
+//   d r / d m = (w beta / r) Phi^T g,  d r / d ls = d r / d m * e^{ls} eps.
+class RecurrentStateKlCost : public ceres::CostFunction {
+ public:
+  RecurrentStateKlCost(int num_states, int latent_dim, const double* noise, const double* q, const double* weight,
+                       double kl_weight);
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+
+  static ceres::CostFunction* Create(int num_states, int latent_dim, const double* noise, const double* q,
+                                     const double* weight, double kl_weight) {
+    return new RecurrentStateKlCost(num_states, latent_dim, noise, q, weight, kl_weight);
   }
 
  private:

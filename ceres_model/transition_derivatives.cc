@@ -5,6 +5,8 @@
 namespace switchdyn {
 namespace {
 
+constexpr int kMaxLagsOnStack = 16;
+
 using RowMap = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
 
 RowMap square_at(const double* w, int offset, int k) { return RowMap(w + offset, k, k); }
@@ -45,11 +47,14 @@ void linear_transition(const TransitionLayout& layout, const double* w, const do
 
 // MaxK bounds K and the number of lags at compile time so that every temporary lives on the
 // stack (this runs once per frame, state and solver iteration); Eigen::Dynamic lifts the bound.
-template <int MaxK>
+// K fixes the latent dimension at compile time (Eigen::Dynamic: any K up to MaxK), for the
+// small K where Eigen's fixed-size products beat its dynamic-size loops.
+template <int K, int MaxK>
 void network_transition(const TransitionLayout& layout, const double* w, const double* const* lagged, bool want_inputs,
                         bool want_weights, TransitionDerivatives* out) {
-  using Vector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, MaxK, 1>;
-  using Matrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, MaxK, MaxK>;
+  using Vector = Eigen::Matrix<double, K, 1, 0, MaxK, 1>;
+  using Square = Eigen::Matrix<double, K, K, 0, MaxK, MaxK>;
+  using Matrix = Eigen::Matrix<double, K, Eigen::Dynamic, 0, MaxK, MaxK == Eigen::Dynamic ? Eigen::Dynamic : kMaxLagsOnStack>;
   const int k = layout.latent_dim(), lags = layout.num_lags();
   const bool gated = layout.type() == TransitionType::kGated;
   const double alpha = w[layout.hidden_slope()], alpha_head = w[layout.head_slope()];
@@ -65,7 +70,7 @@ void network_transition(const TransitionLayout& layout, const double* w, const d
     hidden_by_alpha += pre.col(j).cwiseMin(0.0);
   }
   const Vector mlp = square_at(w, layout.output(), k) * hidden + vector_at(w, layout.output() + k * k, k);
-  Matrix mean_by_hidden = square_at(w, layout.output(), k);  // d mean / d hidden
+  Square mean_by_hidden = square_at(w, layout.output(), k);  // d mean / d hidden
   Vector mean_by_mlp = Vector::Ones(k);                      // d mean_p / d mlp_p
   Vector linear, gate, mix_slope;
   if (gated) {
@@ -75,7 +80,7 @@ void network_transition(const TransitionLayout& layout, const double* w, const d
     gate = (1.0 / (1.0 + gate.array())).matrix();
     out->mean = ((1.0 - gate.array()) * linear.array() + gate.array() * mlp.array()).matrix();
     mix_slope = ((mlp - linear).array() * gate.array() * (1.0 - gate.array())).matrix();  // d mean / d gate logit
-    mean_by_hidden = gate.asDiagonal() * mean_by_hidden + mix_slope.asDiagonal() * Matrix(square_at(w, layout.gate(), k));
+    mean_by_hidden = gate.asDiagonal() * mean_by_hidden + mix_slope.asDiagonal() * Square(square_at(w, layout.gate(), k));
     mean_by_mlp = gate;
   } else {
     out->mean = mlp;
@@ -88,12 +93,12 @@ void network_transition(const TransitionLayout& layout, const double* w, const d
   clamp_log_sd(raw, &log_sd, &clamp_slope);
   out->log_sd = log_sd;
   // d log sd / d mean.
-  const Matrix log_sd_by_mean = clamp_slope.asDiagonal() * Matrix(square_at(w, layout.log_sd_head(), k)) * head_slope.asDiagonal();
+  const Square log_sd_by_mean = clamp_slope.asDiagonal() * Square(square_at(w, layout.log_sd_head(), k)) * head_slope.asDiagonal();
 
   if (want_inputs) {
     for (int j = 0; j < lags; ++j) {
-      Matrix d = mean_by_hidden * unit_slope.col(j).asDiagonal() * Matrix(square_at(w, layout.lag_hidden(j), k));
-      if (gated) d += (1.0 - gate.array()).matrix().asDiagonal() * Matrix(square_at(w, layout.linear(j), k));
+      Square d = mean_by_hidden * unit_slope.col(j).asDiagonal() * Square(square_at(w, layout.lag_hidden(j), k));
+      if (gated) d += (1.0 - gate.array()).matrix().asDiagonal() * Square(square_at(w, layout.linear(j), k));
       out->mean_by_input[j] = d;
       out->log_sd_by_input[j] = log_sd_by_mean * d;
     }
@@ -150,10 +155,14 @@ void transition_with_derivatives(const TransitionLayout& layout, const double* w
   constexpr int kStackBound = 16;
   if (layout.type() == TransitionType::kLinear) {
     linear_transition(layout, weights, lagged, want_inputs, want_weights, out);
-  } else if (k <= kStackBound && lags <= kStackBound) {
-    network_transition<kStackBound>(layout, weights, lagged, want_inputs, want_weights, out);
+  } else if (lags > kMaxLagsOnStack || k > kStackBound) {
+    network_transition<Eigen::Dynamic, Eigen::Dynamic>(layout, weights, lagged, want_inputs, want_weights, out);
+  } else if (k == 2) {
+    network_transition<2, 2>(layout, weights, lagged, want_inputs, want_weights, out);
+  } else if (k == 5) {
+    network_transition<5, 5>(layout, weights, lagged, want_inputs, want_weights, out);
   } else {
-    network_transition<Eigen::Dynamic>(layout, weights, lagged, want_inputs, want_weights, out);
+    network_transition<Eigen::Dynamic, kStackBound>(layout, weights, lagged, want_inputs, want_weights, out);
   }
 }
 

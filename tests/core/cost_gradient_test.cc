@@ -163,6 +163,23 @@ TEST(RecurrentStateKlCost, JacobianMatchesNumeric) {
   expect_gradients_match(*cost, blocks);
 }
 
+TEST(RecurrentStateKlCost, MatchesItsAutodiffReference) {
+  std::mt19937_64 rng(7);
+  for (const auto& [s, k] : {std::pair<int, int>{2, 2}, {4, 5}}) {
+    const std::vector<double> noise = random_vector(k, rng, 1.0);
+    std::vector<double> q(s, 0.0);
+    q[0] = 0.6;
+    q[s - 1] = 0.4;  // with S = 4, two states without mass (0 log 0 = 0)
+    const double weight = 0.3;
+    std::unique_ptr<ceres::CostFunction> analytic(RecurrentStateKlCost::Create(s, k, noise.data(), q.data(), &weight, 0.5));
+    std::unique_ptr<ceres::CostFunction> autodiff(
+        RecurrentStateKlAutodiff::Create(s, k, noise.data(), q.data(), &weight, 0.5));
+    std::vector<std::vector<double>> blocks = {random_vector(k, rng), random_vector(k, rng),
+                                               random_vector(s * k, rng, 1.5), random_vector(s, rng, 2.0)};
+    expect_same_evaluation(*analytic, *autodiff, blocks);
+  }
+}
+
 TEST(StateKlCost, JacobianMatchesNumeric) {
   std::mt19937_64 rng(6);
   const std::vector<double> q = {0.7, 0.3};
