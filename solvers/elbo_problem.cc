@@ -9,20 +9,15 @@
 #include "ceres_model/categorical_kl_cost.h"
 #include "ceres_model/gaussian_kl_cost.h"
 #include "ceres_model/reconstruction_cost.h"
+#include "ceres_model/stacked_cost.h"
 
 namespace switchdyn {
 
 namespace {
 
-struct Term {
-  ceres::CostFunction* cost;
-  std::vector<double*> blocks;
-  int state = -1;  // the state whose q_t(s) weighs the term (-1: none)
-};
-
 // q_t(s) * KL(q(z_t) || p(z_t | z~_{t-lags}, s)) for frame t >= max(lags), weighed by *weight
 // (q_t(s) itself, or a sampled frame's share of it).
-Term transition_term(GenerativeParams* params, const SequenceTerms& terms, int t, int state, const double* weight,
+CostTerm transition_term(GenerativeParams* params, const SequenceTerms& terms, int t, int state, const double* weight,
                      double kl_weight) {
   VariationalParams& q = *terms.posterior;
   std::vector<const double*> lag_noise;
@@ -33,20 +28,20 @@ Term transition_term(GenerativeParams* params, const SequenceTerms& terms, int t
     blocks.push_back(q.log_sd.row(t - lag).data());
   }
   blocks.push_back(params->transition[state].data());
-  return {new TransitionKlCost(params->layout(), lag_noise, weight, kl_weight), blocks, state};
+  return {new TransitionKlCost(params->layout(), lag_noise, weight, kl_weight), blocks};
 }
 
 // The Gaussian KL terms of frame t: the initial-latent prior for t < max(lags), else one
 // TransitionKlCost per state whose q_t(s) is at least min_state_weight.
-std::vector<Term> latent_kl_terms(GenerativeParams* params, const SequenceTerms& terms, int t, double kl_weight,
+std::vector<CostTerm> latent_kl_terms(GenerativeParams* params, const SequenceTerms& terms, int t, double kl_weight,
                                   double min_state_weight = 0.0) {
   const ModelConfig& config = params->config;
   VariationalParams& q = *terms.posterior;
   if (t < config.max_lag()) {
     return {{InitialLatentKlCost::Create(config.latent_dim, kl_weight),
-             {q.mean.row(t).data(), q.log_sd.row(t).data(), params->initial_latent[t].data()}, -1}};
+             {q.mean.row(t).data(), q.log_sd.row(t).data(), params->initial_latent[t].data()}}};
   }
-  std::vector<Term> out;
+  std::vector<CostTerm> out;
   for (int s = 0; s < config.num_states; ++s) {
     if (q.state_prob(t, s) < min_state_weight) continue;
     out.push_back(transition_term(params, terms, t, s, &q.state_prob(t, s), kl_weight));
@@ -55,21 +50,25 @@ std::vector<Term> latent_kl_terms(GenerativeParams* params, const SequenceTerms&
 }
 
 // q_{t-1}(from) * KL(q(s_t) || p(s_t | s_{t-1} = from, z~_{t-1})) for frame t >= 1, recurrent switching.
+CostTerm recurrent_state_kl_term(GenerativeParams* params, const SequenceTerms& terms, int t, int from,
+                                 const double* weight, double kl_weight) {
+  VariationalParams& q = *terms.posterior;
+  return {RecurrentStateKlCost::Create(params->config.num_states, params->config.latent_dim,
+                                       terms.noise->row(t - 1).data(), &q.state_prob(t, 0), weight, kl_weight),
+          {q.mean.row(t - 1).data(), q.log_sd.row(t - 1).data(), params->switch_weights[from].data(),
+           params->switch_bias[from].data()}};
+}
+
+void add_term(ceres::Problem* problem, const CostTerm& term) { problem->AddResidualBlock(term.cost, nullptr, term.blocks); }
+
 void add_recurrent_state_kl(ceres::Problem* problem, GenerativeParams* params, const SequenceTerms& terms, int t,
                             int from, const double* weight, double kl_weight) {
-  VariationalParams& q = *terms.posterior;
-  problem->AddResidualBlock(RecurrentStateKlCost::Create(params->config.num_states, params->config.latent_dim,
-                                                         terms.noise->row(t - 1).data(), &q.state_prob(t, 0), weight,
-                                                         kl_weight),
-                            nullptr, q.mean.row(t - 1).data(), q.log_sd.row(t - 1).data(),
-                            params->switch_weights[from].data(), params->switch_bias[from].data());
+  add_term(problem, recurrent_state_kl_term(params, terms, t, from, weight, kl_weight));
 }
 
 void add_latent_kl_terms(ceres::Problem* problem, GenerativeParams* params, const SequenceTerms& terms, int t,
                          double kl_weight) {
-  for (const Term& term : latent_kl_terms(params, terms, t, kl_weight)) {
-    problem->AddResidualBlock(term.cost, nullptr, term.blocks);
-  }
+  for (const CostTerm& term : latent_kl_terms(params, terms, t, kl_weight)) add_term(problem, term);
 }
 
 }  // namespace
@@ -225,15 +224,19 @@ void VariationalProblem::build() {
       const double* noise = options_.sampled_reconstruction ? terms.noise->row(t).data() : nullptr;
       problem_->AddResidualBlock(new FrameReconstructionCost(projections_, t, k, noise), nullptr, mean, log_sd);
     }
-    for (const Term& term : latent_kl_terms(params_, terms, t, options_.kl_weight, min_weight)) {
-      problem_->AddResidualBlock(term.cost, nullptr, term.blocks);
-    }
+    // A frame's per-state terms read the same latent blocks: one stacked residual block each
+    // (see StackedCost).
+    const std::vector<CostTerm> latent_terms = latent_kl_terms(params_, terms, t, options_.kl_weight, min_weight);
+    if (!latent_terms.empty()) add_term(problem_.get(), stack_terms(latent_terms));
     // Only the recurrent switch depends on z; the other categorical terms are constant here.
     if (s > 1 && t > 0 && config.switching == SwitchType::kRecurrent) {
+      std::vector<CostTerm> switch_terms;
       for (int from = 0; from < s; ++from) {
         if (q.state_prob(t - 1, from) < min_weight) continue;
-        add_recurrent_state_kl(problem_.get(), params_, terms, t, from, &q.state_prob(t - 1, from), options_.kl_weight);
+        switch_terms.push_back(
+            recurrent_state_kl_term(params_, terms, t, from, &q.state_prob(t - 1, from), options_.kl_weight));
       }
+      if (!switch_terms.empty()) add_term(problem_.get(), stack_terms(switch_terms));
     }
   }
   // Everything but this sequence's free frames is held.
@@ -332,8 +335,7 @@ bool GenerativeProblems::samples_frames() const {
 
 void GenerativeProblems::add_transition_term(ceres::Problem* problem, const FrameRef& frame, int state,
                                              const double* weight) {
-  const Term term = transition_term(params_, *frame.terms, frame.t, state, weight, options_.kl_weight);
-  problem->AddResidualBlock(term.cost, nullptr, term.blocks);
+  add_term(problem, transition_term(params_, *frame.terms, frame.t, state, weight, options_.kl_weight));
 }
 
 void GenerativeProblems::sample_transition_frames(std::mt19937_64* rng) {

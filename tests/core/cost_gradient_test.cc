@@ -3,12 +3,14 @@
 #include <ceres/cost_function.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <memory>
 #include <random>
 
 #include "ceres_model/categorical_kl_cost.h"
 #include "ceres_model/gaussian_kl_cost.h"
 #include "ceres_model/reconstruction_cost.h"
+#include "ceres_model/stacked_cost.h"
 
 namespace switchdyn {
 namespace {
@@ -186,6 +188,86 @@ TEST(StateKlCost, JacobianMatchesNumeric) {
   std::unique_ptr<ceres::CostFunction> cost(StateKlCost::Create(2, q.data(), nullptr, 1.0));
   std::vector<std::vector<double>> blocks = {random_vector(2, rng)};
   expect_gradients_match(*cost, blocks);
+}
+
+// Two per-state transition terms of one frame and a recurrent term of the frame before, stacked
+// as the variational problems stack them: every residual and Jacobian entry is the separate
+// terms', in the rows each owns (zero elsewhere), and a block whose Jacobian is not asked for
+// (a held weight block) is not written.
+TEST(StackedCost, EqualsItsPartsEvaluatedSeparately) {
+  std::mt19937_64 rng(8);
+  const int k = 2, s = 2;
+  const TransitionLayout layout(TransitionType::kGated, k, 2);
+  std::vector<double> m0 = random_vector(k, rng), l0 = random_vector(k, rng), m1 = random_vector(k, rng),
+                      l1 = random_vector(k, rng), m2 = random_vector(k, rng), l2 = random_vector(k, rng);
+  std::vector<double> w0 = random_vector(layout.size(), rng, 0.3), w1 = random_vector(layout.size(), rng, 0.3);
+  std::vector<double> phi = random_vector(s * k, rng), bias = random_vector(s, rng);
+  const std::vector<double> eps1 = random_vector(k, rng, 1.0), eps2 = random_vector(k, rng, 1.0);
+  const std::vector<double> q = {0.35, 0.65};
+  const double weight0 = q[0], weight1 = q[1], from_weight = 0.4;
+  auto parts = [&]() {
+    return std::vector<CostTerm>{
+        {new TransitionKlCost(layout, {eps1.data(), eps2.data()}, &weight0, 1.0),
+         {m0.data(), l0.data(), m1.data(), l1.data(), m2.data(), l2.data(), w0.data()}},
+        {new TransitionKlCost(layout, {eps1.data(), eps2.data()}, &weight1, 1.0),
+         {m0.data(), l0.data(), m1.data(), l1.data(), m2.data(), l2.data(), w1.data()}},
+        {RecurrentStateKlCost::Create(s, k, eps1.data(), q.data(), &from_weight, 1.0),
+         {m1.data(), l1.data(), phi.data(), bias.data()}}};
+  };
+  const CostTerm stacked = stack_terms(parts());
+  std::unique_ptr<ceres::CostFunction> owner(stacked.cost);
+  ASSERT_EQ(stacked.blocks.size(), 10u);  // six latent blocks, two weight blocks, phi, bias
+  ASSERT_EQ(stacked.cost->num_residuals(), 4 * k + 1);
+
+  const int rows = stacked.cost->num_residuals();
+  std::vector<std::vector<double>> jac(stacked.blocks.size());
+  std::vector<double*> jac_ptr(stacked.blocks.size(), nullptr);
+  for (size_t b = 0; b < stacked.blocks.size(); ++b) {
+    jac[b].assign(rows * stacked.cost->parameter_block_sizes()[b], -7.0);
+    if (stacked.blocks[b] != w1.data()) jac_ptr[b] = jac[b].data();  // w1 held
+  }
+  std::vector<double> residuals(rows);
+  std::vector<const double*> values(stacked.blocks.begin(), stacked.blocks.end());
+  ASSERT_TRUE(stacked.cost->Evaluate(values.data(), residuals.data(), jac_ptr.data()));
+
+  int row = 0;
+  for (const CostTerm& part : parts()) {
+    std::unique_ptr<ceres::CostFunction> cost(part.cost);
+    const int n = cost->num_residuals();
+    std::vector<std::vector<double>> part_jac;
+    std::vector<double*> part_ptr;
+    for (size_t j = 0; j < part.blocks.size(); ++j) part_jac.emplace_back(n * cost->parameter_block_sizes()[j]);
+    for (auto& j : part_jac) part_ptr.push_back(j.data());
+    std::vector<double> part_residuals(n);
+    std::vector<const double*> part_values(part.blocks.begin(), part.blocks.end());
+    ASSERT_TRUE(cost->Evaluate(part_values.data(), part_residuals.data(), part_ptr.data()));
+    for (int r = 0; r < n; ++r) EXPECT_DOUBLE_EQ(residuals[row + r], part_residuals[r]);
+    for (size_t b = 0; b < stacked.blocks.size(); ++b) {
+      if (!jac_ptr[b]) continue;
+      const int cols = stacked.cost->parameter_block_sizes()[b];
+      const auto found = std::find(part.blocks.begin(), part.blocks.end(), stacked.blocks[b]);
+      for (int r = 0; r < n; ++r) {
+        for (int c = 0; c < cols; ++c) {
+          const double expected = found == part.blocks.end() ? 0.0 : part_jac[found - part.blocks.begin()][r * cols + c];
+          EXPECT_DOUBLE_EQ(jac[b][(row + r) * cols + c], expected) << "block " << b << " row " << row + r;
+        }
+      }
+    }
+    row += n;
+  }
+  const auto held = std::find(stacked.blocks.begin(), stacked.blocks.end(), w1.data()) - stacked.blocks.begin();
+  for (double v : jac[held]) EXPECT_EQ(v, -7.0);
+}
+
+TEST(StackedCost, OneTermIsLeftAsItIs) {
+  std::mt19937_64 rng(9);
+  const std::vector<double> q = {0.7, 0.3};
+  std::vector<double> logits = random_vector(2, rng);
+  ceres::CostFunction* cost = StateKlCost::Create(2, q.data(), nullptr, 1.0);
+  const CostTerm term = stack_terms({{cost, {logits.data()}}});
+  std::unique_ptr<ceres::CostFunction> owner(term.cost);
+  EXPECT_EQ(term.cost, cost);
+  EXPECT_EQ(term.blocks, std::vector<double*>{logits.data()});
 }
 
 }  // namespace
