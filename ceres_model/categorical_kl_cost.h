@@ -19,13 +19,21 @@
 
 namespace switchdyn {
 
+// What a recurrent switching term reads besides its parameter blocks; q and weight are read at
+// every evaluation (the rounds rewrite them in place).
+struct RecurrentSwitchInputs {
+  int num_states, latent_dim;
+  const double* noise;   // eps_{t-1}, K values
+  const double* q;       // q_t, S values
+  const double* weight;  // q_{t-1}(s')
+  double kl_weight;
+};
+
 // The cost written with Ceres' Jets: kept as the reference that RecurrentStateKlCost's
 // analytic Jacobians are tested against (tests/core/cost_gradient_test.cc).
 class RecurrentStateKlAutodiff {
  public:
-  RecurrentStateKlAutodiff(int num_states, int latent_dim, const double* noise, const double* q, const double* weight,
-                           double kl_weight)
-      : s_(num_states), k_(latent_dim), noise_(noise), q_(q), weight_(weight), kl_weight_(kl_weight) {}
+  explicit RecurrentStateKlAutodiff(const RecurrentSwitchInputs& in) : in_(in) {}
 
   template <typename T>
   bool operator()(T const* const* p, T* residual) const {
@@ -35,23 +43,24 @@ class RecurrentStateKlAutodiff {
     const T* log_sd = p[1];
     const T* phi = p[2];
     const T* bias = p[3];
-    std::vector<T> z(k_), logits(s_);
-    for (int i = 0; i < k_; ++i) z[i] = mean[i] + exp(log_sd[i]) * noise_[i];
-    for (int r = 0; r < s_; ++r) {
+    const int s = in_.num_states, k = in_.latent_dim;
+    std::vector<T> z(k), logits(s);
+    for (int i = 0; i < k; ++i) z[i] = mean[i] + exp(log_sd[i]) * in_.noise[i];
+    for (int r = 0; r < s; ++r) {
       T sum = bias[r];
-      for (int c = 0; c < k_; ++c) sum += phi[r * k_ + c] * z[c];
+      for (int c = 0; c < k; ++c) sum += phi[r * k + c] * z[c];
       logits[r] = sum;
     }
-    T kl = categorical_kl(s_, q_, logits.data());
+    T kl = categorical_kl(s, in_.q, logits.data());
     if (kl < T(0)) kl = T(0);
-    residual[0] = sqrt(T(2.0 * *weight_ * kl_weight_) * kl + T(kCategoricalResidualFloor));
+    residual[0] = sqrt(T(2.0 * *in_.weight * in_.kl_weight) * kl + T(kCategoricalResidualFloor));
     return true;
   }
 
   static ceres::CostFunction* Create(int num_states, int latent_dim, const double* noise, const double* q,
                                      const double* weight, double kl_weight) {
     auto* cost = new ceres::DynamicAutoDiffCostFunction<RecurrentStateKlAutodiff, kAutodiffStride>(
-        new RecurrentStateKlAutodiff(num_states, latent_dim, noise, q, weight, kl_weight));
+        new RecurrentStateKlAutodiff({num_states, latent_dim, noise, q, weight, kl_weight}));
     cost->AddParameterBlock(latent_dim);
     cost->AddParameterBlock(latent_dim);
     cost->AddParameterBlock(num_states * latent_dim);
@@ -61,11 +70,7 @@ class RecurrentStateKlAutodiff {
   }
 
  private:
-  int s_, k_;
-  const double* noise_;
-  const double* q_;
-  const double* weight_;
-  double kl_weight_;
+  RecurrentSwitchInputs in_;
 };
 
 // The same cost with analytic Jacobians (a quarter of the autodiff cost at S = K = 2; it is
@@ -75,21 +80,16 @@ class RecurrentStateKlAutodiff {
 //   d r / d m = (w beta / r) Phi^T g,  d r / d ls = d r / d m * e^{ls} eps.
 class RecurrentStateKlCost : public ceres::CostFunction {
  public:
-  RecurrentStateKlCost(int num_states, int latent_dim, const double* noise, const double* q, const double* weight,
-                       double kl_weight);
+  explicit RecurrentStateKlCost(const RecurrentSwitchInputs& in);
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
 
   static ceres::CostFunction* Create(int num_states, int latent_dim, const double* noise, const double* q,
                                      const double* weight, double kl_weight) {
-    return new RecurrentStateKlCost(num_states, latent_dim, noise, q, weight, kl_weight);
+    return new RecurrentStateKlCost({num_states, latent_dim, noise, q, weight, kl_weight});
   }
 
  private:
-  int s_, k_;
-  const double* noise_;
-  const double* q_;
-  const double* weight_;
-  double kl_weight_;
+  RecurrentSwitchInputs in_;
 };
 
 class StateKlCost {
