@@ -15,6 +15,7 @@
 #include "solvers/elbo_problem.h"
 #include "solvers/initialize.h"
 #include "solvers/parallel.h"
+#include "solvers/predict.h"
 #include "solvers/state_posterior.h"
 
 #ifndef SWITCHDYN_VERSION
@@ -615,6 +616,7 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
     };
   }
   result.report = run_rounds(pointers(data), ranges, settings, &rng, &model.params, &result.posteriors);
+  model.carry_sd = carried_residual_sd(model.params, pointers(data), result.posteriors);
   return result;
 }
 

@@ -24,6 +24,7 @@ struct SequenceInference {
   ErrorSums carry_prediction_error;   // residual-carry, same rows
   ErrorSums reconstruction_error;  // all rows
   ErrorSums persistence_error;     // x^_t = x_{t-1}, same rows as prediction_error
+  CalibrationSums prediction_calibration;  // of the chosen predictor's sd, same rows
   ErrorSums imputation_error;      // reconstruction on entries hidden by --hide (score_imputation)
   ErrorSums corrected_imputation_error;  // the same, corrected by interpolated residuals
 };
@@ -34,6 +35,7 @@ struct InferenceRun {
   std::vector<SequenceInference> sequences;
   ErrorSums prediction_error, latent_prediction_error, carry_prediction_error, reconstruction_error, persistence_error,
       imputation_error, corrected_imputation_error;
+  CalibrationSums prediction_calibration;
   bool scored_imputation = false;
   double seconds = 0.0;
 };

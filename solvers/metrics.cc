@@ -34,6 +34,32 @@ ErrorSums error_sums(const RowMatrix& truth, const RowMatrix& estimate, int firs
   return sums;
 }
 
+CalibrationSums& CalibrationSums::operator+=(const CalibrationSums& other) {
+  count += other.count;
+  within_95 += other.within_95;
+  squared_z += other.squared_z;
+  return *this;
+}
+
+double CalibrationSums::coverage_95() const { return count ? static_cast<double>(within_95) / count : std::nan(""); }
+
+double CalibrationSums::z_rms() const { return count ? std::sqrt(squared_z / count) : std::nan(""); }
+
+CalibrationSums calibration_sums(const RowMatrix& truth, const RowMatrix& mean, const RowMatrix& sd, int first_row) {
+  CalibrationSums sums;
+  for (long t = first_row; t < truth.rows(); ++t) {
+    for (long c = 0; c < truth.cols(); ++c) {
+      const double x = truth(t, c), m = mean(t, c), s = sd(t, c);
+      if (std::isnan(x) || !std::isfinite(m) || !(s > 0) || !std::isfinite(s)) continue;
+      const double z = (x - m) / s;
+      sums.within_95 += std::abs(z) <= 1.96;
+      sums.squared_z += z * z;
+      ++sums.count;
+    }
+  }
+  return sums;
+}
+
 RowMatrix persistence_forecast(const RowMatrix& truth) {
   RowMatrix out = RowMatrix::Constant(truth.rows(), truth.cols(), std::nan(""));
   for (long c = 0; c < truth.cols(); ++c) {

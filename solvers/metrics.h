@@ -23,6 +23,21 @@ struct ErrorSums {
 // Over rows [first_row, T) where the truth is observed and the estimate finite.
 ErrorSums error_sums(const RowMatrix& truth, const RowMatrix& estimate, int first_row = 0);
 
+// Calibration of a predictive sd, over rows [first_row, T) where the truth is observed and the
+// prediction finite: the share of entries within mean +- 1.96 sd (0.95 if the sd is right for
+// Gaussian errors) and the root mean square of the standardised error (x - mean) / sd (1).
+struct CalibrationSums {
+  long count = 0;
+  long within_95 = 0;
+  double squared_z = 0.0;
+
+  CalibrationSums& operator+=(const CalibrationSums& other);
+  double coverage_95() const;
+  double z_rms() const;
+};
+
+CalibrationSums calibration_sums(const RowMatrix& truth, const RowMatrix& mean, const RowMatrix& sd, int first_row);
+
 // Persistence baseline x^_t = x_{t-1} (the last observed value of the channel), rows >= first_row.
 RowMatrix persistence_forecast(const RowMatrix& truth);
 

@@ -20,6 +20,11 @@ struct Model {
   std::string library_version;
   long training_frames = 0;
   double frame_rate = 0.0;             // of the training data after preprocessing; 0 = unknown
+  // Per-channel sd (normalised units) of the emission residual's change from frame to frame on
+  // the training posteriors (carried_residual_sd): the residual-carry predictor's own error
+  // beyond the latent one. Empty in models of format version 1: their predictions then report
+  // the latent predictor's sd.
+  Eigen::VectorXd carry_sd;
 
   const ModelConfig& config() const { return params.config; }
 };

@@ -105,6 +105,7 @@ std::string serialize_model(const Model& model) {
   write_vector(out, "normalization_offset", model.normalization.offset);
   write_vector(out, "normalization_scale", model.normalization.scale);
   out << "obs_sd " << format_double(p.obs_sd) << '\n';
+  if (model.carry_sd.size() > 0) write_vector(out, "carry_sd", model.carry_sd);
   for (int g = 0; g < p.num_groups(); ++g) write_block(out, "emission", g, p.emission[g]);
   for (int s = 0; s < c.num_states; ++s) write_block(out, "transition_weights", s, p.transition[s]);
   for (int s = 0; s < c.num_states; ++s) write_block(out, "switch_weights", s, p.switch_weights[s]);
@@ -215,12 +216,14 @@ Model deserialize_model(const std::string& text, const std::string& source) {
     else if (key == "switch_bias") assign(w, line, p.switch_bias);
     else if (key == "initial_state_logits") assign(w, line, initial_state);
     else if (key == "initial_latent") assign(w, line, p.initial_latent);
-    else if (key == "normalization_offset" || key == "normalization_scale") {
+    else if (key == "normalization_offset" || key == "normalization_scale" || (key == "carry_sd" && version >= 2)) {
       const long size = reader.integer(w[1], line);
       if (size != channels || static_cast<long>(w.size()) != 2 + size) reader.fail(line, key + " should hold " + std::to_string(channels) + " values");
       const auto values = reader.numbers(w, 2, line);
-      (key == "normalization_offset" ? model.normalization.offset : model.normalization.scale) =
-          Eigen::Map<const Eigen::VectorXd>(values.data(), size);
+      Eigen::VectorXd& target = key == "normalization_offset" ? model.normalization.offset
+                                : key == "normalization_scale" ? model.normalization.scale
+                                                               : model.carry_sd;
+      target = Eigen::Map<const Eigen::VectorXd>(values.data(), size);
     } else {
       reader.fail(line, "unknown field '" + key + "'");
     }
@@ -234,6 +237,8 @@ Model deserialize_model(const std::string& text, const std::string& source) {
     if (seen[key] != count) reader.fail(0, "expected " + std::to_string(count) + " '" + key + "' lines, found " + std::to_string(seen[key]));
   }
   if (!(p.obs_sd > 0) || (model.normalization.scale.array() <= 0).any()) reader.fail(0, "obs_sd and normalization_scale must be positive");
+  if (seen["carry_sd"] > 1) reader.fail(0, "expected at most one 'carry_sd' line, found " + std::to_string(seen["carry_sd"]));
+  if (!(model.carry_sd.array() >= 0).all()) reader.fail(0, "carry_sd must be non-negative");
   return model;
 }
 

@@ -9,7 +9,7 @@
 
 namespace switchdyn {
 
-constexpr int kModelFormatVersion = 1;
+constexpr int kModelFormatVersion = 2;  // 2: carry_sd
 
 std::string serialize_model(const Model& model);
 Model deserialize_model(const std::string& text, const std::string& source_name);

@@ -65,7 +65,7 @@ namespace {
 
 // Mean and sd of the predictive mixture for frame t, from posterior means of frames < t.
 void predict_frame(const GenerativeParams& params, const VariationalParams& q, int t, const Eigen::MatrixXd& w,
-                   const Eigen::VectorXd& b, double* mean_out, double* sd_out) {
+                   const Eigen::VectorXd& b, Prediction* out) {
   const ModelConfig& c = params.config;
   const int k = c.latent_dim, d = params.num_channels;
   std::vector<const double*> lagged;
@@ -83,8 +83,10 @@ void predict_frame(const GenerativeParams& params, const VariationalParams& q, i
   }
   const double obs_var = params.obs_sd * params.obs_sd;
   for (int i = 0; i < d; ++i) {
-    mean_out[i] = mean(i);
-    sd_out[i] = std::sqrt(std::max(second(i) - mean(i) * mean(i), 0.0) + obs_var);
+    const double latent_var = std::max(second(i) - mean(i) * mean(i), 0.0);
+    out->mean(t, i) = mean(i);
+    out->latent_variance(t, i) = latent_var;
+    out->sd(t, i) = std::sqrt(latent_var + obs_var);
   }
 }
 
@@ -139,12 +141,45 @@ double predictive_log_density(const GenerativeParams& params, const VariationalP
 
 Prediction predict_one_step(const GenerativeParams& params, const VariationalParams& q) {
   Prediction out = reconstruct(params, q);
+  out.latent_variance = RowMatrix::Zero(out.mean.rows(), out.mean.cols());
   const Eigen::MatrixXd w = params.emission_matrix();
   const Eigen::VectorXd b = params.emission_bias();
-  for (int t = params.config.max_lag(); t < q.num_frames(); ++t) {
-    predict_frame(params, q, t, w, b, out.mean.row(t).data(), out.sd.row(t).data());
-  }
+  for (int t = params.config.max_lag(); t < q.num_frames(); ++t) predict_frame(params, q, t, w, b, &out);
   return out;
+}
+
+Eigen::VectorXd carried_residual_sd(const GenerativeParams& params, const std::vector<const RowMatrix*>& data,
+                                    const std::vector<VariationalParams>& posteriors) {
+  const int d = params.num_channels;
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(d);
+  Eigen::VectorXi count = Eigen::VectorXi::Zero(d);
+  for (size_t n = 0; n < data.size(); ++n) {
+    const RowMatrix& x = *data[n];
+    const RowMatrix recon = reconstruct(params, posteriors[n]).mean;
+    Eigen::VectorXd last = Eigen::VectorXd::Constant(d, std::nan(""));
+    for (long t = 0; t < x.rows(); ++t) {
+      for (int c = 0; c < d; ++c) {
+        if (std::isnan(x(t, c))) continue;
+        const double residual = x(t, c) - recon(t, c);
+        if (!std::isnan(last(c))) {
+          sum(c) += (residual - last(c)) * (residual - last(c));
+          ++count(c);
+        }
+        last(c) = residual;
+      }
+    }
+  }
+  Eigen::VectorXd sd(d);
+  for (int c = 0; c < d; ++c) sd(c) = count(c) > 0 ? std::sqrt(sum(c) / count(c)) : params.obs_sd;
+  return sd;
+}
+
+RowMatrix carried_prediction_sd(const Prediction& prediction, const Eigen::VectorXd& carry_sd, int first_row) {
+  RowMatrix sd = prediction.sd;
+  for (long t = first_row; t < sd.rows(); ++t) {
+    sd.row(t) = (prediction.latent_variance.row(t).array() + carry_sd.transpose().array().square()).sqrt();
+  }
+  return sd;
 }
 
 InferOptions FilteredOptions::quick_infer_options() {
@@ -166,13 +201,14 @@ Prediction predict_filtered(const Model& model, const RowMatrix& x, const Filter
   VariationalParams q = initial_posterior(params, x, /*causal=*/true);
   refine_posterior_range(model, x, 0, lag, options.infer, &q);
   Prediction out = reconstruct(params, q);
+  out.latent_variance = RowMatrix::Zero(out.mean.rows(), out.mean.cols());
   const Eigen::MatrixXd w = params.emission_matrix();
   const Eigen::VectorXd b = params.emission_bias();
   if (filtered_reconstruction) *filtered_reconstruction = out.mean;
   if (log_density) log_density->setConstant(frames, std::nan(""));
   for (int t = lag; t < frames; ++t) {
     if (t > lag) refine_posterior_range(model, x, std::max(0, t - window), t, options.infer, &q);
-    predict_frame(params, q, t, w, b, out.mean.row(t).data(), out.sd.row(t).data());
+    predict_frame(params, q, t, w, b, &out);
     if (log_density) (*log_density)(t) = predictive_log_density(params, q, t, x.row(t).data());
     if (filtered_reconstruction) filtered_reconstruction->row(t - 1) = q.mean.row(t - 1) * w.transpose() + b.transpose();
   }

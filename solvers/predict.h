@@ -32,6 +32,10 @@ PredictionProtocol parse_prediction_protocol(const std::string& text);
 struct Prediction {
   RowMatrix mean;  // T x D
   RowMatrix sd;    // T x D
+  // T x D, one-step predictions only: the latent part of the predictive variance (the
+  // mixture's W diag(sd_s^2) W^T and the spread of its state means), without observation
+  // noise; 0 in rows < max lag. What residual-carry's sd is built from.
+  RowMatrix latent_variance;
 };
 
 // Posterior-mean reconstruction W m_t + b and its sd sqrt(W v_t W^T + obs_sd^2) per channel.
@@ -63,6 +67,17 @@ double predictive_log_density(const GenerativeParams& params, const VariationalP
 // null) predictive_log_density of every row t >= max(lags) under that inference (NaN before).
 Prediction predict_filtered(const Model& model, const RowMatrix& normalised, const FilteredOptions& options,
                             RowMatrix* filtered_reconstruction = nullptr, Eigen::VectorXd* log_density = nullptr);
+
+// Per-channel sd of the change of the emission residual r_t = x_t - (W m_t + b) since the
+// channel's last observed frame: the error that residual-carry adds to the predicted latent
+// change, measured on a fit's own posteriors (normalised units). A channel never observed twice
+// gets the observation sd.
+Eigen::VectorXd carried_residual_sd(const GenerativeParams& params, const std::vector<const RowMatrix*>& data,
+                                    const std::vector<VariationalParams>& posteriors);
+
+// Residual-carry's predictive sd, sqrt(latent_variance + carry_sd^2) per channel in rows >=
+// first_row (the other rows keep prediction.sd).
+RowMatrix carried_prediction_sd(const Prediction& prediction, const Eigen::VectorXd& carry_sd, int first_row);
 
 // kResidualCarry from a kLatent prediction: adds to row t >= first_row the last residual
 // data - reconstruction observed before t, channel by channel (0 before any).

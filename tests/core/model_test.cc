@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <random>
 
@@ -14,6 +15,7 @@
 #include "solvers/fit.h"
 #include "solvers/inference.h"
 #include "solvers/initialize.h"
+#include "solvers/metrics.h"
 #include "solvers/model_io.h"
 #include "solvers/predict.h"
 
@@ -122,10 +124,84 @@ TEST(ModelFile, CorruptedTruncatedAndFutureFilesAreRejectedClearly) {
   EXPECT_NE(message(corrupted).find("checksum mismatch"), std::string::npos) << message(corrupted);
   EXPECT_NE(message(text.substr(0, text.size() / 2)).find("truncated"), std::string::npos);
   std::string future = text;
-  future.replace(future.find("switchdyn-model 1"), 17, "switchdyn-model 9");
+  future.replace(future.find("switchdyn-model 2"), 17, "switchdyn-model 9");
   EXPECT_NE(message(future).find("newer"), std::string::npos) << message(future);
   EXPECT_NE(message("hello\n").find("not a switchdyn model"), std::string::npos);
   EXPECT_NE(message("").find("empty"), std::string::npos);
+}
+
+// FNV-1a 64 over the text before the checksum line, as model files end (written here again so
+// that the test can make a version-1 file).
+std::string with_checksum(const std::string& body) {
+  uint64_t hash = 1469598103934665603ULL;
+  for (unsigned char c : body) hash = (hash ^ c) * 1099511628211ULL;
+  char line[64];
+  std::snprintf(line, sizeof line, "checksum %016llx\n", static_cast<unsigned long long>(hash));
+  return body + line;
+}
+
+// A fit records residual-carry's own sd; files of format version 1 (before it) still load,
+// and their residual-carry predictions report the latent predictor's sd as they did.
+TEST(ModelFile, CarrySdIsSavedAndVersionOneFilesWithoutItStillLoad) {
+  const FitResult fit = fit_model({short_pendulum(60)}, ModelConfig(), quick_fit());
+  ASSERT_EQ(fit.model.carry_sd.size(), 2);
+  EXPECT_TRUE((fit.model.carry_sd.array() > 0).all());
+  const std::string text = serialize_model(fit.model);
+  EXPECT_EQ(deserialize_model(text, "m.sdm").carry_sd, fit.model.carry_sd);
+
+  std::string v1 = text.substr(0, text.rfind("checksum "));
+  v1.replace(v1.find("switchdyn-model 2"), 17, "switchdyn-model 1");
+  const size_t at = v1.find("carry_sd ");
+  v1.erase(at, v1.find('\n', at) + 1 - at);
+  const Model old = deserialize_model(with_checksum(v1), "old.sdm");
+  EXPECT_EQ(old.carry_sd.size(), 0);
+  const Sequence test = short_pendulum(50, 9);
+  const InferenceRun carry = run_inference(old, {test}, PredictionProtocol::kSmoothed, InferOptions());
+  const InferenceRun latent =
+      run_inference(old, {test}, PredictionProtocol::kSmoothed, InferOptions(), Predictor::kLatent);
+  EXPECT_EQ(carry.sequences[0].prediction.sd, latent.sequences[0].prediction.sd);
+  const InferenceRun now = run_inference(fit.model, {test}, PredictionProtocol::kSmoothed, InferOptions());
+  EXPECT_NE(now.sequences[0].prediction.sd, carry.sequences[0].prediction.sd);
+
+  // A version-1 file may not carry the field, nor a file a malformed one.
+  std::string misplaced = text.substr(0, text.rfind("checksum "));
+  misplaced.replace(misplaced.find("switchdyn-model 2"), 17, "switchdyn-model 1");
+  EXPECT_THROW(deserialize_model(with_checksum(misplaced), "m.sdm"), InputError);
+  std::string short_field = text.substr(0, text.rfind("checksum "));
+  short_field.replace(short_field.find("carry_sd 2 "), 11, "carry_sd 1 ");
+  EXPECT_THROW(deserialize_model(with_checksum(short_field), "m.sdm"), InputError);
+}
+
+// carried_residual_sd: with W = 0 and b = 0 the residual is the data itself, so the result
+// is the rms of each channel's change since its last observed frame.
+TEST(Prediction, CarriedResidualSdIsTheRmsChangeOfTheResidualSinceTheLastObservation) {
+  ModelConfig config;
+  config.num_states = 1;
+  config.latent_dim = 1;
+  config.lags = {1};
+  GenerativeParams params = GenerativeParams::zeros(config, 2);
+  params.obs_sd = 0.5;
+  const double nan = std::nan("");
+  RowMatrix x(4, 2);
+  x << 0, 1, 1, nan, 3, 2, 6, 2;  // channel 1: changes 1 (across the gap) and 0
+  VariationalParams q{RowMatrix::Zero(4, 1), RowMatrix::Zero(4, 1), RowMatrix::Ones(4, 1)};
+  const Eigen::VectorXd sd = carried_residual_sd(params, {&x}, {q});
+  EXPECT_NEAR(sd(0), std::sqrt((1.0 + 4.0 + 9.0) / 3.0), 1e-12);
+  EXPECT_NEAR(sd(1), std::sqrt(0.5), 1e-12);
+  RowMatrix once = RowMatrix::Constant(4, 2, nan);
+  once(2, 1) = 1.0;
+  EXPECT_NEAR(carried_residual_sd(params, {&once}, {q})(1), 0.5, 1e-12) << "never observed twice: the observation sd";
+}
+
+TEST(Metrics, CalibrationCountsTheEntriesInsideTheBandAndTheStandardisedError) {
+  RowMatrix truth(3, 2), mean = RowMatrix::Zero(3, 2), sd = RowMatrix::Ones(3, 2);
+  truth << 9, 9, 1, -3, 0.5, std::nan("");
+  sd(2, 0) = 0.25;  // z = 2: outside
+  const CalibrationSums c = calibration_sums(truth, mean, sd, 1);  // row 0 not scored
+  EXPECT_EQ(c.count, 3);
+  EXPECT_EQ(c.within_95, 1);
+  EXPECT_NEAR(c.z_rms(), std::sqrt((1.0 + 9.0 + 4.0) / 3.0), 1e-12);
+  EXPECT_TRUE(std::isnan(CalibrationSums().coverage_95()));
 }
 
 TEST(Inference, RejectsDataWhoseChannelsDoNotMatchTheModel) {

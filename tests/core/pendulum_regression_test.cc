@@ -61,6 +61,24 @@ TEST_F(PendulumRegression, ResidualCarryPredictorIsAtLeastAsAccurate) {
   EXPECT_LE(carry[4], 3.0);
 }
 
+// The default predictor's sd is calibrated on the test half: about 95% of the entries inside
+// +-1.96 sd and standardised errors of about unit size, for both predictors. (Before
+// residual-carry had its own sd it reported the latent predictor's, about 4x too wide here:
+// z_rms 0.26, every entry inside.)
+TEST_F(PendulumRegression, PredictiveSdIsCalibratedOnTheTestHalf) {
+  const Sequence train = read_csv_sequence(kPendulum + "/train.csv");
+  const Sequence test = read_csv_sequence(kPendulum + "/test.csv");
+  const FitResult fit = fit_model({train}, ModelConfig(), FitOptions());
+  for (Predictor predictor : {Predictor::kResidualCarry, Predictor::kLatent}) {
+    const CalibrationSums c =
+        run_inference(fit.model, {test}, PredictionProtocol::kSmoothed, InferOptions(), predictor).prediction_calibration;
+    EXPECT_EQ(c.count, 2 * (103 - 2));
+    EXPECT_GE(c.coverage_95(), 0.85) << to_string(predictor);
+    EXPECT_GE(c.z_rms(), 0.5) << to_string(predictor);
+    EXPECT_LE(c.z_rms(), 1.5) << to_string(predictor);
+  }
+}
+
 TEST_F(PendulumRegression, FilteredProtocolStaysClose) {
   const std::vector<double> filtered = test_nrmse_over_seeds({1, 2}, PredictionProtocol::kFiltered);
   EXPECT_LE(filtered[2], 3.0);
