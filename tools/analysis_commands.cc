@@ -180,6 +180,7 @@ int run_forecast(const std::vector<std::string>& args) {
   StagedFolder staged(out, "--out");
   const int lag = model.config().max_lag();
   ErrorSums model_error, persistence_error;
+  CalibrationSums calibration;
   for (const Sequence& full : data.sequences) {
     Sequence context = full;
     if (holdout > 0) {
@@ -203,8 +204,9 @@ int run_forecast(const std::vector<std::string>& args) {
     }
     const std::string folder = sequence_folder(staged.path(), full.name);
     const RowMatrix forecast_mean = model.normalization.invert(mean);
+    const RowMatrix forecast_sd = model.normalization.invert_sd(f.sd);
     write_csv(folder + "/forecast.csv", model.columns, forecast_mean);
-    write_csv(folder + "/forecast_sd.csv", model.columns, model.normalization.invert_sd(f.sd));
+    write_csv(folder + "/forecast_sd.csv", model.columns, forecast_sd);
     if (holdout > 0) {
       const RowMatrix truth = full.values.bottomRows(holdout).topRows(std::min(steps, holdout));
       RowMatrix persistence(truth.rows(), truth.cols());
@@ -212,16 +214,21 @@ int run_forecast(const std::vector<std::string>& args) {
       for (long t = 0; t < truth.rows(); ++t) persistence.row(t) = filled.row(filled.rows() - 1);
       model_error += error_sums(truth, forecast_mean.topRows(truth.rows()));
       persistence_error += error_sums(truth, persistence);
+      calibration += calibration_sums(truth, forecast_mean.topRows(truth.rows()), forecast_sd.topRows(truth.rows()), 0);
     }
   }
   std::printf("forecast %d steps ahead of %zu sequences (%d sampled paths) to %s\n", steps, data.sequences.size(), samples,
               out.c_str());
   if (holdout > 0) {
-    std::printf("held-out last %d frames: forecast NRMSE %.3f%%, persistence (last frame held) %.3f%%\n", holdout,
-                model_error.nrmse_percent(), persistence_error.nrmse_percent());
+    std::printf("held-out last %d frames: forecast NRMSE %.3f%%, persistence (last frame held) %.3f%%; "
+                "%.1f%% of the entries within +-1.96 sd, rms standardised error %.2f\n",
+                holdout, model_error.nrmse_percent(), persistence_error.nrmse_percent(), 100.0 * calibration.coverage_95(),
+                calibration.z_rms());
     std::ostringstream json;
     json << "{\"holdout\": " << holdout << ", \"steps\": " << steps << ", \"forecast_nrmse\": " << model_error.nrmse_percent()
-         << ", \"persistence_nrmse\": " << persistence_error.nrmse_percent() << "}\n";
+         << ", \"persistence_nrmse\": " << persistence_error.nrmse_percent()
+         << ", \"forecast_coverage_95\": " << calibration.coverage_95() << ", \"forecast_z_rms\": " << calibration.z_rms()
+         << "}\n";
     write_file_atomically((fs::path(staged.path()) / "metrics.json").string(), json.str());
   }
   staged.commit();
