@@ -248,6 +248,7 @@ int run_impute(const std::vector<std::string>& args) {
   StagedFolder staged(out, "--out");  // before the inference: an unwritable --out fails at once
   const ModelAndData m = load_and_infer(a);
   ErrorSums posterior_mean_error, residual_error, linear_error, spline_error;
+  CalibrationSums calibration;  // of imputed_sd on the hidden entries
   long filled_total = 0;
   for (size_t n = 0; n < m.posteriors.size(); ++n) {
     const Sequence& s = m.data.sequences[n];
@@ -270,6 +271,7 @@ int run_impute(const std::vector<std::string>& args) {
       residual_error += error_sums(truth, impute_missing(s.values, mean, Imputer::kResidualInterpolation));
       linear_error += error_sums(truth, fill_linear(s.values));
       spline_error += error_sums(truth, fill_cubic_spline(s.values));
+      calibration += calibration_sums(truth, imputed, imputed_sd, 0);
       write_hidden_entries(folder + "/hidden.csv", m.data.originals[n], mask);
     }
   }
@@ -282,7 +284,9 @@ int run_impute(const std::vector<std::string>& args) {
         {"posterior_mean", &posterior_mean_error},
         {"linear_interpolation", &linear_error},
         {"cubic_spline", &spline_error}};
-    std::printf("hidden entries (%ld), RMSE in the data's units (NRMSE %%):\n", chosen.count);
+    std::printf("hidden entries (%ld), RMSE in the data's units (NRMSE %%); imputed_sd: %.1f%% of them within +-1.96 sd, "
+                "rms standardised error %.2f\n",
+                chosen.count, 100.0 * calibration.coverage_95(), calibration.z_rms());
     for (const auto& [name, error] : methods) {
       std::printf("  %-24s %12.6g  (%.4g%%)%s\n", name.c_str(), error->rmse(), error->nrmse_percent(),
                   error == &chosen ? "  <- imputed.csv" : "");
@@ -293,7 +297,7 @@ int run_impute(const std::vector<std::string>& args) {
     for (const auto& [name, error] : methods) json << ", \"" << name << "\": " << error->rmse();
     json << "}, \"nrmse\": {\"model\": " << chosen.nrmse_percent();
     for (const auto& [name, error] : methods) json << ", \"" << name << "\": " << error->nrmse_percent();
-    json << "}}\n";
+    json << "}, \"sd_coverage_95\": " << calibration.coverage_95() << ", \"sd_z_rms\": " << calibration.z_rms() << "}\n";
     write_file_atomically((fs::path(staged.path()) / "metrics.json").string(), json.str());
   }
   staged.commit();

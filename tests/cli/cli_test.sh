@@ -44,6 +44,7 @@ check "filtered named in metrics" grep -q '"protocol": "filtered"' "$work/outf/m
 check "impute (default imputer)" "$bin" impute --model "$work/m.sdm" --data "$test_csv" --out "$work/imp" \
   --hide 0.15 --hide-gap-frames 2,6 --hide-seed 3
 check "impute names the default imputer" grep -q '"imputer": "residual-interpolation"' "$work/imp/metrics.json"
+check "impute scores imputed_sd on the hidden entries" grep -q '"sd_coverage_95": [0-9.]*, "sd_z_rms": [0-9.]*}' "$work/imp/metrics.json"
 rmse_of() { grep -o "\"$2\": [0-9.e+-]*" "$1" | head -1 | awk '{print $2}'; }
 check "imputed.csv is the residual-interpolation fill" \
   test "$(rmse_of "$work/imp/metrics.json" model)" = "$(rmse_of "$work/imp/metrics.json" residual_interpolation)"
