@@ -95,6 +95,34 @@ RowMatrix fill_with_residual_interpolation(const RowMatrix& data, const RowMatri
   return (data.array().isNaN()).select(reconstruction + filled, data);
 }
 
+RowMatrix residual_interpolation_sd(const RowMatrix& data, const RowMatrix& reconstruction_sd,
+                                    const Eigen::VectorXd& carry_sd) {
+  RowMatrix sd = RowMatrix::Zero(data.rows(), data.cols());
+  const long frames = data.rows();
+  for (long c = 0; c < data.cols(); ++c) {
+    std::vector<long> observed;
+    for (long t = 0; t < frames; ++t) {
+      if (!std::isnan(data(t, c))) observed.push_back(t);
+    }
+    const double step_var = carry_sd(c) * carry_sd(c);
+    size_t next = 0;  // first observed frame after t
+    for (long t = 0; t < frames; ++t) {
+      while (next < observed.size() && observed[next] <= t) ++next;
+      if (!std::isnan(data(t, c))) continue;
+      double bridge = 0.0;
+      const bool before = next > 0, after = next < observed.size();
+      if (before && after) {
+        const double a = static_cast<double>(t - observed[next - 1]), b = static_cast<double>(observed[next] - t);
+        bridge = step_var * a * b / (a + b);
+      } else if (before || after) {
+        bridge = step_var * static_cast<double>(before ? t - observed[next - 1] : observed[next] - t);
+      }
+      sd(t, c) = std::sqrt(reconstruction_sd(t, c) * reconstruction_sd(t, c) + bridge);
+    }
+  }
+  return sd;
+}
+
 RowMatrix impute_missing(const RowMatrix& data, const RowMatrix& reconstruction, Imputer imputer) {
   if (imputer == Imputer::kResidualInterpolation) return fill_with_residual_interpolation(data, reconstruction);
   return (data.array().isNaN()).select(reconstruction, data);

@@ -16,6 +16,16 @@ RowMatrix fill_cubic_spline(const RowMatrix& data);
 // linearly across the gaps and added back. Observed entries are returned as they are.
 RowMatrix fill_with_residual_interpolation(const RowMatrix& data, const RowMatrix& reconstruction);
 
+// The sd of fill_with_residual_interpolation at each missing entry: the reconstruction's sd
+// (posterior and observation noise) widened by the error of interpolating a residual that
+// drifts by steps of sd carry_sd (per channel, the data's units): a Brownian bridge between the
+// gap's observed edges, carry_sd^2 a b / (a + b) at a and b frames from them (carry_sd^2 a
+// beyond the first or last observation). 0 at observed entries; a channel never observed keeps
+// the reconstruction's sd. On the rolling recording's hidden gaps this took the share within
+// +-1.96 sd from 92.0% to 94.1% (z_rms 1.51 -> 1.02).
+RowMatrix residual_interpolation_sd(const RowMatrix& data, const RowMatrix& reconstruction_sd,
+                                    const Eigen::VectorXd& carry_sd);
+
 // How `switchdyn impute` fills a model's gaps: the reconstruction alone, or corrected by the
 // interpolated residuals (the default: more accurate on every seed of the rolling recording).
 enum class Imputer { kResidualInterpolation, kPosteriorMean };

@@ -256,10 +256,15 @@ int run_impute(const std::vector<std::string>& args) {
     const RowMatrix mean = m.model.normalization.invert(recon.mean);
     const RowMatrix sd = m.model.normalization.invert_sd(recon.sd);
     const RowMatrix imputed = impute_missing(s.values, mean, imputer);
-    // The sd is the posterior's under either imputer: the residual correction has no model of
-    // its own uncertainty.
+    // The posterior mean's sd is the reconstruction's; residual interpolation's adds the
+    // interpolated residual's error, from the residual's frame-to-frame drift the fit measured
+    // (models of format version 1 have none: the reconstruction's sd then).
     const auto missing = s.values.array().isNaN();
-    const RowMatrix imputed_sd = missing.select(sd, RowMatrix::Zero(sd.rows(), sd.cols()));
+    const bool bridge = imputer == Imputer::kResidualInterpolation && m.model.carry_sd.size() == sd.cols();
+    const RowMatrix imputed_sd =
+        bridge ? residual_interpolation_sd(s.values, sd,
+                                           m.model.normalization.invert_sd(m.model.carry_sd.transpose()).row(0).transpose())
+               : RowMatrix(missing.select(sd, RowMatrix::Zero(sd.rows(), sd.cols())));
     filled_total += missing.count();
     const std::string folder = sequence_folder(staged.path(), s.name);
     write_csv(folder + "/imputed.csv", s.columns, imputed);

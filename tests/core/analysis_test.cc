@@ -74,6 +74,25 @@ TEST(GapFilling, ResidualInterpolationRestoresWhatTheReconstructionMisses) {
   EXPECT_EQ(fill_with_residual_interpolation(never, reconstruction), reconstruction);
 }
 
+// The bridge: variance carry^2 a b / (a + b) inside a gap (a, b frames to its edges),
+// carry^2 a beyond the last observation, on top of the reconstruction's variance; 0 where
+// observed; a channel never observed keeps the reconstruction's sd.
+TEST(GapFilling, ResidualInterpolationSdIsABrownianBridgeOnTopOfTheReconstructionSd) {
+  const double nan = std::nan("");
+  RowMatrix data(6, 2);
+  data << 1, nan, nan, nan, nan, nan, nan, nan, 5, nan, nan, nan;
+  const RowMatrix recon_sd = RowMatrix::Constant(6, 2, 0.5);
+  Eigen::VectorXd carry(2);
+  carry << 2.0, 3.0;
+  const RowMatrix sd = residual_interpolation_sd(data, recon_sd, carry);
+  EXPECT_EQ(sd(0, 0), 0.0);
+  EXPECT_EQ(sd(4, 0), 0.0);
+  const double bridge[] = {0.0, 3.0 / 4, 1.0, 3.0 / 4};  // frames 1-3 between 0 and 4
+  for (int t = 1; t <= 3; ++t) EXPECT_NEAR(sd(t, 0), std::sqrt(0.25 + 4.0 * bridge[t]), 1e-12) << t;
+  EXPECT_NEAR(sd(5, 0), std::sqrt(0.25 + 4.0 * 1), 1e-12) << "one frame past the last observation";
+  for (int t = 0; t < 6; ++t) EXPECT_EQ(sd(t, 1), 0.5) << "never observed: the reconstruction's sd";
+}
+
 TEST(Segments, AgreeWithPerFrameStatesAndMinDurationRemovesFlickers) {
   const std::vector<int> states = {0, 0, 0, 1, 0, 0, 2, 2, 2, 2, 1, 1, 1, 1, 0};
   RowMatrix prob = RowMatrix::Constant(static_cast<long>(states.size()), 3, 0.1);
