@@ -146,4 +146,19 @@ Forecast forecast_from(const GenerativeParams& params, const RowMatrix& context,
   return f;
 }
 
+void carry_forecast_residual(const Eigen::RowVectorXd& last_frame, const Eigen::RowVectorXd& last_reconstruction,
+                             const Eigen::VectorXd& carry_sd, Forecast* forecast) {
+  RowMatrix& mean = forecast->mean;
+  RowMatrix& sd = forecast->sd;
+  const bool drift = carry_sd.size() == mean.cols();
+  for (long c = 0; c < mean.cols(); ++c) {
+    if (std::isnan(last_frame(c))) continue;
+    mean.col(c).array() += last_frame(c) - last_reconstruction(c);
+    if (!drift) continue;
+    for (long h = 0; h < sd.rows(); ++h) {
+      sd(h, c) = std::sqrt(sd(h, c) * sd(h, c) + static_cast<double>(h + 1) * carry_sd(c) * carry_sd(c));
+    }
+  }
+}
+
 }  // namespace switchdyn

@@ -43,4 +43,11 @@ struct Forecast {
 Forecast forecast_from(const GenerativeParams& params, const RowMatrix& context, const Eigen::VectorXd& last_state_prob,
                        int steps, int samples, uint64_t seed);
 
+// Residual carry for a forecast (normalised units): each channel observed in the last context
+// frame keeps its residual there, last_frame - last_reconstruction, added to every step, and
+// that residual drifts as the fit measured: variance (h + 1) carry_sd^2 added at step h (a
+// random walk of steps carry_sd; an empty carry_sd, from a version-1 model, adds none).
+void carry_forecast_residual(const Eigen::RowVectorXd& last_frame, const Eigen::RowVectorXd& last_reconstruction,
+                             const Eigen::VectorXd& carry_sd, Forecast* forecast);
+
 }  // namespace switchdyn

@@ -194,16 +194,13 @@ int run_forecast(const std::vector<std::string>& args) {
     const std::vector<RowMatrix> x = normalise_for_model(model, {context});
     const VariationalParams q = infer_posteriors(model, x, infer_options(a)).front();
     const int frames = q.num_frames();
-    const Forecast f = forecast_from(model.params, q.mean.bottomRows(lag), q.state_prob.row(frames - 1).transpose(), steps,
-                                     samples, static_cast<uint64_t>(a.integer_or("--seed", 0, 0, 1L << 62)));
-    // Residual carry: what the emission does not represent at the last frame stays.
-    RowMatrix mean = f.mean;
-    const RowMatrix last_recon = latents_to_frames(model.params, q.mean.bottomRows(1));
-    for (long c = 0; c < mean.cols(); ++c) {
-      if (!std::isnan(x[0](frames - 1, c))) mean.col(c).array() += x[0](frames - 1, c) - last_recon(0, c);
-    }
+    Forecast f = forecast_from(model.params, q.mean.bottomRows(lag), q.state_prob.row(frames - 1).transpose(), steps,
+                               samples, static_cast<uint64_t>(a.integer_or("--seed", 0, 0, 1L << 62)));
+    // Residual carry: what the emission does not represent at the last frame stays (and drifts).
+    carry_forecast_residual(x[0].row(frames - 1), latents_to_frames(model.params, q.mean.bottomRows(1)).row(0),
+                            model.carry_sd, &f);
     const std::string folder = sequence_folder(staged.path(), full.name);
-    const RowMatrix forecast_mean = model.normalization.invert(mean);
+    const RowMatrix forecast_mean = model.normalization.invert(f.mean);
     const RowMatrix forecast_sd = model.normalization.invert_sd(f.sd);
     write_csv(folder + "/forecast.csv", model.columns, forecast_mean);
     write_csv(folder + "/forecast_sd.csv", model.columns, forecast_sd);

@@ -93,6 +93,31 @@ TEST(GapFilling, ResidualInterpolationSdIsABrownianBridgeOnTopOfTheReconstructio
   for (int t = 0; t < 6; ++t) EXPECT_EQ(sd(t, 1), 0.5) << "never observed: the reconstruction's sd";
 }
 
+// A forecast keeps the last frame's residual on the channels observed there, and that
+// residual's drift widens the sd as a random walk: variance (h + 1) carry^2 at step h.
+TEST(Forecasting, CarriedResidualShiftsTheMeanAndItsDriftWidensTheSd) {
+  Forecast f;
+  f.mean = RowMatrix::Zero(3, 2);
+  f.sd = RowMatrix::Constant(3, 2, 0.5);
+  Eigen::RowVectorXd last(2), recon(2);
+  last << 1.0, std::nan("");
+  recon << 0.25, 0.0;
+  Eigen::VectorXd carry(2);
+  carry << 0.2, 0.2;
+  Forecast drifting = f;
+  carry_forecast_residual(last, recon, carry, &drifting);
+  for (int h = 0; h < 3; ++h) {
+    EXPECT_DOUBLE_EQ(drifting.mean(h, 0), 0.75);
+    EXPECT_NEAR(drifting.sd(h, 0), std::sqrt(0.25 + (h + 1) * 0.04), 1e-12) << h;
+    EXPECT_EQ(drifting.mean(h, 1), 0.0) << "not observed in the last frame: nothing carried";
+    EXPECT_EQ(drifting.sd(h, 1), 0.5);
+  }
+  Forecast old_model = f;
+  carry_forecast_residual(last, recon, Eigen::VectorXd(), &old_model);
+  EXPECT_DOUBLE_EQ(old_model.mean(2, 0), 0.75);
+  EXPECT_EQ(old_model.sd(2, 0), 0.5) << "no carry_sd: the sampled paths' sd as it was";
+}
+
 TEST(Segments, AgreeWithPerFrameStatesAndMinDurationRemovesFlickers) {
   const std::vector<int> states = {0, 0, 0, 1, 0, 0, 2, 2, 2, 2, 1, 1, 1, 1, 0};
   RowMatrix prob = RowMatrix::Constant(static_cast<long>(states.size()), 3, 0.1);
