@@ -65,6 +65,10 @@ void print_inference_summary(const InferenceRun& run) {
               run.seconds);
   std::printf("prediction NRMSE%% by predictor: residual-carry %.3f, latent (paper: W z^ + b) %.3f\n",
               run.carry_prediction_error.nrmse_percent(), run.latent_prediction_error.nrmse_percent());
+  std::printf("prediction sd (%s): %.1f%% of the entries within +-1.96 sd (95%% if calibrated), rms standardised "
+              "error %.2f (1)\n",
+              to_string(run.predictor).c_str(), 100.0 * run.prediction_calibration.coverage_95(),
+              run.prediction_calibration.z_rms());
 }
 
 }  // namespace
