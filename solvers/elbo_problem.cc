@@ -61,9 +61,16 @@ CostTerm recurrent_state_kl_term(GenerativeParams* params, const SequenceTerms& 
 
 void add_term(ceres::Problem* problem, const CostTerm& term) { problem->AddResidualBlock(term.cost, nullptr, term.blocks); }
 
-void add_recurrent_state_kl(ceres::Problem* problem, GenerativeParams* params, const SequenceTerms& terms, int t,
-                            int from, const double* weight, double kl_weight) {
-  add_term(problem, recurrent_state_kl_term(params, terms, t, from, weight, kl_weight));
+// q_{t-1}(from) * KL(q(s_t) || p(s_t | s_{t-1} = from, ...)) for frame t >= 1 under either
+// switching: recurrent on z~_{t-1}, or the plain Markov logits (switch_bias) alone.
+CostTerm switch_kl_term(GenerativeParams* params, const SequenceTerms& terms, int t, int from, double kl_weight) {
+  VariationalParams& q = *terms.posterior;
+  const double* weight = &q.state_prob(t - 1, from);
+  if (params->config.switching == SwitchType::kRecurrent) {
+    return recurrent_state_kl_term(params, terms, t, from, weight, kl_weight);
+  }
+  return {StateKlCost::Create(params->config.num_states, &q.state_prob(t, 0), weight, kl_weight),
+          {params->switch_bias[from].data()}};
 }
 
 void add_latent_kl_terms(ceres::Problem* problem, GenerativeParams* params, const SequenceTerms& terms, int t,
@@ -147,15 +154,7 @@ void ElboProblem::add_state_kl(const SequenceTerms& terms, int t) {
                                params_->initial_state_logits.data());
     return;
   }
-  for (int from = 0; from < s; ++from) {
-    const double* weight = &q.state_prob(t - 1, from);
-    if (config.switching == SwitchType::kRecurrent) {
-      add_recurrent_state_kl(problem_.get(), params_, terms, t, from, weight, options_.kl_weight);
-    } else {
-      problem_->AddResidualBlock(StateKlCost::Create(s, &q.state_prob(t, 0), weight, options_.kl_weight), nullptr,
-                                 params_->switch_bias[from].data());
-    }
-  }
+  for (int from = 0; from < s; ++from) add_term(problem_.get(), switch_kl_term(params_, terms, t, from, options_.kl_weight));
 }
 
 void ElboProblem::set_constant(const std::vector<double*>& blocks, bool constant) {
@@ -285,15 +284,8 @@ GenerativeProblems::GenerativeProblems(GenerativeParams* params, const std::vect
   for (int from = 0; s > 1 && from < s; ++from) {
     ceres::Problem* problem = add_problem();
     for (const SequenceTerms& terms : sequences) {
-      VariationalParams& q = *terms.posterior;
       for (int t = std::max(terms.first_free, 1); t < frames_end(terms); ++t) {
-        const double* weight = &q.state_prob(t - 1, from);
-        if (config.switching == SwitchType::kRecurrent) {
-          add_recurrent_state_kl(problem, params_, terms, t, from, weight, options_.kl_weight);
-        } else {
-          problem->AddResidualBlock(StateKlCost::Create(s, &q.state_prob(t, 0), weight, options_.kl_weight), nullptr,
-                                    params_->switch_bias[from].data());
-        }
+        add_term(problem, switch_kl_term(params_, terms, t, from, options_.kl_weight));
       }
       hold_variational(problem, terms);
     }

@@ -15,6 +15,7 @@
 #include "solvers/segment.h"
 #include "tools/arguments.h"
 #include "tools/data_options.h"
+#include "tools/fit_arguments.h"
 
 namespace switchdyn {
 namespace fs = std::filesystem;
@@ -27,13 +28,6 @@ std::set<std::string> valued(std::set<std::string> own) {
 }
 
 std::set<std::string> flags(std::set<std::string> own) { return with_data_flags(std::move(own)); }
-
-InferOptions infer_options(const Arguments& a) {
-  InferOptions o;
-  o.seed = static_cast<uint64_t>(a.integer_or("--seed", 0, 0, 1L << 62));
-  o.num_threads = static_cast<int>(a.integer_or("--threads", 1, 1, 256));
-  return o;
-}
 
 // Model, data at the model's frame rate, and the data's posteriors.
 struct ModelAndData {
@@ -49,7 +43,7 @@ ModelAndData load_and_infer(const Arguments& a) {
   m.data = load_data(a, m.model.frame_rate);
   require_distinct_names(m.data);
   m.normalised = normalise_for_model(m.model, m.data.sequences);
-  m.posteriors = infer_posteriors(m.model, m.normalised, infer_options(a));
+  m.posteriors = infer_posteriors(m.model, m.normalised, infer_options_from(a));
   return m;
 }
 
@@ -192,7 +186,7 @@ int run_forecast(const std::vector<std::string>& args) {
       context.values = full.values.topRows(full.num_frames() - holdout);
     }
     const std::vector<RowMatrix> x = normalise_for_model(model, {context});
-    const VariationalParams q = infer_posteriors(model, x, infer_options(a)).front();
+    const VariationalParams q = infer_posteriors(model, x, infer_options_from(a)).front();
     const int frames = q.num_frames();
     Forecast f = forecast_from(model.params, q.mean.bottomRows(lag), q.state_prob.row(frames - 1).transpose(), steps,
                                samples, static_cast<uint64_t>(a.integer_or("--seed", 0, 0, 1L << 62)));
@@ -259,8 +253,7 @@ int run_impute(const std::vector<std::string>& args) {
     const auto missing = s.values.array().isNaN();
     const bool bridge = imputer == Imputer::kResidualInterpolation && m.model.carry_sd.size() == sd.cols();
     const RowMatrix imputed_sd =
-        bridge ? residual_interpolation_sd(s.values, sd,
-                                           m.model.normalization.invert_sd(m.model.carry_sd.transpose()).row(0).transpose())
+        bridge ? residual_interpolation_sd(s.values, sd, m.model.carry_sd.cwiseProduct(m.model.normalization.scale))
                : RowMatrix(missing.select(sd, RowMatrix::Zero(sd.rows(), sd.cols())));
     filled_total += missing.count();
     const std::string folder = sequence_folder(staged.path(), s.name);

@@ -45,13 +45,6 @@ extern "C" void request_stop(int signal) {
   std::signal(signal, SIG_DFL);  // a second one stops at once
 }
 
-InferOptions infer_options_from(const Arguments& a) {
-  InferOptions o;
-  o.seed = static_cast<uint64_t>(a.integer_or("--seed", 0, 0, 1L << 62));
-  o.num_threads = static_cast<int>(a.integer_or("--threads", 1, 1, 256));
-  return o;
-}
-
 void print_inference_summary(const InferenceRun& run) {
   std::printf("%-24s %8s %18s %18s %18s\n", "sequence", "frames", "prediction NRMSE%", "recon NRMSE%", "persistence NRMSE%");
   for (const auto& s : run.sequences) {

@@ -53,4 +53,11 @@ FitOptions fit_options_from(const Arguments& a) {
   return o;
 }
 
+InferOptions infer_options_from(const Arguments& a) {
+  InferOptions o;
+  o.seed = static_cast<uint64_t>(a.integer_or("--seed", 0, 0, 1L << 62));
+  o.num_threads = static_cast<int>(a.integer_or("--threads", 1, 1, 256));
+  return o;
+}
+
 }  // namespace switchdyn

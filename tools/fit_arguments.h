@@ -20,4 +20,7 @@ ModelConfig model_config_from(const Arguments& a);
 // The tuning options above, --seed and --threads.
 FitOptions fit_options_from(const Arguments& a);
 
+// --seed and --threads of the commands that infer on a fitted model (infer, segment, forecast, ...).
+InferOptions infer_options_from(const Arguments& a);
+
 }  // namespace switchdyn
