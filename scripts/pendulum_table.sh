@@ -24,6 +24,7 @@ echo "| model | median | range | fit + infer (mean wall) |"
 echo "|---|---|---|---|"
 row "gated (default), lags {1,2}, paper's predictor" latent smoothed --lags 1,2
 row "gated, lags {1,2}, residual-carry predictor" residual-carry smoothed --lags 1,2
+row "gated, lags {1,2}, corrected predictor (infer's default)" corrected smoothed --lags 1,2
 row "gated, lags {1,2}, filtered protocol" latent filtered --lags 1,2
 row "Table 1 network (mlp), lags {1,2}" latent smoothed --transition mlp --lags 1,2
 row "linear switching dynamics (rSLDS-like), lags {1,2}" latent smoothed --transition linear --lags 1,2

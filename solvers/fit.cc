@@ -617,6 +617,7 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
   }
   result.report = run_rounds(pointers(data), ranges, settings, &rng, &model.params, &result.posteriors);
   model.carry_sd = carried_residual_sd(model.params, pointers(data), result.posteriors);
+  model.error_autocorrelation = carried_error_autocorrelation(model.params, pointers(data), result.posteriors);
   return result;
 }
 

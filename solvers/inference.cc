@@ -39,28 +39,37 @@ InferenceRun run_inference(const Model& model, const std::vector<Sequence>& sequ
       normalised_prediction = predict_filtered(model, data[n], filtered, &reconstruction_before);
     }
     const RowMatrix latent = norm.invert(normalised_prediction.mean);
-    const RowMatrix carried = norm.invert(carry_residual(normalised_prediction.mean, reconstruction_before, data[n], lag));
+    const RowMatrix carried_normalised = carry_residual(normalised_prediction.mean, reconstruction_before, data[n], lag);
+    const RowMatrix carried = norm.invert(carried_normalised);
     // Residual-carry's error is the latent one plus the change of the emission residual, not
     // the latent error plus fresh observation noise: its own sd when the model has one.
-    const bool carry = predictor == Predictor::kResidualCarry;
-    const RowMatrix sd = carry && model.carry_sd.size() == normalised_prediction.sd.cols()
-                             ? carried_prediction_sd(normalised_prediction, model.carry_sd, lag)
-                             : normalised_prediction.sd;
-    out.prediction = {carry ? carried : latent, norm.invert_sd(sd), {}};
+    const bool carry = predictor != Predictor::kLatent;
+    const RowMatrix carry_sd = carry && model.carry_sd.size() == normalised_prediction.sd.cols()
+                                   ? carried_prediction_sd(normalised_prediction, model.carry_sd, lag)
+                                   : normalised_prediction.sd;
+    RowMatrix corrected_sd = carry_sd;
+    const RowMatrix corrected = norm.invert(
+        correct_prediction_errors(carried_normalised, data[n], model.error_autocorrelation, lag, &corrected_sd));
+    const RowMatrix& chosen = predictor == Predictor::kLatent ? latent : predictor == Predictor::kCorrected ? corrected : carried;
+    out.prediction = {chosen, norm.invert_sd(predictor == Predictor::kCorrected ? corrected_sd : carry_sd), {}};
     out.reconstruction = {norm.invert(recon.mean), norm.invert_sd(recon.sd), {}};
     const RowMatrix& truth = sequences[n].values;
     out.prediction_error = error_sums(truth, out.prediction.mean, lag);
     out.latent_prediction_error = error_sums(truth, latent, lag);
     out.carry_prediction_error = error_sums(truth, carried, lag);
+    out.corrected_prediction_error = error_sums(truth, corrected, lag);
     run.latent_prediction_error += out.latent_prediction_error;
     run.carry_prediction_error += out.carry_prediction_error;
+    run.corrected_prediction_error += out.corrected_prediction_error;
     out.reconstruction_error = error_sums(truth, out.reconstruction.mean, 0);
     out.persistence_error = error_sums(truth, persistence_forecast(truth), lag);
+    out.velocity_error = error_sums(truth, constant_velocity_forecast(truth), lag);
     out.prediction_calibration = calibration_sums(truth, out.prediction.mean, out.prediction.sd, lag);
     run.prediction_calibration += out.prediction_calibration;
     run.prediction_error += out.prediction_error;
     run.reconstruction_error += out.reconstruction_error;
     run.persistence_error += out.persistence_error;
+    run.velocity_error += out.velocity_error;
     run.sequences.push_back(std::move(out));
   }
   run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -133,14 +142,16 @@ std::string metrics_json(const InferenceRun& run) {
   out << "{\n  \"protocol\": " << json_string(to_string(run.protocol)) << ",\n";
   out << "  \"predictor\": " << json_string(to_string(run.predictor)) << ",\n";
   out << "  \"nrmse_definition\": \"100*sqrt(mean((x-xhat)^2))/sqrt(mean(x^2)) over observed entries, data units; "
-         "prediction and persistence over frames >= max lag\",\n";
+         "prediction, persistence (x^_t = x_{t-1}) and constant velocity (x^_t = 2 x_{t-1} - x_{t-2}) over frames >= max lag\",\n";
   out << "  \"calibration_definition\": \"of the predictor's sd over the same entries: coverage_95 = share with "
          "|x-xhat| <= 1.96 sd (0.95 when calibrated), z_rms = sqrt(mean(((x-xhat)/sd)^2)) (1 when calibrated)\",\n";
   out << "  \"overall\": {\"prediction_nrmse\": " << json_number(run.prediction_error.nrmse_percent())
       << ", \"latent_prediction_nrmse\": " << json_number(run.latent_prediction_error.nrmse_percent())
       << ", \"residual_carry_prediction_nrmse\": " << json_number(run.carry_prediction_error.nrmse_percent())
+      << ", \"corrected_prediction_nrmse\": " << json_number(run.corrected_prediction_error.nrmse_percent())
       << ", \"reconstruction_nrmse\": " << json_number(run.reconstruction_error.nrmse_percent())
       << ", \"persistence_nrmse\": " << json_number(run.persistence_error.nrmse_percent())
+      << ", \"constant_velocity_nrmse\": " << json_number(run.velocity_error.nrmse_percent())
       << ", \"prediction_rmse\": " << json_number(run.prediction_error.rmse())
       << ", \"prediction_coverage_95\": " << json_number(run.prediction_calibration.coverage_95())
       << ", \"prediction_z_rms\": " << json_number(run.prediction_calibration.z_rms());
@@ -158,8 +169,10 @@ std::string metrics_json(const InferenceRun& run) {
         << ", \"prediction_nrmse\": " << json_number(s.prediction_error.nrmse_percent())
         << ", \"latent_prediction_nrmse\": " << json_number(s.latent_prediction_error.nrmse_percent())
         << ", \"residual_carry_prediction_nrmse\": " << json_number(s.carry_prediction_error.nrmse_percent())
+        << ", \"corrected_prediction_nrmse\": " << json_number(s.corrected_prediction_error.nrmse_percent())
         << ", \"reconstruction_nrmse\": " << json_number(s.reconstruction_error.nrmse_percent())
         << ", \"persistence_nrmse\": " << json_number(s.persistence_error.nrmse_percent())
+        << ", \"constant_velocity_nrmse\": " << json_number(s.velocity_error.nrmse_percent())
         << ", \"prediction_coverage_95\": " << json_number(s.prediction_calibration.coverage_95())
         << ", \"prediction_z_rms\": " << json_number(s.prediction_calibration.z_rms());
     if (run.scored_imputation) out << ", \"imputation_rmse\": " << json_number(s.imputation_error.rmse());

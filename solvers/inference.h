@@ -22,8 +22,10 @@ struct SequenceInference {
   ErrorSums prediction_error;      // rows >= max lag, of the chosen predictor
   ErrorSums latent_prediction_error;  // the paper's x^ = W z^ + b, same rows
   ErrorSums carry_prediction_error;   // residual-carry, same rows
+  ErrorSums corrected_prediction_error;  // corrected (residual-carry + rho e_{t-1}), same rows
   ErrorSums reconstruction_error;  // all rows
   ErrorSums persistence_error;     // x^_t = x_{t-1}, same rows as prediction_error
+  ErrorSums velocity_error;        // x^_t = 2 x_{t-1} - x_{t-2} (constant_velocity_forecast), same rows
   CalibrationSums prediction_calibration;  // of the chosen predictor's sd, same rows
   ErrorSums imputation_error;      // reconstruction on entries hidden by --hide (score_imputation)
   ErrorSums corrected_imputation_error;  // the same, corrected by interpolated residuals
@@ -31,17 +33,18 @@ struct SequenceInference {
 
 struct InferenceRun {
   PredictionProtocol protocol = PredictionProtocol::kSmoothed;
-  Predictor predictor = Predictor::kResidualCarry;
+  Predictor predictor = Predictor::kCorrected;
   std::vector<SequenceInference> sequences;
-  ErrorSums prediction_error, latent_prediction_error, carry_prediction_error, reconstruction_error, persistence_error,
-      imputation_error, corrected_imputation_error;
+  ErrorSums prediction_error, latent_prediction_error, carry_prediction_error, corrected_prediction_error, reconstruction_error,
+      persistence_error,
+      velocity_error, imputation_error, corrected_imputation_error;
   CalibrationSums prediction_calibration;
   bool scored_imputation = false;
   double seconds = 0.0;
 };
 
 InferenceRun run_inference(const Model& model, const std::vector<Sequence>& sequences, PredictionProtocol protocol,
-                           const InferOptions& options, Predictor predictor = Predictor::kResidualCarry);
+                           const InferOptions& options, Predictor predictor = Predictor::kCorrected);
 
 // Scores the reconstruction on the entries that were hidden (masks[n] true) against the
 // values before hiding, alone and corrected by interpolated residuals (gap_filling.h).

@@ -72,6 +72,26 @@ RowMatrix persistence_forecast(const RowMatrix& truth) {
   return out;
 }
 
+RowMatrix constant_velocity_forecast(const RowMatrix& truth) {
+  RowMatrix out = RowMatrix::Constant(truth.rows(), truth.cols(), std::nan(""));
+  for (long c = 0; c < truth.cols(); ++c) {
+    long last = -1, before = -1;
+    for (long t = 0; t < truth.rows(); ++t) {
+      if (last >= 0) {
+        out(t, c) = truth(last, c);
+        if (before >= 0) {
+          out(t, c) += static_cast<double>(t - last) * (truth(last, c) - truth(before, c)) / static_cast<double>(last - before);
+        }
+      }
+      if (!std::isnan(truth(t, c))) {
+        before = last;
+        last = t;
+      }
+    }
+  }
+  return out;
+}
+
 double matched_accuracy(const std::vector<int>& predicted, const std::vector<int>& truth, int num_states, int num_labels) {
   const size_t n = std::min(predicted.size(), truth.size());
   if (n == 0) return std::nan("");

@@ -41,6 +41,12 @@ CalibrationSums calibration_sums(const RowMatrix& truth, const RowMatrix& mean, 
 // Persistence baseline x^_t = x_{t-1} (the last observed value of the channel), rows >= first_row.
 RowMatrix persistence_forecast(const RowMatrix& truth);
 
+// Constant-velocity baseline: the channel's last observed value extrapolated along the change
+// from its observation before, x^_t = x_a + (t - a) (x_a - x_b) / (a - b) for the last two
+// observed frames b < a < t (x^_t = x_{t-1} - x_{t-2} + x_{t-1} with no gaps); persistence where
+// the channel has been observed once, NaN before.
+RowMatrix constant_velocity_forecast(const RowMatrix& truth);
+
 // Accuracy of predicted state labels against true labels under the best one-to-one matching
 // of states to labels (the Hungarian assignment of solvers/state_matching.h).
 double matched_accuracy(const std::vector<int>& predicted, const std::vector<int>& truth, int num_states, int num_labels);

@@ -25,6 +25,10 @@ struct Model {
   // beyond the latent one. Empty in models of format version 1: their predictions then report
   // the latent predictor's sd.
   Eigen::VectorXd carry_sd;
+  // Lag-1 regression coefficient of residual-carry's one-step errors on the training posteriors
+  // (carried_error_autocorrelation): the corrected predictor's rho. 0 in models of format
+  // versions 1 and 2, whose corrected predictions are then residual-carry's.
+  double error_autocorrelation = 0.0;
 
   const ModelConfig& config() const { return params.config; }
 };

@@ -106,6 +106,7 @@ std::string serialize_model(const Model& model) {
   write_vector(out, "normalization_scale", model.normalization.scale);
   out << "obs_sd " << format_double(p.obs_sd) << '\n';
   if (model.carry_sd.size() > 0) write_vector(out, "carry_sd", model.carry_sd);
+  out << "error_autocorrelation " << format_double(model.error_autocorrelation) << '\n';
   for (int g = 0; g < p.num_groups(); ++g) write_block(out, "emission", g, p.emission[g]);
   for (int s = 0; s < c.num_states; ++s) write_block(out, "transition_weights", s, p.transition[s]);
   for (int s = 0; s < c.num_states; ++s) write_block(out, "switch_weights", s, p.switch_weights[s]);
@@ -191,6 +192,11 @@ Model deserialize_model(const std::string& text, const std::string& source) {
   model.frame_rate = reader.number(scalar("frame_rate").first, scalar("frame_rate").second);
   model.params = GenerativeParams::zeros(c, channels);
   model.params.obs_sd = reader.number(scalar("obs_sd").first, scalar("obs_sd").second);
+  if (version >= 3) {
+    const auto [word, line] = scalar("error_autocorrelation");
+    model.error_autocorrelation = reader.number(word, line);
+    if (!(std::abs(model.error_autocorrelation) < 1.0)) reader.fail(line, "error_autocorrelation must lie in (-1, 1), found " + word);
+  }
   GenerativeParams& p = model.params;
 
   auto assign = [&](const std::vector<std::string>& w, long line, std::vector<std::vector<double>>& target) {

@@ -9,7 +9,7 @@
 
 namespace switchdyn {
 
-constexpr int kModelFormatVersion = 2;  // 2: carry_sd
+constexpr int kModelFormatVersion = 3;  // 2: carry_sd; 3: error_autocorrelation
 
 std::string serialize_model(const Model& model);
 Model deserialize_model(const std::string& text, const std::string& source_name);

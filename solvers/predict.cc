@@ -22,12 +22,20 @@ PredictionProtocol parse_prediction_protocol(const std::string& text) {
   throw InputError("--protocol: expected smoothed or filtered, got '" + text + "'");
 }
 
-std::string to_string(Predictor predictor) { return predictor == Predictor::kLatent ? "latent" : "residual-carry"; }
+std::string to_string(Predictor predictor) {
+  switch (predictor) {
+    case Predictor::kLatent: return "latent";
+    case Predictor::kCorrected: return "corrected";
+    case Predictor::kResidualCarry: break;
+  }
+  return "residual-carry";
+}
 
 Predictor parse_predictor(const std::string& text) {
   if (text == "latent") return Predictor::kLatent;
   if (text == "residual-carry") return Predictor::kResidualCarry;
-  throw InputError("--predictor: expected residual-carry or latent, got '" + text + "'");
+  if (text == "corrected") return Predictor::kCorrected;
+  throw InputError("--predictor: expected corrected, residual-carry or latent, got '" + text + "'");
 }
 
 RowMatrix carry_residual(const RowMatrix& latent, const RowMatrix& reconstruction, const RowMatrix& data, int first_row) {
@@ -180,6 +188,48 @@ RowMatrix carried_prediction_sd(const Prediction& prediction, const Eigen::Vecto
     sd.row(t) = (prediction.latent_variance.row(t).array() + carry_sd.transpose().array().square()).sqrt();
   }
   return sd;
+}
+
+double carried_error_autocorrelation(const GenerativeParams& params, const std::vector<const RowMatrix*>& data,
+                                     const std::vector<VariationalParams>& posteriors) {
+  const int lag = params.config.max_lag();
+  double cross = 0.0, previous_sq = 0.0;
+  for (size_t n = 0; n < data.size(); ++n) {
+    const RowMatrix& x = *data[n];
+    const RowMatrix recon = reconstruct(params, posteriors[n]).mean;
+    const RowMatrix carried = carry_residual(predict_one_step(params, posteriors[n]).mean, recon, x, lag);
+    for (long t = lag + 1; t < x.rows(); ++t) {
+      for (long c = 0; c < x.cols(); ++c) {
+        const double e = x(t, c) - carried(t, c), before = x(t - 1, c) - carried(t - 1, c);
+        if (std::isnan(e) || std::isnan(before)) continue;
+        cross += e * before;
+        previous_sq += before * before;
+      }
+    }
+  }
+  if (!(previous_sq > 0.0)) return 0.0;
+  return std::clamp(cross / previous_sq, -kMaxErrorAutocorrelation, kMaxErrorAutocorrelation);
+}
+
+RowMatrix correct_prediction_errors(const RowMatrix& prediction, const RowMatrix& data, double rho, int first_row,
+                                    RowMatrix* sd) {
+  RowMatrix out = prediction;
+  for (long c = 0; c < data.cols(); ++c) {
+    long last = -1;  // the channel's last row with an error
+    double error = 0.0;
+    for (long t = std::max(first_row, 0); t < data.rows(); ++t) {
+      if (last >= 0) {
+        const double decay = std::pow(rho, static_cast<double>(t - last));
+        out(t, c) += decay * error;
+        if (sd) (*sd)(t, c) *= std::sqrt(std::max(1.0 - decay * decay, 0.0));
+      }
+      if (!std::isnan(data(t, c)) && !std::isnan(prediction(t, c))) {
+        error = data(t, c) - prediction(t, c);
+        last = t;
+      }
+    }
+  }
+  return out;
 }
 
 InferOptions FilteredOptions::quick_infer_options() {

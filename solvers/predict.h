@@ -23,6 +23,11 @@ enum class Predictor {
   // carries over from the last observed value of each channel instead of being lost.
   kResidualCarry,
   kLatent,  // paper §5: x^_t = W z^_t + b
+  // kResidualCarry plus the part of its error that the last error predicts: residual-carry's
+  // one-step errors are autocorrelated where the model misses a smooth part of the motion (CMU
+  // walking: lag-1 correlation 0.6-0.7, on the training fit and on held-out trials alike), so
+  // x^_t = carry_t + rho e_{t-1}, rho that of the training fit (Model::error_autocorrelation).
+  kCorrected,
 };
 std::string to_string(Predictor predictor);
 Predictor parse_predictor(const std::string& text);
@@ -78,6 +83,21 @@ Eigen::VectorXd carried_residual_sd(const GenerativeParams& params, const std::v
 // Residual-carry's predictive sd, sqrt(latent_variance + carry_sd^2) per channel in rows >=
 // first_row (the other rows keep prediction.sd).
 RowMatrix carried_prediction_sd(const Prediction& prediction, const Eigen::VectorXd& carry_sd, int first_row);
+
+// Pooled lag-1 regression coefficient of residual-carry's one-step errors (smoothed protocol,
+// rows >= max lag) on the error of the frame before, over every channel of the training
+// posteriors: sum e_t e_{t-1} / sum e_{t-1}^2 where both are observed, clipped to
+// [-kMaxErrorAutocorrelation, kMaxErrorAutocorrelation]; 0 when no two consecutive errors exist.
+constexpr double kMaxErrorAutocorrelation = 0.95;
+double carried_error_autocorrelation(const GenerativeParams& params, const std::vector<const RowMatrix*>& data,
+                                     const std::vector<VariationalParams>& posteriors);
+
+// kCorrected from a kResidualCarry prediction: adds to row t > first_row rho^(t-a) e_a per
+// channel, e_a = data - prediction at the channel's last frame a in [first_row, t) where it is
+// observed (the AR(1) forecast of the error across a gap). When `sd` is given, its corrected
+// rows are scaled by sqrt(1 - rho^(2 (t-a))): the error left once the AR(1) part is predicted.
+RowMatrix correct_prediction_errors(const RowMatrix& prediction, const RowMatrix& data, double rho, int first_row,
+                                    RowMatrix* sd = nullptr);
 
 // kResidualCarry from a kLatent prediction: adds to row t >= first_row the last residual
 // data - reconstruction observed before t, channel by channel (0 before any).

@@ -46,18 +46,21 @@ extern "C" void request_stop(int signal) {
 }
 
 void print_inference_summary(const InferenceRun& run) {
-  std::printf("%-24s %8s %18s %18s %18s\n", "sequence", "frames", "prediction NRMSE%", "recon NRMSE%", "persistence NRMSE%");
+  std::printf("%-24s %8s %18s %18s %18s %18s\n", "sequence", "frames", "prediction NRMSE%", "recon NRMSE%",
+              "persistence NRMSE%", "velocity NRMSE%");
   for (const auto& s : run.sequences) {
-    std::printf("%-24s %8d %18.3f %18.3f %18.3f\n", s.name.c_str(), s.posterior.num_frames(),
+    std::printf("%-24s %8d %18.3f %18.3f %18.3f %18.3f\n", s.name.c_str(), s.posterior.num_frames(),
                 s.prediction_error.nrmse_percent(), s.reconstruction_error.nrmse_percent(),
-                s.persistence_error.nrmse_percent());
+                s.persistence_error.nrmse_percent(), s.velocity_error.nrmse_percent());
   }
-  std::printf("%-24s %8s %18.3f %18.3f %18.3f   (%s protocol, %s predictor, %.3f s)\n", "overall", "",
+  std::printf("%-24s %8s %18.3f %18.3f %18.3f %18.3f   (%s protocol, %s predictor, %.3f s)\n", "overall", "",
               run.prediction_error.nrmse_percent(), run.reconstruction_error.nrmse_percent(),
-              run.persistence_error.nrmse_percent(), to_string(run.protocol).c_str(), to_string(run.predictor).c_str(),
-              run.seconds);
-  std::printf("prediction NRMSE%% by predictor: residual-carry %.3f, latent (paper: W z^ + b) %.3f\n",
-              run.carry_prediction_error.nrmse_percent(), run.latent_prediction_error.nrmse_percent());
+              run.persistence_error.nrmse_percent(), run.velocity_error.nrmse_percent(), to_string(run.protocol).c_str(),
+              to_string(run.predictor).c_str(), run.seconds);
+  std::printf("baselines: persistence x^_t = x_{t-1}; velocity x^_t = 2 x_{t-1} - x_{t-2} (constant velocity)\n");
+  std::printf("prediction NRMSE%% by predictor: corrected %.3f, residual-carry %.3f, latent (paper: W z^ + b) %.3f\n",
+              run.corrected_prediction_error.nrmse_percent(), run.carry_prediction_error.nrmse_percent(),
+              run.latent_prediction_error.nrmse_percent());
   std::printf("prediction sd (%s): %.1f%% of the entries within +-1.96 sd (95%% if calibrated), rms standardised "
               "error %.2f (1)\n",
               to_string(run.predictor).c_str(), 100.0 * run.prediction_calibration.coverage_95(),
@@ -138,7 +141,7 @@ int run_infer(const std::vector<std::string>& args) {
   const Model model = load_model(a.text("--model"));
   const std::string out = a.text("--out");
   const PredictionProtocol protocol = parse_prediction_protocol(a.text_or("--protocol", "smoothed"));
-  const Predictor predictor = parse_predictor(a.text_or("--predictor", "residual-carry"));
+  const Predictor predictor = parse_predictor(a.text_or("--predictor", "corrected"));
   InferOptions options = infer_options_from(a);
   // Data at the model's frame rate unless --fps says otherwise.
   const LoadedData data = load_data(a, model.frame_rate);

@@ -193,7 +193,7 @@ std::vector<Variant> variants_for(const DatasetSpec& d) {
 }
 
 struct Scores {
-  std::vector<double> nrmse, latent_nrmse, fit_seconds, accuracy, nmi;
+  std::vector<double> nrmse, carry_nrmse, latent_nrmse, fit_seconds, accuracy, nmi;
 };
 
 std::string median_range(std::vector<double> v, const char* format) {
@@ -217,9 +217,9 @@ std::string run_dataset(const DatasetSpec& d, const std::vector<uint64_t>& seeds
       << split.test.size() << " test sequences (" << test_frames << " frames), D = " << split.train.front().num_channels()
       << "; seeds " << seeds.size() << ". Test one-step NRMSE % (smoothed protocol): median (range).\n\n";
   const bool labelled = !split.test_labels.empty();
-  out << "| model | NRMSE (residual-carry) | NRMSE (paper's W z^ + b) | fit s |" << (labelled ? " state accuracy | NMI |" : "")
-      << "\n|---|---|---|---|" << (labelled ? "---|---|" : "") << "\n";
-  ErrorSums persistence;
+  out << "| model | NRMSE (corrected, default) | NRMSE (residual-carry) | NRMSE (paper's W z^ + b) | fit s |"
+      << (labelled ? " state accuracy | NMI |" : "") << "\n|---|---|---|---|---|" << (labelled ? "---|---|" : "") << "\n";
+  ErrorSums persistence, velocity;
   for (const Variant& v : variants_for(d)) {
     Scores scores;
     for (uint64_t seed : seeds) {
@@ -235,9 +235,11 @@ std::string run_dataset(const DatasetSpec& d, const std::vector<uint64_t>& seeds
       InferOptions infer;
       infer.seed = seed;
       const InferenceRun run = run_inference(fit.model, split.test, PredictionProtocol::kSmoothed, infer);
-      scores.nrmse.push_back(run.carry_prediction_error.nrmse_percent());
+      scores.nrmse.push_back(run.corrected_prediction_error.nrmse_percent());
+      scores.carry_nrmse.push_back(run.carry_prediction_error.nrmse_percent());
       scores.latent_nrmse.push_back(run.latent_prediction_error.nrmse_percent());
       persistence = run.persistence_error;
+      velocity = run.velocity_error;
       if (labelled) {
         std::vector<int> states, truth;
         for (size_t n = 0; n < run.sequences.size(); ++n) {
@@ -257,13 +259,16 @@ std::string run_dataset(const DatasetSpec& d, const std::vector<uint64_t>& seeds
     }
     out << "| " << v.name << " (S=" << v.config.num_states << ", K=" << v.config.latent_dim << ", lags {"
         << format_lags(v.config.lags) << "}) | " << median_range(scores.nrmse, "%.2f") << " | "
-        << median_range(scores.latent_nrmse, "%.2f") << " | " << median_range(scores.fit_seconds, "%.2f") << " |";
+        << median_range(scores.carry_nrmse, "%.2f") << " | " << median_range(scores.latent_nrmse, "%.2f") << " | " << median_range(scores.fit_seconds, "%.2f") << " |";
     if (labelled) out << " " << median_range(scores.accuracy, "%.3f") << " | " << median_range(scores.nmi, "%.3f") << " |";
     out << "\n";
   }
   char line[160];
-  std::snprintf(line, sizeof line, "| persistence x^_t = x_{t-1} | %.2f | %.2f | – |%s\n", persistence.nrmse_percent(),
-                persistence.nrmse_percent(), labelled ? " – | – |" : "");
+  std::snprintf(line, sizeof line, "| persistence x^_t = x_{t-1} | %.2f | %.2f | %.2f | – |%s\n",
+                persistence.nrmse_percent(), persistence.nrmse_percent(), persistence.nrmse_percent(), labelled ? " – | – |" : "");
+  out << line;
+  std::snprintf(line, sizeof line, "| constant velocity x^_t = 2 x_{t-1} - x_{t-2} | %.2f | %.2f | %.2f | – |%s\n",
+                velocity.nrmse_percent(), velocity.nrmse_percent(), velocity.nrmse_percent(), labelled ? " – | – |" : "");
   out << line << "\n";
   return out.str();
 }

@@ -38,7 +38,7 @@ usage:
                   --iterations: accepted steps per round (2); --transition-frames: frames drawn
                   by q(s) for each state's transition-weight step (1024; 0 = all)
   switchdyn infer --model MODEL --data PATH [PATH...] --out DIR [--protocol smoothed|filtered]
-                  [--predictor residual-carry|latent] [--seed N] [--threads N] [--quiet]
+                  [--predictor corrected|residual-carry|latent] [--seed N] [--threads N] [--quiet]
   switchdyn segment  --model M --data PATH... --out DIR [--method marginal|viterbi] [--min-duration N]
                   per-frame states, segments table and per-state summaries
   switchdyn generate --model M --data SEED --out FILE.csv [--state S] [--steps H] [--samples N]

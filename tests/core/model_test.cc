@@ -124,7 +124,7 @@ TEST(ModelFile, CorruptedTruncatedAndFutureFilesAreRejectedClearly) {
   EXPECT_NE(message(corrupted).find("checksum mismatch"), std::string::npos) << message(corrupted);
   EXPECT_NE(message(text.substr(0, text.size() / 2)).find("truncated"), std::string::npos);
   std::string future = text;
-  future.replace(future.find("switchdyn-model 2"), 17, "switchdyn-model 9");
+  future.replace(future.find("switchdyn-model 3"), 17, "switchdyn-model 9");
   EXPECT_NE(message(future).find("newer"), std::string::npos) << message(future);
   EXPECT_NE(message("hello\n").find("not a switchdyn model"), std::string::npos);
   EXPECT_NE(message("").find("empty"), std::string::npos);
@@ -140,6 +140,19 @@ std::string with_checksum(const std::string& body) {
   return body + line;
 }
 
+// `text` (a current model file) as a file of an older format `version`: without the lines
+// starting with `removed`, checksum renewed.
+std::string older_format(const std::string& text, int version, const std::vector<std::string>& removed) {
+  std::string body = text.substr(0, text.rfind("checksum "));
+  const std::string now = "switchdyn-model " + std::to_string(kModelFormatVersion);
+  body.replace(body.find(now), now.size(), "switchdyn-model " + std::to_string(version));
+  for (const std::string& key : removed) {
+    const size_t at = body.find("\n" + key);
+    if (at != std::string::npos) body.erase(at + 1, body.find('\n', at + 1) - at);
+  }
+  return with_checksum(body);
+}
+
 // A fit records residual-carry's own sd; files of format version 1 (before it) still load,
 // and their residual-carry predictions report the latent predictor's sd as they did.
 TEST(ModelFile, CarrySdIsSavedAndVersionOneFilesWithoutItStillLoad) {
@@ -149,11 +162,7 @@ TEST(ModelFile, CarrySdIsSavedAndVersionOneFilesWithoutItStillLoad) {
   const std::string text = serialize_model(fit.model);
   EXPECT_EQ(deserialize_model(text, "m.sdm").carry_sd, fit.model.carry_sd);
 
-  std::string v1 = text.substr(0, text.rfind("checksum "));
-  v1.replace(v1.find("switchdyn-model 2"), 17, "switchdyn-model 1");
-  const size_t at = v1.find("carry_sd ");
-  v1.erase(at, v1.find('\n', at) + 1 - at);
-  const Model old = deserialize_model(with_checksum(v1), "old.sdm");
+  const Model old = deserialize_model(older_format(text, 1, {"carry_sd ", "error_autocorrelation "}), "old.sdm");
   EXPECT_EQ(old.carry_sd.size(), 0);
   const Sequence test = short_pendulum(50, 9);
   const InferenceRun carry = run_inference(old, {test}, PredictionProtocol::kSmoothed, InferOptions());
@@ -164,9 +173,7 @@ TEST(ModelFile, CarrySdIsSavedAndVersionOneFilesWithoutItStillLoad) {
   EXPECT_NE(now.sequences[0].prediction.sd, carry.sequences[0].prediction.sd);
 
   // A version-1 file may not carry the field, nor a file a malformed one.
-  std::string misplaced = text.substr(0, text.rfind("checksum "));
-  misplaced.replace(misplaced.find("switchdyn-model 2"), 17, "switchdyn-model 1");
-  EXPECT_THROW(deserialize_model(with_checksum(misplaced), "m.sdm"), InputError);
+  EXPECT_THROW(deserialize_model(older_format(text, 1, {"error_autocorrelation "}), "m.sdm"), InputError);
   std::string short_field = text.substr(0, text.rfind("checksum "));
   short_field.replace(short_field.find("carry_sd 2 "), 11, "carry_sd 1 ");
   EXPECT_THROW(deserialize_model(with_checksum(short_field), "m.sdm"), InputError);
@@ -174,6 +181,89 @@ TEST(ModelFile, CarrySdIsSavedAndVersionOneFilesWithoutItStillLoad) {
 
 // carried_residual_sd: with W = 0 and b = 0 the residual is the data itself, so the result
 // is the rms of each channel's change since its last observed frame.
+// The corrected predictor's rho is saved with the model; format-2 files (before it) load with
+// rho = 0, and their corrected predictions are residual-carry's.
+TEST(ModelFile, ErrorAutocorrelationIsSavedAndVersionTwoFilesWithoutItStillLoad) {
+  const FitResult fit = fit_model({short_pendulum(60)}, ModelConfig(), quick_fit());
+  const std::string text = serialize_model(fit.model);
+  ASSERT_NE(text.find("error_autocorrelation "), std::string::npos);
+  EXPECT_EQ(deserialize_model(text, "m.sdm").error_autocorrelation, fit.model.error_autocorrelation);
+  EXPECT_LT(std::abs(fit.model.error_autocorrelation), 1.0);
+
+  Model v2 = deserialize_model(older_format(text, 2, {"error_autocorrelation "}), "v2.sdm");
+  EXPECT_EQ(v2.error_autocorrelation, 0.0);
+  const Sequence test = short_pendulum(50, 9);
+  const InferenceRun corrected = run_inference(v2, {test}, PredictionProtocol::kSmoothed, InferOptions());
+  const InferenceRun carry =
+      run_inference(v2, {test}, PredictionProtocol::kSmoothed, InferOptions(), Predictor::kResidualCarry);
+  EXPECT_EQ(corrected.sequences[0].prediction.mean, carry.sequences[0].prediction.mean);
+  EXPECT_EQ(corrected.sequences[0].prediction.sd, carry.sequences[0].prediction.sd);
+
+  // A format-3 file must carry the field, in (-1, 1).
+  std::string body = text.substr(0, text.rfind("checksum "));
+  const size_t at = body.find("\nerror_autocorrelation ");
+  EXPECT_THROW(deserialize_model(older_format(text, 3, {"error_autocorrelation "}), "m.sdm"), InputError);
+  body.replace(at + 1, body.find('\n', at + 1) - at - 1, "error_autocorrelation 1");
+  try {
+    deserialize_model(with_checksum(body), "m.sdm");
+    FAIL() << "rho = 1 accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("error_autocorrelation must lie in (-1, 1)"), std::string::npos) << e.what();
+  }
+}
+
+// rho^(t-a) e_a added, a the channel's last row with an error; the sd shrinks by
+// sqrt(1 - rho^(2 (t-a))) where a correction is made and stays where none is.
+TEST(Prediction, CorrectionAddsTheDecayedLastErrorAndShrinksTheSd) {
+  const double nan = std::nan("");
+  RowMatrix prediction = RowMatrix::Zero(5, 2), data(5, 2), sd = RowMatrix::Ones(5, 2);
+  data << 9, 9,  // row 0: before first_row, never an error
+      2, 1,      //
+      4, nan,    // channel 1 unobserved: its last error stays that of row 1
+      1, nan,    //
+      0, 3;
+  const RowMatrix out = correct_prediction_errors(prediction, data, 0.5, 1, &sd);
+  EXPECT_EQ(out(1, 0), 0.0) << "no error before row 1";
+  EXPECT_DOUBLE_EQ(out(2, 0), 0.5 * 2);
+  EXPECT_DOUBLE_EQ(out(3, 0), 0.5 * 4);
+  EXPECT_DOUBLE_EQ(out(4, 0), 0.5 * 1);
+  EXPECT_DOUBLE_EQ(out(3, 1), 0.25 * 1) << "two rows on from the last error";
+  EXPECT_DOUBLE_EQ(out(4, 1), 0.125 * 1);
+  EXPECT_EQ(sd(1, 0), 1.0);
+  EXPECT_DOUBLE_EQ(sd(2, 0), std::sqrt(1 - 0.25));
+  EXPECT_DOUBLE_EQ(sd(4, 1), std::sqrt(1 - 0.125 * 0.125));
+  EXPECT_EQ(correct_prediction_errors(prediction, data, 0.0, 1), prediction) << "rho = 0: residual-carry itself";
+}
+
+// With a zero emission, residual-carry is persistence, its errors the data's increments: for
+// increments that follow an AR(1) process the estimate is that process's coefficient; for
+// ever-growing increments it is clipped below 1.
+TEST(Prediction, ErrorAutocorrelationRecoversTheLagOneCoefficientOfTheErrors) {
+  ModelConfig config;
+  config.num_states = 1;
+  const GenerativeParams params = GenerativeParams::zeros(config, 2);
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> normal;
+  const int frames = 20000;
+  RowMatrix x(frames, 2);
+  double increment[2] = {0, 0};
+  for (int t = 0; t < frames; ++t) {
+    for (int c = 0; c < 2; ++c) {
+      increment[c] = 0.6 * increment[c] + normal(rng);
+      x(t, c) = (t ? x(t - 1, c) : 0.0) + increment[c];
+    }
+  }
+  x(100, 1) = std::nan("");  // a gap: the pairs across it are left out
+  const VariationalParams q{RowMatrix::Zero(frames, config.latent_dim), RowMatrix::Zero(frames, config.latent_dim),
+                            RowMatrix::Ones(frames, 1)};
+  EXPECT_NEAR(carried_error_autocorrelation(params, {&x}, {q}), 0.6, 0.02);
+  RowMatrix ramp(50, 2);
+  for (int t = 0; t < 50; ++t) ramp.row(t).setConstant(0.5 * t * t);
+  const VariationalParams q_ramp{RowMatrix::Zero(50, config.latent_dim), RowMatrix::Zero(50, config.latent_dim),
+                                 RowMatrix::Ones(50, 1)};
+  EXPECT_EQ(carried_error_autocorrelation(params, {&ramp}, {q_ramp}), kMaxErrorAutocorrelation);
+}
+
 TEST(Prediction, CarriedResidualSdIsTheRmsChangeOfTheResidualSinceTheLastObservation) {
   ModelConfig config;
   config.num_states = 1;
@@ -202,6 +292,27 @@ TEST(Metrics, CalibrationCountsTheEntriesInsideTheBandAndTheStandardisedError) {
   EXPECT_EQ(c.within_95, 1);
   EXPECT_NEAR(c.z_rms(), std::sqrt((1.0 + 9.0 + 4.0) / 3.0), 1e-12);
   EXPECT_TRUE(std::isnan(CalibrationSums().coverage_95()));
+}
+
+TEST(Metrics, ConstantVelocityExtrapolatesTheLastTwoObservedValues) {
+  const double nan = std::nan("");
+  RowMatrix x(5, 2);
+  x << 1, 0,  //
+      3, nan,  //
+      5, 4,    // channel 1: 0 at frame 0, 4 at frame 2 (slope 2 across the gap)
+      7, nan,  //
+      2, 9;
+  const RowMatrix f = constant_velocity_forecast(x);
+  EXPECT_TRUE(std::isnan(f(0, 0)));
+  EXPECT_DOUBLE_EQ(f(1, 0), 1.0) << "one value seen: persistence";
+  EXPECT_DOUBLE_EQ(f(2, 0), 5.0);
+  EXPECT_DOUBLE_EQ(f(3, 0), 7.0);
+  EXPECT_DOUBLE_EQ(f(4, 0), 9.0);
+  EXPECT_DOUBLE_EQ(f(2, 1), 0.0);
+  EXPECT_DOUBLE_EQ(f(3, 1), 6.0) << "slope of the two observed values, one frame on";
+  EXPECT_DOUBLE_EQ(f(4, 1), 8.0) << "two frames on from the last observed value";
+  // On a straight line it is exact, where persistence is not.
+  EXPECT_EQ(error_sums(x.col(0).head(4), constant_velocity_forecast(x.col(0).head(4)), 2).squared_error, 0.0);
 }
 
 TEST(Inference, RejectsDataWhoseChannelsDoNotMatchTheModel) {
