@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "bench/workloads.h"
+#include "solvers/allocator.h"
 #include "solvers/inference.h"
 
 #ifndef SWITCHDYN_SHARED_DATASETS
@@ -191,6 +192,7 @@ std::string display_name(const std::string& workload) {
 
 int main(int argc, char** argv) {
   using namespace switchdyn::bench;
+  switchdyn::retain_freed_memory();  // solvers/allocator.h: every solve reallocates
   std::vector<std::string> workloads = {"pendulum", "walking-sized", "salsa-sized", "golf-sized", "cmu-walking", "cmu-golf"};
   std::vector<int> threads = {1, 2};
   int reps = 3, max_rounds = 0, transition_frames = -1;

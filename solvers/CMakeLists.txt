@@ -1,4 +1,5 @@
 target_sources(switchdyn PRIVATE
+  allocator.cc
   elbo.cc
   elbo_problem.cc
   fit.cc

@@ -1,6 +1,7 @@
 #include "solvers/fit.h"
 
 #include <ceres/solver.h>
+#include <ceres/version.h>
 
 #include <algorithm>
 #include <memory>
@@ -171,6 +172,20 @@ void configure_generative_solver(int parameters, ceres::Solver::Options* options
   options->max_linear_solver_iterations = 20;
 }
 
+// The sparse Cholesky of the banded variational solves: CXSparse's simplicial factorisation
+// where this Ceres has it (Ceres 2.1; 2.2 dropped it). CHOLMOD's supernodal factorisation, the
+// default, opens an OpenMP region of a fixed 4 threads for each supernode whatever
+// OMP_NUM_THREADS says, and on these narrow bands that is mostly thread wake-ups (875,000
+// futex calls in one golf-sized round) and page faults. (Eigen's simplicial factorisation
+// was as fast, but Ceres' Eigen path frees memory its inlined Eigen templates allocated
+// differently in this binary: an AddressSanitizer bad-free.)
+ceres::SparseLinearAlgebraLibraryType banded_sparse_library() {
+#if CERES_VERSION_MAJOR == 2 && CERES_VERSION_MINOR < 2
+  if (ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::CX_SPARSE)) return ceres::CX_SPARSE;
+#endif
+  return ceres::SUITE_SPARSE;
+}
+
 // Sparse normal Cholesky by default: the variational problems are banded (frames couple only
 // through the lags). `generative`: the linear solver of configure_generative_solver.
 void solve_part(ceres::Problem* problem, int iterations, int num_threads, TrustRegionMemory* memory,
@@ -179,10 +194,8 @@ void solve_part(ceres::Problem* problem, int iterations, int num_threads, TrustR
   options.minimizer_type = ceres::TRUST_REGION;
   options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
   options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  options.sparse_linear_algebra_library_type = banded_sparse_library();
   if (generative) configure_generative_solver(free_parameters(*problem), &options);
-  // (Eigen's simplicial factorisation took 9% less CPU time on the pendulum, but Ceres' Eigen
-  // path frees memory its inlined Eigen templates allocated differently in this binary: an
-  // AddressSanitizer bad-free. CHOLMOD, the default, has no such mixing.)
   // Up to `iterations` accepted steps, and at most `iterations` + kExtraTries rejected ones.
   // With as many rejections as steps only, a fresh noise draw far from the last one could end
   // a round without a step, and the generative solve then fitted the draw the variational

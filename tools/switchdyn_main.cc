@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "datasets/errors.h"
+#include "solvers/allocator.h"
 #include "tools/analysis_commands.h"
 #include "tools/arguments.h"
 #include "tools/commands.h"
@@ -77,6 +78,7 @@ row per frame; an empty cell or NaN is a missing value.
 }  // namespace
 
 int main(int argc, char** argv) {
+  switchdyn::retain_freed_memory();  // solvers/allocator.h: every solve reallocates
   if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "help")) {
     std::fputs(kUsage, argc < 2 ? stderr : stdout);
     for (const char* part : {switchdyn::kPlotUsage, switchdyn::kViewUsage, switchdyn::kExportBvhUsage, kUsageRest}) {

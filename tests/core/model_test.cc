@@ -10,6 +10,7 @@
 #include "ceres_model/reconstruction_cost.h"
 #include "datasets/errors.h"
 #include "datasets/pendulum.h"
+#include "solvers/allocator.h"
 #include "solvers/elbo.h"
 #include "solvers/elbo_problem.h"
 #include "solvers/fit.h"
@@ -313,6 +314,16 @@ TEST(Metrics, ConstantVelocityExtrapolatesTheLastTwoObservedValues) {
   EXPECT_DOUBLE_EQ(f(4, 1), 8.0) << "two frames on from the last observed value";
   // On a straight line it is exact, where persistence is not.
   EXPECT_EQ(error_sums(x.col(0).head(4), constant_velocity_forecast(x.col(0).head(4)), 2).squared_error, 0.0);
+}
+
+// The CLI and the benchmarks rely on it to keep freed solver memory for the next solve; where
+// the C library is glibc, the setting must take (it once compiled to a silent no-op).
+TEST(Allocator, RetainFreedMemoryTakesEffectOnGlibc) {
+#if defined(__GLIBC__)
+  EXPECT_TRUE(retain_freed_memory());
+#else
+  EXPECT_FALSE(retain_freed_memory());
+#endif
 }
 
 TEST(Inference, RejectsDataWhoseChannelsDoNotMatchTheModel) {
