@@ -1,5 +1,6 @@
 #include "tools/analysis_commands.h"
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -173,7 +174,7 @@ int run_forecast(const std::vector<std::string>& args) {
   require_distinct_names(data);
   StagedFolder staged(out, "--out");
   const int lag = model.config().max_lag();
-  ErrorSums model_error, persistence_error;
+  ErrorSums model_error, persistence_error, velocity_error;
   CalibrationSums calibration;
   for (const Sequence& full : data.sequences) {
     Sequence context = full;
@@ -203,21 +204,29 @@ int run_forecast(const std::vector<std::string>& args) {
       RowMatrix persistence(truth.rows(), truth.cols());
       const RowMatrix filled = fill_linear(context.values);  // last value of each channel, held
       for (long t = 0; t < truth.rows(); ++t) persistence.row(t) = filled.row(filled.rows() - 1);
+      // Constant velocity: the context's last two observed values of each channel extrapolated
+      // (constant_velocity_forecast over the context followed by unobserved rows).
+      RowMatrix padded = RowMatrix::Constant(context.values.rows() + truth.rows(), truth.cols(), std::nan(""));
+      padded.topRows(context.values.rows()) = context.values;
+      const RowMatrix velocity = constant_velocity_forecast(padded).bottomRows(truth.rows());
       model_error += error_sums(truth, forecast_mean.topRows(truth.rows()));
       persistence_error += error_sums(truth, persistence);
+      velocity_error += error_sums(truth, velocity);
       calibration += calibration_sums(truth, forecast_mean.topRows(truth.rows()), forecast_sd.topRows(truth.rows()), 0);
     }
   }
   std::printf("forecast %d steps ahead of %zu sequences (%d sampled paths) to %s\n", steps, data.sequences.size(), samples,
               out.c_str());
   if (holdout > 0) {
-    std::printf("held-out last %d frames: forecast NRMSE %.3f%%, persistence (last frame held) %.3f%%; "
-                "%.1f%% of the entries within +-1.96 sd, rms standardised error %.2f\n",
-                holdout, model_error.nrmse_percent(), persistence_error.nrmse_percent(), 100.0 * calibration.coverage_95(),
-                calibration.z_rms());
+    std::printf("held-out last %d frames: forecast NRMSE %.3f%%, persistence (last frame held) %.3f%%, constant "
+                "velocity (last change extrapolated) %.3f%%; %.1f%% of the entries within +-1.96 sd, rms standardised "
+                "error %.2f\n",
+                holdout, model_error.nrmse_percent(), persistence_error.nrmse_percent(), velocity_error.nrmse_percent(),
+                100.0 * calibration.coverage_95(), calibration.z_rms());
     std::ostringstream json;
     json << "{\"holdout\": " << holdout << ", \"steps\": " << steps << ", \"forecast_nrmse\": " << model_error.nrmse_percent()
          << ", \"persistence_nrmse\": " << persistence_error.nrmse_percent()
+         << ", \"constant_velocity_nrmse\": " << velocity_error.nrmse_percent()
          << ", \"forecast_coverage_95\": " << calibration.coverage_95() << ", \"forecast_z_rms\": " << calibration.z_rms()
          << "}\n";
     write_file_atomically((fs::path(staged.path()) / "metrics.json").string(), json.str());

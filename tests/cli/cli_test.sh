@@ -40,6 +40,7 @@ check "metrics.json reports the constant-velocity baseline, better than persiste
 check "metrics.json reports the predictive sd's calibration" grep -q '"prediction_coverage_95": [0-9.]*, "prediction_z_rms": [0-9.]*}' "$work/out/metrics.json"
 check "forecast --holdout" "$bin" forecast --model "$work/m.sdm" --data "$test_csv" --out "$work/fc" --holdout 10 --samples 50
 check "forecast scores its sd" grep -q '"forecast_coverage_95": [0-9.]*, "forecast_z_rms": [0-9.]*}' "$work/fc/metrics.json"
+check "forecast reports the constant-velocity baseline" grep -q '"constant_velocity_nrmse": [0-9.]*, "forecast_coverage_95"' "$work/fc/metrics.json"
 check "filtered protocol" "$bin" infer --model "$work/m.sdm" --data "$test_csv" --out "$work/outf" --protocol filtered
 check "filtered named in metrics" grep -q '"protocol": "filtered"' "$work/outf/metrics.json"
 
