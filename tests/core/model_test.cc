@@ -317,12 +317,11 @@ TEST(Metrics, ConstantVelocityExtrapolatesTheLastTwoObservedValues) {
 }
 
 // The CLI and the benchmarks rely on it to keep freed solver memory for the next solve; where
-// the C library is glibc, the setting must take (it once compiled to a silent no-op).
+// the allocator is glibc's, the setting must take (it once compiled to a silent no-op).
 TEST(Allocator, RetainFreedMemoryTakesEffectOnGlibc) {
-#if defined(__GLIBC__)
-  EXPECT_TRUE(retain_freed_memory());
-#else
-  EXPECT_FALSE(retain_freed_memory());
+  EXPECT_EQ(retain_freed_memory(), kGlibcAllocator);
+#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__)
+  EXPECT_TRUE(kGlibcAllocator) << "a glibc build without AddressSanitizer";
 #endif
 }
 
