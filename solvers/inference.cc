@@ -22,6 +22,7 @@ InferenceRun run_inference(const Model& model, const std::vector<Sequence>& sequ
   InferenceRun run;
   run.protocol = protocol;
   run.predictor = predictor;
+  run.error_autocorrelation = model.error_autocorrelation;
   for (size_t n = 0; n < sequences.size(); ++n) {
     SequenceInference out;
     out.name = sequences[n].name;
@@ -141,6 +142,9 @@ std::string metrics_json(const InferenceRun& run) {
   std::ostringstream out;
   out << "{\n  \"protocol\": " << json_string(to_string(run.protocol)) << ",\n";
   out << "  \"predictor\": " << json_string(to_string(run.predictor)) << ",\n";
+  out << "  \"error_autocorrelation\": " << json_number(run.error_autocorrelation)
+      << ",\n  \"error_autocorrelation_definition\": \"rho of the corrected predictor: lag-1 regression of residual-carry's "
+         "one-step errors on the training fit\",\n";
   out << "  \"nrmse_definition\": \"100*sqrt(mean((x-xhat)^2))/sqrt(mean(x^2)) over observed entries, data units; "
          "prediction, persistence (x^_t = x_{t-1}) and constant velocity (x^_t = 2 x_{t-1} - x_{t-2}) over frames >= max lag\",\n";
   out << "  \"calibration_definition\": \"of the predictor's sd over the same entries: coverage_95 = share with "

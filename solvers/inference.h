@@ -34,6 +34,7 @@ struct SequenceInference {
 struct InferenceRun {
   PredictionProtocol protocol = PredictionProtocol::kSmoothed;
   Predictor predictor = Predictor::kCorrected;
+  double error_autocorrelation = 0.0;  // the model's rho, what kCorrected applied
   std::vector<SequenceInference> sequences;
   ErrorSums prediction_error, latent_prediction_error, carry_prediction_error, corrected_prediction_error, reconstruction_error,
       persistence_error,

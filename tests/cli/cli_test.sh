@@ -37,6 +37,7 @@ nrmse_of() { grep -o "\"overall\": {.*" "$1" | grep -o "\"$2_nrmse\": [0-9.e+-]*
 check "metrics.json reports the constant-velocity baseline, better than persistence on a smooth swing" awk \
   -v v="$(nrmse_of "$work/out/metrics.json" constant_velocity)" -v p="$(nrmse_of "$work/out/metrics.json" persistence)" \
   'BEGIN { exit !(v != "" && v + 0 < p + 0) }'
+check "metrics.json names the corrected predictor's rho" grep -q '"error_autocorrelation": -*[0-9.e-]*,' "$work/out/metrics.json"
 check "metrics.json reports the predictive sd's calibration" grep -q '"prediction_coverage_95": [0-9.]*, "prediction_z_rms": [0-9.]*}' "$work/out/metrics.json"
 check "forecast --holdout" "$bin" forecast --model "$work/m.sdm" --data "$test_csv" --out "$work/fc" --holdout 10 --samples 50
 check "forecast scores its sd" grep -q '"forecast_coverage_95": [0-9.]*, "forecast_z_rms": [0-9.]*}' "$work/fc/metrics.json"
