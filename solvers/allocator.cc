@@ -7,12 +7,12 @@
 namespace switchdyn {
 
 bool retain_freed_memory() {
-  if constexpr (kGlibcAllocator) {
 #if defined(__GLIBC__)
-    constexpr int kTrimThreshold = 1024 * 1024 * 1024;
+  constexpr int kTrimThreshold = 1024 * 1024 * 1024;
+  if constexpr (kGlibcAllocator) {
     return mallopt(M_MMAP_MAX, 0) == 1 && mallopt(M_TRIM_THRESHOLD, kTrimThreshold) == 1;
-#endif
   }
+#endif
   return false;
 }
 

@@ -263,13 +263,16 @@ std::string run_dataset(const DatasetSpec& d, const std::vector<uint64_t>& seeds
     if (labelled) out << " " << median_range(scores.accuracy, "%.3f") << " | " << median_range(scores.nmi, "%.3f") << " |";
     out << "\n";
   }
-  char line[160];
-  std::snprintf(line, sizeof line, "| persistence x^_t = x_{t-1} | %.2f | %.2f | %.2f | – |%s\n",
-                persistence.nrmse_percent(), persistence.nrmse_percent(), persistence.nrmse_percent(), labelled ? " – | – |" : "");
-  out << line;
-  std::snprintf(line, sizeof line, "| constant velocity x^_t = 2 x_{t-1} - x_{t-2} | %.2f | %.2f | %.2f | – |%s\n",
-                velocity.nrmse_percent(), velocity.nrmse_percent(), velocity.nrmse_percent(), labelled ? " – | – |" : "");
-  out << line << "\n";
+  // A baseline predicts the same whatever the predictor column, and has no fit or states.
+  auto baseline_row = [&](const char* name, const ErrorSums& error) {
+    char line[160];
+    std::snprintf(line, sizeof line, "| %s | %.2f | %.2f | %.2f | – |%s\n", name, error.nrmse_percent(),
+                  error.nrmse_percent(), error.nrmse_percent(), labelled ? " – | – |" : "");
+    out << line;
+  };
+  baseline_row("persistence x^_t = x_{t-1}", persistence);
+  baseline_row("constant velocity x^_t = 2 x_{t-1} - x_{t-2}", velocity);
+  out << "\n";
   return out.str();
 }
 

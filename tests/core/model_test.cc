@@ -180,8 +180,6 @@ TEST(ModelFile, CarrySdIsSavedAndVersionOneFilesWithoutItStillLoad) {
   EXPECT_THROW(deserialize_model(with_checksum(short_field), "m.sdm"), InputError);
 }
 
-// carried_residual_sd: with W = 0 and b = 0 the residual is the data itself, so the result
-// is the rms of each channel's change since its last observed frame.
 // The corrected predictor's rho is saved with the model; format-2 files (before it) load with
 // rho = 0, and their corrected predictions are residual-carry's.
 TEST(ModelFile, ErrorAutocorrelationIsSavedAndVersionTwoFilesWithoutItStillLoad) {
@@ -265,6 +263,8 @@ TEST(Prediction, ErrorAutocorrelationRecoversTheLagOneCoefficientOfTheErrors) {
   EXPECT_EQ(carried_error_autocorrelation(params, {&ramp}, {q_ramp}), kMaxErrorAutocorrelation);
 }
 
+// carried_residual_sd: with W = 0 and b = 0 the residual is the data itself, so the result
+// is the rms of each channel's change since its last observed frame.
 TEST(Prediction, CarriedResidualSdIsTheRmsChangeOfTheResidualSinceTheLastObservation) {
   ModelConfig config;
   config.num_states = 1;
