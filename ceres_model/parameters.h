@@ -45,8 +45,17 @@ struct VariationalParams {
   RowMatrix mean;        // T x K
   RowMatrix log_sd;      // T x K
   RowMatrix state_prob;  // T x S, rows sum to 1
+  // T x (S * S) when q(s) is a Markov chain (StatePosterior::kChain): row t, entries
+  // [s' * S, s' * S + S) hold q(s_t | s_{t-1} = s'). Empty under the mean-field posterior,
+  // where q(s_t | s_{t-1}) is q(s_t) itself (see state_given_previous()).
+  RowMatrix state_transition;
 
   int num_frames() const { return static_cast<int>(mean.rows()); }
+  // q(s_t | s_{t-1} = from), S values: a row of state_transition, or q(s_t) when that is empty.
+  const double* state_given_previous(int t, int from) const {
+    if (state_transition.size() == 0) return state_prob.row(t).data();
+    return state_transition.row(t).data() + static_cast<long>(from) * state_prob.cols();
+  }
 };
 
 }  // namespace switchdyn

@@ -72,7 +72,7 @@ double state_kl_term(const GenerativeParams& params, const VariationalParams& q,
   double sum = 0.0;
   for (int from = 0; from < s; ++from) {
     const Eigen::VectorXd log_p = p.row(from).transpose().array().max(1e-300).log();
-    sum += q.state_prob(t - 1, from) * categorical_kl(s, q_t, log_p.data());
+    sum += q.state_prob(t - 1, from) * categorical_kl(s, q.state_given_previous(t, from), log_p.data());
   }
   return sum;
 }

@@ -49,12 +49,13 @@ std::vector<CostTerm> latent_kl_terms(GenerativeParams* params, const SequenceTe
   return out;
 }
 
-// q_{t-1}(from) * KL(q(s_t) || p(s_t | s_{t-1} = from, z~_{t-1})) for frame t >= 1, recurrent switching.
+// q_{t-1}(from) * KL(q(s_t | s_{t-1} = from) || p(s_t | s_{t-1} = from, z~_{t-1})) for frame t >= 1,
+// recurrent switching (q(s_t | from) = q(s_t) under the filtered posterior).
 CostTerm recurrent_state_kl_term(GenerativeParams* params, const SequenceTerms& terms, int t, int from,
                                  const double* weight, double kl_weight) {
   VariationalParams& q = *terms.posterior;
   return {RecurrentStateKlCost::Create(params->config.num_states, params->config.latent_dim,
-                                       terms.noise->row(t - 1).data(), &q.state_prob(t, 0), weight, kl_weight),
+                                       terms.noise->row(t - 1).data(), q.state_given_previous(t, from), weight, kl_weight),
           {q.mean.row(t - 1).data(), q.log_sd.row(t - 1).data(), params->switch_weights[from].data(),
            params->switch_bias[from].data()}};
 }
@@ -69,7 +70,7 @@ CostTerm switch_kl_term(GenerativeParams* params, const SequenceTerms& terms, in
   if (params->config.switching == SwitchType::kRecurrent) {
     return recurrent_state_kl_term(params, terms, t, from, weight, kl_weight);
   }
-  return {StateKlCost::Create(params->config.num_states, &q.state_prob(t, 0), weight, kl_weight),
+  return {StateKlCost::Create(params->config.num_states, q.state_given_previous(t, from), weight, kl_weight),
           {params->switch_bias[from].data()}};
 }
 

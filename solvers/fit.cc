@@ -44,6 +44,7 @@ std::string FitOptions::describe() const {
       << " normalize=" << to_string(normalization) << " generative_iterations=" << generative_iterations
       << " state_warmup_rounds=" << state_warmup_rounds << " initial_state_confidence=" << initial_state_confidence
       << " transition_frames=" << transition_frames << " min_state_weight=" << min_state_weight
+      << " state_posterior=" << to_string(state_posterior)
       << " threads=" << num_threads << " seed=" << seed;
   if (initialization != InitializationMethod::kPca) out << " init=" << to_string(initialization);
   return out.str();
@@ -74,6 +75,7 @@ struct RoundSettings {
   int state_warmup_rounds = 0;    // first rounds of a fit that keep the initial q(s)
   int transition_frames = 0;      // frames sampled per state for the transition solves (0: all)
   double min_state_weight = 0.0;  // variational terms of states with less q(s) are left out
+  StatePosterior state_posterior = kDefaultStatePosterior;
   // Checkpoints (training only): save receives the state after a round (its model holds only
   // the parameters), every checkpoint_every rounds and when *interrupt is set.
   std::function<void(const FitCheckpoint&)> save_checkpoint = nullptr;
@@ -331,6 +333,8 @@ FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vecto
   std::vector<SequenceTerms> terms;
   for (size_t n = 0; n < data.size(); ++n) noise.push_back(RowMatrix::Zero(data[n]->rows(), k));
   for (size_t n = 0; n < data.size(); ++n) {
+    // The switching terms take pointers into q(s_t | s_{t-1}): allocated before they are built.
+    if (settings.state_posterior == StatePosterior::kChain) prepare_state_transition(&(*posteriors)[n]);
     terms.push_back({data[n], &(*posteriors)[n], &noise[n], ranges[n].first_free, ranges[n].end});
   }
   // The joint strategy keeps one problem over everything; otherwise the split problems.
@@ -360,7 +364,8 @@ FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vecto
     parallel_for(num_sequences, settings.num_threads, [&](int i) {
       const int n = order[i];
       const RowMatrix z = sample_latents((*posteriors)[n], noise[n]);
-      update_state_posteriors(*params, z, &(*posteriors)[n], ranges[n].first_free, ranges[n].end);
+      update_state_posteriors(settings.state_posterior, *params, z, &(*posteriors)[n], ranges[n].first_free,
+                              ranges[n].end);
     });
   };
   auto evaluate = [&]() {
@@ -504,6 +509,7 @@ RoundSettings inference_settings(const InferOptions& options,
                          options.sampled_reconstruction, false, false, SolveStrategy::kJoint, options.num_threads,
                          0.0, std::move(on_round)};
   settings.min_state_weight = options.min_state_weight;
+  settings.state_posterior = options.state_posterior;
   return settings;
 }
 
@@ -616,6 +622,7 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
   settings.state_warmup_rounds = options.state_warmup_rounds;
   settings.transition_frames = options.transition_frames;
   settings.min_state_weight = options.min_state_weight;
+  settings.state_posterior = options.state_posterior;
   settings.checkpoint_every = options.checkpoint_every;
   settings.interrupt = options.interrupt;
   settings.resume = options.resume_from;
@@ -665,7 +672,7 @@ std::vector<VariationalParams> infer_posteriors(const Model& model, const std::v
   for (const RowMatrix& x : normalised) {
     posteriors.push_back(initial_posterior(params, x));
     const RowMatrix z = posteriors.back().mean;
-    update_state_posteriors(params, z, &posteriors.back());
+    update_state_posteriors(options.state_posterior, params, z, &posteriors.back());
     ranges.push_back({0, static_cast<int>(x.rows())});
   }
   std::mt19937_64 rng(options.seed);

@@ -17,6 +17,7 @@
 #include "solvers/initialize.h"
 #include "solvers/model.h"
 #include "solvers/normalization.h"
+#include "solvers/state_posterior.h"
 
 namespace switchdyn {
 
@@ -52,6 +53,7 @@ struct FitOptions {
   // time of golf-sized rounds (S = 4, K = 10) by 30%, but not of walking-sized ones (S = 2),
   // and moved the test NRMSE of CMU walking from 2.60% to 2.80%: off by default.
   double min_state_weight = 0.0;
+  StatePosterior state_posterior = kDefaultStatePosterior;  // fit --state-posterior
   // q(s) of the assigned state in the initial assignment. At the default the first rounds fit
   // every state's network to all frames a little, and with lags {1,2} the states then split
   // arbitrarily; near 1 (0.999, with state_warmup_rounds 20) the states keep regimes that the
@@ -137,6 +139,7 @@ struct InferOptions {
   int min_rounds = 5;
   int iterations_per_round = 3;  // accepted steps per round (5 gave the same test NRMSE, 45% slower)
   double min_state_weight = 0.0;  // as FitOptions::min_state_weight
+  StatePosterior state_posterior = kDefaultStatePosterior;  // as FitOptions::state_posterior
   // Converged when the last 3 rounds gain no more than the 3 before (so at least 6 rounds): the same test
   // NRMSE as 10 and 5 on the pendulum (10 seeds), CMU and walking-sized data, 30% less time.
   int convergence_window = 3;

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <vector>
 
+#include "datasets/errors.h"
+
 namespace switchdyn {
 
 Eigen::MatrixXd switch_probabilities(const GenerativeParams& params, const double* z_prev) {
@@ -69,6 +71,95 @@ void update_state_posteriors(const GenerativeParams& params, const RowMatrix& z,
     }
     const Eigen::VectorXd e = (log_q.array() - log_q.maxCoeff()).exp();
     q.row(t) = (e / e.sum()).transpose();
+    // Independent frames: q(s_t | s_{t-1}) is q(s_t), for terms that read state_transition.
+    if (posterior->state_transition.size() > 0) {
+      for (int from = 0; from < s; ++from) posterior->state_transition.row(t).segment(from * s, s) = q.row(t);
+    }
+  }
+}
+
+std::string to_string(StatePosterior family) { return family == StatePosterior::kChain ? "chain" : "filtered"; }
+
+StatePosterior parse_state_posterior(const std::string& text) {
+  if (text == "chain") return StatePosterior::kChain;
+  if (text == "filtered") return StatePosterior::kFiltered;
+  throw InputError("--state-posterior: expected chain or filtered, got '" + text + "'");
+}
+
+namespace {
+
+// log phi_t(s): the latent factor of frame t (0 before the lags reach back).
+Eigen::VectorXd log_latent_factor(const GenerativeParams& params, const RowMatrix& z, const VariationalParams& q, int t) {
+  const int s = params.config.num_states;
+  Eigen::VectorXd out = Eigen::VectorXd::Zero(s);
+  if (t < params.config.max_lag()) return out;
+  std::vector<const double*> lagged;
+  for (int lag : params.config.lags) lagged.push_back(z.row(t - lag).data());
+  for (int state = 0; state < s; ++state) {
+    out(state) = expected_transition_log_density(params, state, q.mean.row(t).data(), q.log_sd.row(t).data(),
+                                                 lagged.data());
+  }
+  return out;
+}
+
+Eigen::VectorXd normalized(const Eigen::VectorXd& v) { return v / v.sum(); }
+
+}  // namespace
+
+void prepare_state_transition(VariationalParams* posterior) {
+  const long s = posterior->state_prob.cols();
+  if (posterior->state_transition.rows() == posterior->num_frames() && posterior->state_transition.cols() == s * s) return;
+  posterior->state_transition.resize(posterior->num_frames(), s * s);
+  for (int t = 0; t < posterior->num_frames(); ++t) {
+    for (long from = 0; from < s; ++from) posterior->state_transition.row(t).segment(from * s, s) = posterior->state_prob.row(t);
+  }
+}
+
+void update_state_chain(const GenerativeParams& params, const RowMatrix& z, VariationalParams* posterior, int first,
+                        int end) {
+  const int s = params.config.num_states;
+  const int t_end = end < 0 ? posterior->num_frames() : end;
+  prepare_state_transition(posterior);
+  if (t_end <= first) return;
+  // phi_t b_t per frame, each scaled to a maximum of 1 (the scale cancels in every ratio below).
+  std::vector<Eigen::VectorXd> weighted(t_end - first);
+  Eigen::VectorXd backward = Eigen::VectorXd::Ones(s);
+  for (int t = t_end - 1; t >= first; --t) {
+    const Eigen::VectorXd log_phi = log_latent_factor(params, z, *posterior, t);
+    Eigen::VectorXd w = (log_phi.array() - log_phi.maxCoeff()).exp().matrix().cwiseProduct(backward);
+    w /= w.maxCoeff();
+    weighted[t - first] = w;
+    if (t > 0) {
+      backward = switch_probabilities(params, z.row(t - 1).data()) * w;
+      backward /= backward.maxCoeff();
+    }
+  }
+  RowMatrix& q = posterior->state_prob;
+  for (int t = first; t < t_end; ++t) {
+    const Eigen::VectorXd& w = weighted[t - first];
+    if (t == 0) {
+      const Eigen::VectorXd logits = Eigen::Map<const Eigen::VectorXd>(params.initial_state_logits.data(), s);
+      const Eigen::VectorXd prior = (logits.array() - logits.maxCoeff()).exp();
+      q.row(0) = normalized(prior.cwiseProduct(w).cwiseMax(1e-300)).transpose();
+      continue;
+    }
+    const Eigen::MatrixXd p = switch_probabilities(params, z.row(t - 1).data());
+    Eigen::VectorXd marginal = Eigen::VectorXd::Zero(s);
+    for (int from = 0; from < s; ++from) {
+      const Eigen::VectorXd given = normalized(p.row(from).transpose().cwiseProduct(w).cwiseMax(1e-300));
+      posterior->state_transition.row(t).segment(from * s, s) = given.transpose();
+      marginal += q(t - 1, from) * given;
+    }
+    q.row(t) = normalized(marginal).transpose();
+  }
+}
+
+void update_state_posteriors(StatePosterior family, const GenerativeParams& params, const RowMatrix& z,
+                             VariationalParams* posterior, int first, int end) {
+  if (family == StatePosterior::kChain) {
+    update_state_chain(params, z, posterior, first, end);
+  } else {
+    update_state_posteriors(params, z, posterior, first, end);
   }
 }
 

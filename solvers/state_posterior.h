@@ -3,9 +3,25 @@
 
 #include <Eigen/Core>
 
+#include <string>
+
 #include "ceres_model/parameters.h"
 
 namespace switchdyn {
+
+// The family of q(s_{1:T}).
+enum class StatePosterior {
+  // eq. 7 of the paper: independent q(s_t), each from a forward sweep (below).
+  kFiltered,
+  // A Markov chain q(s_{1:T}) = q(s_0) prod_t q(s_t | s_{t-1}): the optimum of the ELBO over
+  // every distribution of the state path given q(z) and the noise draw (forward-backward with
+  // the same per-frame factors as eq. 7). Each frame's state then also weighs the frames after
+  // it, so a regime is assigned from the whole of its run, not from its first frames alone.
+  kChain,
+};
+constexpr StatePosterior kDefaultStatePosterior = StatePosterior::kChain;
+std::string to_string(StatePosterior family);
+StatePosterior parse_state_posterior(const std::string& text);  // "filtered" or "chain"; InputError otherwise
 
 // Row s' holds p(s_t = . | s_{t-1} = s', z_{t-1} = z_prev) (eq. 2, or softmax(c_{s'}) when
 // non-recurrent).
@@ -32,5 +48,23 @@ RowMatrix sample_latents(const VariationalParams& posterior, const RowMatrix& no
 // prior does not depend on the state. Everything in log space, normalised by log-sum-exp.
 void update_state_posteriors(const GenerativeParams& params, const RowMatrix& latents, VariationalParams* posterior,
                              int first = 0, int end = -1);
+
+// kChain over frames [first, end): with the factors of eq. 7, phi_t(s) = exp E_{q(z_t)} log
+// N(z_t; mu_s, sd_s^2) (1 for t < max(lags)) and P_t(s', s) = p(s_t = s | s', z~_{t-1}),
+// a backward pass b_{t-1}(s') = sum_s P_t(s', s) phi_t(s) b_t(s) (b_{end-1} = 1) gives
+//   q(s_t = s | s_{t-1} = s') ∝ P_t(s', s) phi_t(s) b_t(s)     (posterior->state_transition)
+// and the marginals roll forward from q(s_0) ∝ softmax(pi) phi_0 b_0, or from the held
+// q(s_{first-1}) when first > 0. Frames at or after `end` are not read. Calls
+// prepare_state_transition.
+void update_state_chain(const GenerativeParams& params, const RowMatrix& latents, VariationalParams* posterior,
+                        int first = 0, int end = -1);
+
+// Allocates state_transition (T x S^2) with q(s_t | s_{t-1}) = q(s_t) unless it has that
+// shape: before the cost terms that read it take pointers into it.
+void prepare_state_transition(VariationalParams* posterior);
+
+// One of the two above.
+void update_state_posteriors(StatePosterior family, const GenerativeParams& params, const RowMatrix& latents,
+                             VariationalParams* posterior, int first = 0, int end = -1);
 
 }  // namespace switchdyn

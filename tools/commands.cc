@@ -33,7 +33,8 @@ std::set<std::string> fit_command_flags() {
   flags.insert({"--verbose", "--quiet"});
   return flags;
 }
-const std::set<std::string> kInferOptions = {"--model", "--out", "--protocol", "--predictor", "--seed", "--threads"};
+const std::set<std::string> kInferOptions = {"--model", "--out", "--protocol", "--predictor", "--seed", "--threads",
+                                             "--state-posterior"};
 const std::set<std::string> kInferFlags = {"--quiet"};
 
 

@@ -207,7 +207,7 @@ std::string median_range(std::vector<double> v, const char* format) {
   return buffer;
 }
 
-std::string run_dataset(const DatasetSpec& d, const std::vector<uint64_t>& seeds, bool quiet) {
+std::string run_dataset(const DatasetSpec& d, const std::vector<uint64_t>& seeds, StatePosterior family, bool quiet) {
   const Split split = load_split(d);
   std::ostringstream out;
   long train_frames = 0, test_frames = 0;
@@ -227,6 +227,7 @@ std::string run_dataset(const DatasetSpec& d, const std::vector<uint64_t>& seeds
       options.seed = seed;
       options.initial_state_confidence = v.initial_state_confidence;
       options.state_warmup_rounds = v.state_warmup_rounds;
+      options.state_posterior = family;
       options.on_round = make_fit_progress(options.max_rounds, quiet, d.name + ": " + v.name + " seed " + std::to_string(seed));
       const auto start = std::chrono::steady_clock::now();
       const FitResult fit = fit_model(split.train, v.config, options);
@@ -234,6 +235,7 @@ std::string run_dataset(const DatasetSpec& d, const std::vector<uint64_t>& seeds
       scores.fit_seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
       InferOptions infer;
       infer.seed = seed;
+      infer.state_posterior = family;
       const InferenceRun run = run_inference(fit.model, split.test, PredictionProtocol::kSmoothed, infer);
       scores.nrmse.push_back(run.corrected_prediction_error.nrmse_percent());
       scores.carry_nrmse.push_back(run.carry_prediction_error.nrmse_percent());
@@ -276,7 +278,7 @@ std::string run_dataset(const DatasetSpec& d, const std::vector<uint64_t>& seeds
   return out.str();
 }
 
-std::string run_imputation(const DatasetSpec& d, const std::vector<uint64_t>& seeds, bool quiet) {
+std::string run_imputation(const DatasetSpec& d, const std::vector<uint64_t>& seeds, StatePosterior family, bool quiet) {
   LoadOptions load;
   load.preprocess.fps = d.number("fps", 0.0);
   std::vector<Sequence> data;
@@ -311,6 +313,7 @@ std::string run_imputation(const DatasetSpec& d, const std::vector<uint64_t>& se
     }
     FitOptions options;
     options.seed = seed;
+    options.state_posterior = family;
     options.on_round = make_fit_progress(options.max_rounds, quiet, d.name + " seed " + std::to_string(seed));
     const auto start = std::chrono::steady_clock::now();
     const FitResult fit = fit_model(hidden_data, config, options);
@@ -349,7 +352,7 @@ std::string run_imputation(const DatasetSpec& d, const std::vector<uint64_t>& se
 }  // namespace
 
 int run_experiment(const std::vector<std::string>& args) {
-  const Arguments a(args, {"--config", "--out", "--seeds", "--only"}, {"--quiet"});
+  const Arguments a(args, {"--config", "--out", "--seeds", "--only", "--state-posterior"}, {"--quiet"});
   const bool quiet = a.has("--quiet");
   const std::string config_path = a.text("--config");
   const std::string out = a.text_or("--out", "experiment.md");
@@ -358,12 +361,16 @@ int run_experiment(const std::vector<std::string>& args) {
     config.seeds.clear();
     for (long s = 0; s < a.integer_or("--seeds", 3, 1, 1000); ++s) config.seeds.push_back(static_cast<uint64_t>(s));
   }
+  const StatePosterior family =
+      a.has("--state-posterior") ? parse_state_posterior(a.text("--state-posterior")) : kDefaultStatePosterior;
   std::ostringstream report;
-  report << "## switchdyn experiment\n\nMade by `switchdyn experiment --config " << config_path << "` (switchdyn "
-         << library_version() << ").\n\n";
+  report << "## switchdyn experiment\n\nMade by `switchdyn experiment --config " << config_path;
+  if (a.has("--seeds")) report << " --seeds " << config.seeds.size();
+  if (a.has("--state-posterior")) report << " --state-posterior " << to_string(family);
+  report << "` (switchdyn " << library_version() << "; q(s): " << to_string(family) << ").\n\n";
   for (const DatasetSpec& d : config.datasets) {
     if (a.has("--only") && d.name != a.text("--only")) continue;
-    report << (d.has("hide") ? run_imputation(d, config.seeds, quiet) : run_dataset(d, config.seeds, quiet));
+    report << (d.has("hide") ? run_imputation(d, config.seeds, family, quiet) : run_dataset(d, config.seeds, family, quiet));
   }
   write_file_atomically(out, report.str());
   std::fputs(report.str().c_str(), stdout);

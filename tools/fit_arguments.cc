@@ -10,7 +10,8 @@ const std::set<std::string>& fit_tuning_options() {
   static const std::set<std::string> options = {"--transition", "--switching", "--kl-weight", "--max-rounds",
                                                 "--min-rounds", "--iterations", "--window", "--tolerance",
                                                 "--min-obs-sd", "--strategy", "--normalize", "--state-warmup", "--init",
-                                                "--initial-state-confidence", "--transition-frames", "--min-state-weight"};
+                                                "--initial-state-confidence", "--transition-frames", "--min-state-weight",
+                                                "--state-posterior"};
   return options;
 }
 
@@ -50,6 +51,7 @@ FitOptions fit_options_from(const Arguments& a) {
   if (a.has("--strategy")) o.strategy = parse_solve_strategy(a.text("--strategy"));
   if (a.has("--normalize")) o.normalization = parse_normalization_mode(a.text("--normalize"));
   if (a.has("--init")) o.initialization = parse_initialization_method(a.text("--init"));
+  if (a.has("--state-posterior")) o.state_posterior = parse_state_posterior(a.text("--state-posterior"));
   return o;
 }
 
@@ -57,6 +59,7 @@ InferOptions infer_options_from(const Arguments& a) {
   InferOptions o;
   o.seed = static_cast<uint64_t>(a.integer_or("--seed", 0, 0, 1L << 62));
   o.num_threads = static_cast<int>(a.integer_or("--threads", 1, 1, 256));
+  if (a.has("--state-posterior")) o.state_posterior = parse_state_posterior(a.text("--state-posterior"));
   return o;
 }
 

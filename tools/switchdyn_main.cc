@@ -27,7 +27,7 @@ usage:
                   [--seed N] [--threads N] [--kl-weight B] [--max-rounds N] [--min-rounds N]
                   [--iterations N] [--window N] [--tolerance T] [--min-obs-sd SD] [--strategy alternating|joint]
                   [--state-warmup N] [--initial-state-confidence P] [--transition-frames N]
-                  [--min-state-weight W]
+                  [--min-state-weight W] [--state-posterior chain|filtered]
                   [--normalize channel-mean|global|channel|none] [--sampled-reconstruction]
                   [--learn-initial-priors] [--history FILE.csv] [--verbose | --quiet]
                   [--checkpoint FILE [--checkpoint-every N]] [--resume FILE]
@@ -38,8 +38,11 @@ usage:
                   the best training ELBO kept; prints their ELBO spread and state agreement
                   --iterations: accepted steps per round (2); --transition-frames: frames drawn
                   by q(s) for each state's transition-weight step (1024; 0 = all)
+                  --state-posterior: q(s) as a Markov chain by forward-backward (chain, default)
+                  or independent frames by the paper's forward sweep, eq. 7 (filtered)
   switchdyn infer --model MODEL --data PATH [PATH...] --out DIR [--protocol smoothed|filtered]
-                  [--predictor corrected|residual-carry|latent] [--seed N] [--threads N] [--quiet]
+                  [--predictor corrected|residual-carry|latent] [--state-posterior chain|filtered]
+                  [--seed N] [--threads N] [--quiet]
   switchdyn segment  --model M --data PATH... --out DIR [--method marginal|viterbi] [--min-duration N]
                   per-frame states, segments table and per-state summaries
   switchdyn generate --model M --data SEED --out FILE.csv [--state S] [--steps H] [--samples N]
@@ -60,7 +63,8 @@ usage:
                   the best (docs/model_selection.md)
   switchdyn compare-states --models A.sdm B.sdm --data PATH... | --infer DIR_A DIR_B [--out FILE.csv]
                   match the states of two fits one-to-one (Hungarian, on posterior overlap)
-  switchdyn experiment --config FILE [--out FILE.md] [--seeds N] [--only NAME] [--quiet]
+  switchdyn experiment --config FILE [--out FILE.md] [--seeds N] [--only NAME]
+                  [--state-posterior chain|filtered] [--quiet]
                   the paper's tables: full model, ablations and baselines over seeds
   switchdyn convert --in FILE [--skeleton ASF] --out FILE.csv [data options]
                   write a motion file's joint/marker coordinates as CSV (<joint>_x,_y,_z)

@@ -184,6 +184,8 @@ plot: missing infer folder | 2 | nope: no such file or folder | plot all --model
 fit: restarts 0 | 2 | --restarts: expected an integer in 1..1000, got 0 | fit --data good.csv --restarts 0 --model bad.sdm
 fit: restarts with a checkpoint | 2 | --restarts cannot be combined with --checkpoint or --resume | fit --data good.csv --restarts 3 --checkpoint bad.csv --model bad.sdm
 fit: unknown initialisation | 2 | --init: expected pca or random, got 'foo' | fit --data good.csv --init foo --model bad.sdm
+fit: unknown state posterior | 2 | --state-posterior: expected chain or filtered, got 'smoothed' | fit --data good.csv --state-posterior smoothed --model bad.sdm
+infer: unknown state posterior | 2 | --state-posterior: expected chain or filtered, got 'x' | infer --model m.sdm --data good.csv --out bad_out --state-posterior x
 select: missing --out | 2 | missing required option --out | select --data good.csv
 select: states range reversed | 2 | --states: expected integers in 1..64 such as 1..4 or 2,5,10, got '3..1' | select --data good.csv --states 3..1 --out bad_out
 select: a state count twice | 2 | --states: a value is listed twice in '1..3,2' | select --data good.csv --states 1..3,2 --out bad_out

@@ -34,8 +34,11 @@ if cmp -s straight.sdm killed.sdm; then ok; else fail "the resumed model (from r
 # 2. Resume from a scheduled checkpoint of a fit that ran to the end.
 "$bin" fit "${opts[@]}" --model every.sdm --checkpoint every.txt --checkpoint-every 15 > every.log 2>&1 || fail "checkpointed fit"
 if cmp -s straight.sdm every.sdm; then ok; else fail "checkpointing changed the model"; fi
+# (read before resuming: the resumed fit goes on checkpointing to the same file, every 10 rounds
+# by default, so it rewrites it after round 40 unless it converged in that round)
+next_round=$(sed -n 's/^next_round //p' every.txt)
 "$bin" fit "${opts[@]}" --model from30.sdm --resume every.txt > from30.log 2>&1 || { fail "resume from round 30"; cat from30.log; }
-if [ "$(sed -n 's/^next_round //p' every.txt)" = 31 ] && cmp -s straight.sdm from30.sdm; then ok;
+if [ "$next_round" = 31 ] && cmp -s straight.sdm from30.sdm; then ok;
 else fail "resumed from the round-30 checkpoint: model differs"; fi
 
 # 3. Reproducibility: the same seed and thread count give the same bytes, models and outputs.

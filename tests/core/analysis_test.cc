@@ -8,6 +8,7 @@
 
 #include "datasets/hide.h"
 #include "datasets/pendulum.h"
+#include "datasets/switching_linear.h"
 #include "datasets/switching_oscillator.h"
 #include "solvers/gap_filling.h"
 #include "solvers/generate.h"
@@ -310,6 +311,39 @@ TEST(Segments, ConfidentInitialStatesWithWarmUpFollowTheOscillatorsRegimes) {
   EXPECT_NEAR(fit.posteriors[0].state_prob.maxCoeff(), 1.0, 1e-2);
   const InferenceRun run = run_inference(fit.model, {test.sequence}, PredictionProtocol::kSmoothed, InferOptions());
   EXPECT_GT(matched_accuracy(most_likely_states(run.sequences[0].posterior.state_prob), test.labels, 2, 2), 0.95);
+}
+
+// Data from the switching linear class itself (three rotation speeds, sticky switching):
+// with q(s) a Markov chain (forward-backward) the fitted states follow the true regimes on a
+// held-out sequence; with eq. 7's independent forward sweep the middle regime is shared out
+// between the others (measured: 0.58-0.79 against 0.87-0.995 over five data seeds and every
+// transition type, docs/results.md).
+TEST(Segments, ChainPosteriorRecoversTheSwitchingLinearRegimes) {
+  for (uint64_t seed : {0, 3}) {
+    SwitchingLinearOptions o;
+    o.seed = 2 * seed;
+    o.map_seed = seed;
+    const LabelledSequence train = simulate_switching_linear(o);
+    o.seed = 2 * seed + 1;
+    const LabelledSequence test = simulate_switching_linear(o);
+    ModelConfig config;
+    config.num_states = 3;
+    config.transition = TransitionType::kLinear;
+    double accuracy[2];
+    for (StatePosterior family : {StatePosterior::kFiltered, StatePosterior::kChain}) {
+      FitOptions options;
+      options.seed = seed;
+      options.state_posterior = family;
+      const FitResult fit = fit_model({train.sequence}, config, options);
+      InferOptions infer;
+      infer.state_posterior = family;
+      const InferenceRun run = run_inference(fit.model, {test.sequence}, PredictionProtocol::kSmoothed, infer);
+      accuracy[family == StatePosterior::kChain] =
+          matched_accuracy(most_likely_states(run.sequences[0].posterior.state_prob), test.labels, 3, 3);
+    }
+    EXPECT_GT(accuracy[1], 0.85) << "seed " << seed << " (filtered: " << accuracy[0] << ")";
+    EXPECT_GT(accuracy[1], accuracy[0] + 0.08) << "seed " << seed;
+  }
 }
 
 TEST(Forecast, SampledPathsGiveAMeanNearTheDeterministicRollAndAGrowingSd) {
