@@ -3,6 +3,8 @@
 #include <cmath>
 #include <vector>
 
+#include "datasets/errors.h"
+
 namespace switchdyn {
 namespace {
 
@@ -87,12 +89,25 @@ struct NaturalSpline {
 
 }  // namespace
 
-RowMatrix fill_with_residual_interpolation(const RowMatrix& data, const RowMatrix& reconstruction) {
+namespace {
+
+// reconstruction + the interpolated residual in the gaps, the data elsewhere.
+template <typename Interpolate>
+RowMatrix fill_with_residual(const RowMatrix& data, const RowMatrix& reconstruction, Interpolate interpolate) {
   const RowMatrix residual = data - reconstruction;  // NaN where the data is missing
-  RowMatrix filled = fill_linear(residual);
   // A channel never observed keeps the reconstruction alone.
-  filled = filled.unaryExpr([](double v) { return std::isnan(v) ? 0.0 : v; });
+  const RowMatrix filled = interpolate(residual).unaryExpr([](double v) { return std::isnan(v) ? 0.0 : v; });
   return (data.array().isNaN()).select(reconstruction + filled, data);
+}
+
+}  // namespace
+
+RowMatrix fill_with_residual_interpolation(const RowMatrix& data, const RowMatrix& reconstruction) {
+  return fill_with_residual(data, reconstruction, fill_linear);
+}
+
+RowMatrix fill_with_residual_spline(const RowMatrix& data, const RowMatrix& reconstruction) {
+  return fill_with_residual(data, reconstruction, fill_cubic_spline);
 }
 
 RowMatrix residual_interpolation_sd(const RowMatrix& data, const RowMatrix& reconstruction_sd,
@@ -123,8 +138,28 @@ RowMatrix residual_interpolation_sd(const RowMatrix& data, const RowMatrix& reco
   return sd;
 }
 
+std::string to_string(Imputer imputer) {
+  switch (imputer) {
+    case Imputer::kResidualSpline: return "residual-spline";
+    case Imputer::kResidualInterpolation: return "residual-interpolation";
+    case Imputer::kPosteriorMean: return "posterior-mean";
+  }
+  return "?";
+}
+
+Imputer parse_imputer(const std::string& text) {
+  for (Imputer i : {Imputer::kResidualSpline, Imputer::kResidualInterpolation, Imputer::kPosteriorMean}) {
+    if (text == to_string(i)) return i;
+  }
+  throw InputError("--imputer: expected residual-spline, residual-interpolation or posterior-mean, got '" + text + "'");
+}
+
 RowMatrix impute_missing(const RowMatrix& data, const RowMatrix& reconstruction, Imputer imputer) {
-  if (imputer == Imputer::kResidualInterpolation) return fill_with_residual_interpolation(data, reconstruction);
+  switch (imputer) {
+    case Imputer::kResidualSpline: return fill_with_residual_spline(data, reconstruction);
+    case Imputer::kResidualInterpolation: return fill_with_residual_interpolation(data, reconstruction);
+    case Imputer::kPosteriorMean: break;
+  }
   return (data.array().isNaN()).select(reconstruction, data);
 }
 

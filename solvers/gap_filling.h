@@ -4,6 +4,8 @@
 // the first and after the last observed sample the nearest observed value is held. A channel
 // with no observed value stays missing.
 
+#include <string>
+
 #include "datasets/sequence.h"
 
 namespace switchdyn {
@@ -15,8 +17,16 @@ RowMatrix fill_cubic_spline(const RowMatrix& data);
 // emission misses of one marker changes little within a gap of a second), is interpolated
 // linearly across the gaps and added back. Observed entries are returned as they are.
 RowMatrix fill_with_residual_interpolation(const RowMatrix& data, const RowMatrix& reconstruction);
+// The same with the residual interpolated by a natural cubic spline through every observed
+// residual of the channel: the residual's slope at a gap's edges carries into the gap, as a
+// spline of the data carries the marker's velocity, but on top of what the model reconstructs
+// from the other channels. On the rolling recording's hidden gaps, 10 seeds: 31.6 mm median
+// against 41.0 (linear residual) and 42.6 (spline of the data), better than the data's spline
+// on 7 seeds of 10 (docs/results.md).
+RowMatrix fill_with_residual_spline(const RowMatrix& data, const RowMatrix& reconstruction);
 
-// The sd of fill_with_residual_interpolation at each missing entry: the reconstruction's sd
+// The sd of fill_with_residual_interpolation (and of fill_with_residual_spline, which
+// interpolates the same residual) at each missing entry: the reconstruction's sd
 // (posterior and observation noise) widened by the error of interpolating a residual that
 // drifts by steps of sd carry_sd (per channel, the data's units): a Brownian bridge between the
 // gap's observed edges, carry_sd^2 a b / (a + b) at a and b frames from them (carry_sd^2 a
@@ -26,13 +36,15 @@ RowMatrix fill_with_residual_interpolation(const RowMatrix& data, const RowMatri
 RowMatrix residual_interpolation_sd(const RowMatrix& data, const RowMatrix& reconstruction_sd,
                                     const Eigen::VectorXd& carry_sd);
 
-// How `switchdyn impute` fills a model's gaps: the reconstruction alone, or corrected by the
-// interpolated residuals (the default: more accurate on every seed of the rolling recording).
-enum class Imputer { kResidualInterpolation, kPosteriorMean };
+// How `switchdyn impute` fills a model's gaps: corrected by the residuals interpolated by a
+// spline (the default) or linearly, or the reconstruction alone.
+enum class Imputer { kResidualSpline, kResidualInterpolation, kPosteriorMean };
+std::string to_string(Imputer imputer);  // residual-spline, residual-interpolation, posterior-mean
+Imputer parse_imputer(const std::string& text);  // InputError naming --imputer otherwise
 
 // The data with every missing entry filled from the reconstruction by `imputer`.
 RowMatrix impute_missing(const RowMatrix& data, const RowMatrix& reconstruction,
-                         Imputer imputer = Imputer::kResidualInterpolation);
+                         Imputer imputer = Imputer::kResidualSpline);
 
 // Causal: each missing entry takes the channel's last observed value (the next one before any).
 RowMatrix fill_hold_last(const RowMatrix& data);

@@ -87,7 +87,9 @@ void score_imputation(const std::vector<Sequence>& originals, const std::vector<
     const RowMatrix seen = masks[n].select(RowMatrix::Constant(truth.rows(), truth.cols(), std::nan("")), originals[n].values);
     s.corrected_imputation_error = error_sums(truth, fill_with_residual_interpolation(seen, s.reconstruction.mean), 0);
     run->imputation_error += s.imputation_error;
+    s.spline_imputation_error = error_sums(truth, fill_with_residual_spline(seen, s.reconstruction.mean), 0);
     run->corrected_imputation_error += s.corrected_imputation_error;
+    run->spline_imputation_error += s.spline_imputation_error;
   }
 }
 
@@ -163,6 +165,7 @@ std::string metrics_json(const InferenceRun& run) {
     out << ", \"imputation_rmse\": " << json_number(run.imputation_error.rmse())
         << ", \"imputation_nrmse\": " << json_number(run.imputation_error.nrmse_percent())
         << ", \"imputation_rmse_residual_interpolated\": " << json_number(run.corrected_imputation_error.rmse())
+        << ", \"imputation_rmse_residual_spline\": " << json_number(run.spline_imputation_error.rmse())
         << ", \"hidden_entries\": " << run.imputation_error.count;
   }
   out << "},\n";

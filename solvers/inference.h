@@ -29,6 +29,7 @@ struct SequenceInference {
   CalibrationSums prediction_calibration;  // of the chosen predictor's sd, same rows
   ErrorSums imputation_error;      // reconstruction on entries hidden by --hide (score_imputation)
   ErrorSums corrected_imputation_error;  // the same, corrected by interpolated residuals
+  ErrorSums spline_imputation_error;     // corrected by residuals interpolated by a spline (impute's default)
 };
 
 struct InferenceRun {
@@ -38,7 +39,8 @@ struct InferenceRun {
   std::vector<SequenceInference> sequences;
   ErrorSums prediction_error, latent_prediction_error, carry_prediction_error, corrected_prediction_error, reconstruction_error,
       persistence_error,
-      velocity_error, imputation_error, corrected_imputation_error;
+      velocity_error, imputation_error, corrected_imputation_error,
+      spline_imputation_error;
   CalibrationSums prediction_calibration;
   bool scored_imputation = false;
   double seconds = 0.0;

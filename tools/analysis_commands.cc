@@ -238,16 +238,13 @@ int run_forecast(const std::vector<std::string>& args) {
 int run_impute(const std::vector<std::string>& args) {
   const Arguments a(args, valued({"--out", "--imputer"}), flags({}));
   const std::string out = a.text("--out");
-  // Residual interpolation by default: it beat the posterior mean alone and cubic splines on
-  // every seed of the rolling recording's hidden gaps (docs/results.md).
-  const std::string imputer_name = a.text_or("--imputer", "residual-interpolation");
-  if (imputer_name != "residual-interpolation" && imputer_name != "posterior-mean") {
-    throw UsageError("--imputer: expected residual-interpolation or posterior-mean, got '" + imputer_name + "'");
-  }
-  const Imputer imputer = imputer_name == "posterior-mean" ? Imputer::kPosteriorMean : Imputer::kResidualInterpolation;
+  // The residual spline by default: on the rolling recording's hidden gaps (10 seeds) it beat
+  // the linear residual, the posterior mean alone and cubic splines of the data (docs/results.md).
+  const Imputer imputer = parse_imputer(a.text_or("--imputer", to_string(Imputer::kResidualSpline)));
+  const std::string imputer_name = to_string(imputer);
   StagedFolder staged(out, "--out");  // before the inference: an unwritable --out fails at once
   const ModelAndData m = load_and_infer(a);
-  ErrorSums posterior_mean_error, residual_error, linear_error, spline_error;
+  ErrorSums posterior_mean_error, residual_error, residual_spline_error, linear_error, spline_error;
   CalibrationSums calibration;  // of imputed_sd on the hidden entries
   long filled_total = 0;
   for (size_t n = 0; n < m.posteriors.size(); ++n) {
@@ -256,11 +253,11 @@ int run_impute(const std::vector<std::string>& args) {
     const RowMatrix mean = m.model.normalization.invert(recon.mean);
     const RowMatrix sd = m.model.normalization.invert_sd(recon.sd);
     const RowMatrix imputed = impute_missing(s.values, mean, imputer);
-    // The posterior mean's sd is the reconstruction's; residual interpolation's adds the
+    // The posterior mean's sd is the reconstruction's; a residual imputer's adds the
     // interpolated residual's error, from the residual's frame-to-frame drift the fit measured
     // (models of format version 1 have none: the reconstruction's sd then).
     const auto missing = s.values.array().isNaN();
-    const bool bridge = imputer == Imputer::kResidualInterpolation && m.model.carry_sd.size() == sd.cols();
+    const bool bridge = imputer != Imputer::kPosteriorMean && m.model.carry_sd.size() == sd.cols();
     const RowMatrix imputed_sd =
         bridge ? residual_interpolation_sd(s.values, sd, m.model.carry_sd.cwiseProduct(m.model.normalization.scale))
                : RowMatrix(missing.select(sd, RowMatrix::Zero(sd.rows(), sd.cols())));
@@ -273,6 +270,7 @@ int run_impute(const std::vector<std::string>& args) {
       const RowMatrix truth = mask.select(m.data.originals[n].values, RowMatrix::Constant(mask.rows(), mask.cols(), std::nan("")));
       posterior_mean_error += error_sums(truth, impute_missing(s.values, mean, Imputer::kPosteriorMean));
       residual_error += error_sums(truth, impute_missing(s.values, mean, Imputer::kResidualInterpolation));
+      residual_spline_error += error_sums(truth, impute_missing(s.values, mean, Imputer::kResidualSpline));
       linear_error += error_sums(truth, fill_linear(s.values));
       spline_error += error_sums(truth, fill_cubic_spline(s.values));
       calibration += calibration_sums(truth, imputed, imputed_sd, 0);
@@ -282,8 +280,11 @@ int run_impute(const std::vector<std::string>& args) {
   std::printf("filled %ld missing entries in %zu sequences (%s): %s/NAME/imputed.csv\n", filled_total,
               m.data.sequences.size(), imputer_name.c_str(), out.c_str());
   if (!m.data.hidden.empty()) {
-    const ErrorSums& chosen = imputer == Imputer::kPosteriorMean ? posterior_mean_error : residual_error;
+    const ErrorSums& chosen = imputer == Imputer::kPosteriorMean          ? posterior_mean_error
+                              : imputer == Imputer::kResidualInterpolation ? residual_error
+                                                                          : residual_spline_error;
     const std::vector<std::pair<std::string, const ErrorSums*>> methods = {
+        {"residual_spline", &residual_spline_error},
         {"residual_interpolation", &residual_error},
         {"posterior_mean", &posterior_mean_error},
         {"linear_interpolation", &linear_error},

@@ -297,7 +297,7 @@ std::string run_imputation(const DatasetSpec& d, const std::vector<uint64_t>& se
   config.num_states = static_cast<int>(d.number("states", 2));
   config.latent_dim = static_cast<int>(d.number("latent", 8));
   config.lags = parse_lags(d.text("lags", "1,2"));
-  Scores model, corrected, linear, spline;
+  Scores model, corrected, residual_spline, linear, spline;
   for (uint64_t seed : seeds) {
     std::vector<Sequence> hidden_data;
     std::vector<HiddenMask> masks;
@@ -319,22 +319,26 @@ std::string run_imputation(const DatasetSpec& d, const std::vector<uint64_t>& se
     const FitResult fit = fit_model(hidden_data, config, options);
     options.on_round = nullptr;
     model.fit_seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-    ErrorSums m, r, l, c;
+    ErrorSums m, r, rs, l, c;
     for (size_t n = 0; n < data.size(); ++n) {
       const RowMatrix truth = masks[n].select(data[n].values, RowMatrix::Constant(masks[n].rows(), masks[n].cols(), std::nan("")));
       const RowMatrix recon = fit.model.normalization.invert(reconstruct(fit.model.params, fit.posteriors[n]).mean);
       m += error_sums(truth, recon);
       r += error_sums(truth, fill_with_residual_interpolation(hidden_data[n].values, recon));
+      rs += error_sums(truth, fill_with_residual_spline(hidden_data[n].values, recon));
       l += error_sums(truth, fill_linear(hidden_data[n].values));
       c += error_sums(truth, fill_cubic_spline(hidden_data[n].values));
     }
     model.nrmse.push_back(m.rmse());
     corrected.nrmse.push_back(r.rmse());
+    residual_spline.nrmse.push_back(rs.rmse());
     linear.nrmse.push_back(l.rmse());
     spline.nrmse.push_back(c.rmse());
     if (!quiet) {
-      std::fprintf(stderr, "[%s] seed %llu: posterior mean %.4g, with residual interpolation %.4g, linear %.4g, spline %.4g (fit %.1f s)\n",
-                   d.name.c_str(), static_cast<unsigned long long>(seed), m.rmse(), r.rmse(), l.rmse(), c.rmse(),
+      std::fprintf(stderr,
+                   "[%s] seed %llu: posterior mean %.4g, with residual interpolation %.4g, with residual spline %.4g, "
+                   "linear %.4g, spline %.4g (fit %.1f s)\n",
+                   d.name.c_str(), static_cast<unsigned long long>(seed), m.rmse(), r.rmse(), rs.rmse(), l.rmse(), c.rmse(),
                    model.fit_seconds.back());
     }
   }
@@ -343,6 +347,8 @@ std::string run_imputation(const DatasetSpec& d, const std::vector<uint64_t>& se
   out << "| switchdyn posterior mean (" << shape << ") | " << median_range(model.nrmse, "%.4g") << " | "
       << median_range(model.fit_seconds, "%.1f") << " |\n";
   out << "| switchdyn + residual interpolation (" << shape << ") | " << median_range(corrected.nrmse, "%.4g")
+      << " | (same fit) |\n";
+  out << "| switchdyn + residual spline (impute's default) (" << shape << ") | " << median_range(residual_spline.nrmse, "%.4g")
       << " | (same fit) |\n";
   out << "| linear interpolation | " << median_range(linear.nrmse, "%.4g") << " | – |\n";
   out << "| cubic spline | " << median_range(spline.nrmse, "%.4g") << " | – |\n\n";

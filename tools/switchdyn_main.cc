@@ -49,11 +49,12 @@ usage:
                   roll the learned dynamics from the first max(lags) frames of SEED
   switchdyn forecast --model M --data PATH... --out DIR [--steps H] [--samples N] [--holdout H]
                   forecasts from the end of each sequence with sd (--holdout: score the last H frames)
-  switchdyn impute   --model M --data PATH... --out DIR [--imputer residual-interpolation|posterior-mean]
+  switchdyn impute   --model M --data PATH... --out DIR [--imputer residual-spline|residual-interpolation|posterior-mean]
                   [--hide F ...]
                   fill missing entries (default: the posterior mean corrected by the channel's
-                  residual interpolated across the gap; sd: the posterior's); with --hide, score
-                  both beside linear interpolation and cubic splines
+                  residual, interpolated across the gap by a cubic spline or linearly; sd: the
+                  posterior's widened by the residual's drift); with --hide, score every imputer
+                  beside linear interpolation and cubic splines of the data
   switchdyn select --data PATH... --out DIR [--states 1..8] [--latent 2,5,10] [--lags 1,2 [1 ...]]
                   [--folds N | --holdout F] [--seeds N] [--restarts N] [--threads N]
                   [--criterion predictive|elbo|nrmse|bic] [--title T] [fit options]

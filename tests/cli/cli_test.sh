@@ -45,16 +45,16 @@ check "forecast reports the constant-velocity baseline" grep -q '"constant_veloc
 check "filtered protocol" "$bin" infer --model "$work/m.sdm" --data "$test_csv" --out "$work/outf" --protocol filtered
 check "filtered named in metrics" grep -q '"protocol": "filtered"' "$work/outf/metrics.json"
 
-# impute fills by default with the posterior mean corrected by interpolated residuals, and
-# scores both imputers beside the interpolation baselines on hidden entries.
+# impute fills by default with the posterior mean corrected by its residuals interpolated by a
+# spline, and scores every imputer beside the interpolation baselines on hidden entries.
 check "impute (default imputer)" "$bin" impute --model "$work/m.sdm" --data "$test_csv" --out "$work/imp" \
   --hide 0.15 --hide-gap-frames 2,6 --hide-seed 3
-check "impute names the default imputer" grep -q '"imputer": "residual-interpolation"' "$work/imp/metrics.json"
+check "impute names the default imputer" grep -q '"imputer": "residual-spline"' "$work/imp/metrics.json"
 check "impute scores imputed_sd on the hidden entries" grep -q '"sd_coverage_95": [0-9.]*, "sd_z_rms": [0-9.]*}' "$work/imp/metrics.json"
 rmse_of() { grep -o "\"$2\": [0-9.e+-]*" "$1" | head -1 | awk '{print $2}'; }
-check "imputed.csv is the residual-interpolation fill" \
-  test "$(rmse_of "$work/imp/metrics.json" model)" = "$(rmse_of "$work/imp/metrics.json" residual_interpolation)"
-check "default imputer beats linear interpolation" awk -v a="$(rmse_of "$work/imp/metrics.json" residual_interpolation)" \
+check "imputed.csv is the residual-spline fill" \
+  test "$(rmse_of "$work/imp/metrics.json" model)" = "$(rmse_of "$work/imp/metrics.json" residual_spline)"
+check "default imputer beats linear interpolation" awk -v a="$(rmse_of "$work/imp/metrics.json" residual_spline)" \
   -v b="$(rmse_of "$work/imp/metrics.json" linear_interpolation)" 'BEGIN { exit !(a < b) }'
 check "imputed.csv has no gaps left" bash -c "! tail -n +2 '$work/imp/pendulum_test/imputed.csv' | grep -q -e ',,' -e '^,' -e ',\$' -e nan"
 check "impute --imputer posterior-mean" "$bin" impute --model "$work/m.sdm" --data "$test_csv" --out "$work/imp_pm" \

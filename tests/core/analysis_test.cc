@@ -6,6 +6,7 @@
 #include <functional>
 #include <random>
 
+#include "datasets/errors.h"
 #include "datasets/hide.h"
 #include "datasets/pendulum.h"
 #include "datasets/switching_linear.h"
@@ -73,6 +74,36 @@ TEST(GapFilling, ResidualInterpolationRestoresWhatTheReconstructionMisses) {
   RowMatrix never(frames, 1);
   never.setConstant(std::nan(""));
   EXPECT_EQ(fill_with_residual_interpolation(never, reconstruction), reconstruction);
+}
+
+// A residual that curves across the gap (what the reconstruction misses is a slow sine): the
+// spline of the residual follows it, the linear interpolation of it cuts the chord; the data's
+// own spline does not see the fast part the reconstruction carries.
+TEST(GapFilling, ResidualSplineFollowsACurvedResidualThatLinearInterpolationCuts) {
+  const int frames = 80;
+  RowMatrix truth(frames, 1), reconstruction(frames, 1);
+  for (int t = 0; t < frames; ++t) {
+    reconstruction(t, 0) = std::sin(0.9 * t);
+    truth(t, 0) = reconstruction(t, 0) + std::sin(0.08 * t);
+  }
+  RowMatrix gappy = truth;
+  for (int t = 30; t < 45; ++t) gappy(t, 0) = std::nan("");
+  const RowMatrix by_spline = fill_with_residual_spline(gappy, reconstruction);
+  const RowMatrix by_line = fill_with_residual_interpolation(gappy, reconstruction);
+  const RowMatrix data_spline = fill_cubic_spline(gappy);
+  double spline_error = 0.0, line_error = 0.0, data_error = 0.0;
+  for (int t = 30; t < 45; ++t) {
+    spline_error = std::max(spline_error, std::abs(by_spline(t, 0) - truth(t, 0)));
+    line_error = std::max(line_error, std::abs(by_line(t, 0) - truth(t, 0)));
+    data_error = std::max(data_error, std::abs(data_spline(t, 0) - truth(t, 0)));
+  }
+  EXPECT_LT(spline_error, 0.02);
+  EXPECT_GT(line_error, 5 * spline_error);
+  EXPECT_GT(data_error, 0.5);
+  EXPECT_EQ(by_spline(10, 0), truth(10, 0));  // observed entries as they are
+  EXPECT_EQ(impute_missing(gappy, reconstruction), by_spline);  // the default imputer
+  EXPECT_EQ(parse_imputer(to_string(Imputer::kResidualInterpolation)), Imputer::kResidualInterpolation);
+  EXPECT_THROW(parse_imputer("spline"), InputError);
 }
 
 // The bridge: variance carry^2 a b / (a + b) inside a gap (a, b frames to its edges),
@@ -240,8 +271,13 @@ TEST(Imputation, HiddenPendulumEntriesBeatLinearInterpolationAndSplines) {
   const RowMatrix& reconstruction = run.sequences.front().reconstruction.mean;
   const RowMatrix by_default = impute_missing(hidden.sequence.values, reconstruction);
   const double default_error = error_sums(truth, by_default).rmse();
-  EXPECT_NEAR(default_error, run.corrected_imputation_error.rmse(), 1e-12);
+  EXPECT_NEAR(default_error, run.spline_imputation_error.rmse(), 1e-12);
   EXPECT_LT(default_error, linear);
+  EXPECT_LT(default_error, spline);
+  // Here the reconstruction is nearly exact and the residual mostly noise, which the linear
+  // residual averages across the gap and the spline through it follows: the linear residual is
+  // the more accurate (0.0066 against 0.0090; both far below the data's own interpolation).
+  EXPECT_LT(run.corrected_imputation_error.rmse(), default_error);
   EXPECT_EQ(error_sums(truth, impute_missing(hidden.sequence.values, reconstruction, Imputer::kPosteriorMean)).rmse(), model);
   // Observed entries are kept as they are.
   for (long t = 0; t < by_default.rows(); ++t) {
