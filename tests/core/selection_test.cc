@@ -313,6 +313,27 @@ TEST(ModelSelection, PredictiveScorePrefersTheSwitchOnTwoRegimeLinearData) {
   EXPECT_EQ(r.choice[i].best, 1);
 }
 
+// Three regimes of the switching linear class, 1200 frames (the docs' check, seed 4): with q(s)
+// a Markov chain the fits recover the regimes and the held-out predictive score recommends
+// S = 3 over S = 2 and S = 4 (docs/model_selection.md: 5 of 5 seeds; with the paper's q(s) 3,
+// which recommends S = 4 on this seed, checked).
+TEST(ModelSelection, PredictiveScoreRecommendsTheThreeRegimesOfLinearData) {
+  SwitchingLinearOptions o;
+  o.seed = 4;
+  o.map_seed = 7;
+  o.num_frames = 1200;
+  const Sequence data = simulate_switching_linear(o).sequence;
+  ModelConfig base;
+  base.transition = TransitionType::kLinear;
+  SelectionOptions options;
+  options.jobs = 2;
+  const std::vector<ModelConfig> grid = selection_grid(base, {2, 3, 4}, {2}, {{1, 2}});
+  const SelectionResult r = run_selection(fold_splits({data}, 5, 6), grid, options);
+  const PairedChoice& c = r.choice[static_cast<int>(Criterion::kHeldoutPredictive)];
+  ASSERT_GE(c.chosen, 0);
+  EXPECT_EQ(r.settings[c.chosen].config.num_states, 3) << r.explanation(Criterion::kHeldoutPredictive);
+}
+
 TEST(Restarts, KeepTheBestElboScreenAndReportAgreement) {
   PendulumOptions o;
   o.num_frames = 120;
