@@ -281,6 +281,18 @@ TEST(SwitchingLinear, SticksToRegimesAndIsReproducible) {
   EXPECT_THROW(simulate_switching_linear(o), std::exception);
 }
 
+// Selection over S (K = 2, lags {1,2}, linear transitions) on `folds` blocked folds of one
+// sequence, two fits at a time.
+SelectionResult select_linear_states(const Sequence& data, const std::vector<int>& states, int folds,
+                                     int max_rounds = FitOptions().max_rounds) {
+  ModelConfig base;
+  base.transition = TransitionType::kLinear;
+  SelectionOptions options;
+  options.jobs = 2;
+  options.fit.max_rounds = max_rounds;
+  return run_selection(fold_splits({data}, folds, 6), selection_grid(base, states, {2}, {{1, 2}}), options);
+}
+
 // On data from the switching linear class with two regimes of distinct rotation speed, fitted
 // with that class, the held-out one-step predictive log-likelihood is higher with two states than
 // with one, on every fold (a second state has to be predicted before it is seen, so this is earned
@@ -293,14 +305,7 @@ TEST(ModelSelection, PredictiveScorePrefersTheSwitchOnTwoRegimeLinearData) {
   o.stay_probability = 0.95;  // regimes of about 20 frames: both in every fold's training part
   o.seed = 3;
   o.map_seed = 7;
-  const Sequence data = simulate_switching_linear(o).sequence;
-  ModelConfig base;
-  base.transition = TransitionType::kLinear;
-  SelectionOptions options;
-  options.jobs = 2;
-  options.fit.max_rounds = 60;
-  const std::vector<ModelConfig> grid = selection_grid(base, {1, 2}, {2}, {{1, 2}});
-  const SelectionResult r = run_selection(fold_splits({data}, 3, 6), grid, options);
+  const SelectionResult r = select_linear_states(simulate_switching_linear(o).sequence, {1, 2}, 3, 60);
   const int i = static_cast<int>(Criterion::kHeldoutPredictive);
   ASSERT_EQ(r.settings.size(), 2u);
   // Replicates are sorted by setting then split: S = 1 on folds 0..2, then S = 2.
@@ -322,13 +327,7 @@ TEST(ModelSelection, PredictiveScoreRecommendsTheThreeRegimesOfLinearData) {
   o.seed = 4;
   o.map_seed = 7;
   o.num_frames = 1200;
-  const Sequence data = simulate_switching_linear(o).sequence;
-  ModelConfig base;
-  base.transition = TransitionType::kLinear;
-  SelectionOptions options;
-  options.jobs = 2;
-  const std::vector<ModelConfig> grid = selection_grid(base, {2, 3, 4}, {2}, {{1, 2}});
-  const SelectionResult r = run_selection(fold_splits({data}, 5, 6), grid, options);
+  const SelectionResult r = select_linear_states(simulate_switching_linear(o).sequence, {2, 3, 4}, 5);
   const PairedChoice& c = r.choice[static_cast<int>(Criterion::kHeldoutPredictive)];
   ASSERT_GE(c.chosen, 0);
   EXPECT_EQ(r.settings[c.chosen].config.num_states, 3) << r.explanation(Criterion::kHeldoutPredictive);
