@@ -7,6 +7,7 @@
 #include <Eigen/Dense>
 
 #include "ceres_model/categorical_kl_cost.h"
+#include "ceres_model/finite_cost.h"
 #include "ceres_model/gaussian_kl_cost.h"
 #include "ceres_model/reconstruction_cost.h"
 #include "ceres_model/stacked_cost.h"
@@ -60,7 +61,9 @@ CostTerm recurrent_state_kl_term(GenerativeParams* params, const SequenceTerms& 
            params->switch_bias[from].data()}};
 }
 
-void add_term(ceres::Problem* problem, const CostTerm& term) { problem->AddResidualBlock(term.cost, nullptr, term.blocks); }
+void add_term(ceres::Problem* problem, const CostTerm& term) {
+  problem->AddResidualBlock(reject_non_finite(term.cost), nullptr, term.blocks);
+}
 
 // q_{t-1}(from) * KL(q(s_t) || p(s_t | s_{t-1} = from, ...)) for frame t >= 1 under either
 // switching: recurrent on z~_{t-1}, or the plain Markov logits (switch_bias) alone.
@@ -136,7 +139,7 @@ void ElboProblem::add_reconstruction(const SequenceTerms& terms, int t) {
     const double* x = terms.data->row(t).data() + params_->group_begin[g];
     const int n = params_->group_size(g);
     if (std::all_of(x, x + n, [](double v) { return std::isnan(v); })) continue;
-    problem_->AddResidualBlock(new ReconstructionCost(x, n, k, noise, &params_->obs_sd), nullptr,
+    problem_->AddResidualBlock(reject_non_finite(new ReconstructionCost(x, n, k, noise, &params_->obs_sd)), nullptr,
                                params_->emission[g].data(), q.mean.row(t).data(), q.log_sd.row(t).data());
   }
 }
@@ -151,7 +154,8 @@ void ElboProblem::add_state_kl(const SequenceTerms& terms, int t) {
   VariationalParams& q = *terms.posterior;
   const int s = config.num_states;
   if (t == 0) {
-    problem_->AddResidualBlock(StateKlCost::Create(s, &q.state_prob(0, 0), nullptr, options_.kl_weight), nullptr,
+    problem_->AddResidualBlock(reject_non_finite(StateKlCost::Create(s, &q.state_prob(0, 0), nullptr, options_.kl_weight)),
+                                  nullptr,
                                params_->initial_state_logits.data());
     return;
   }
@@ -222,7 +226,8 @@ void VariationalProblem::build() {
     double* log_sd = q.log_sd.row(t).data();
     if (!terms.data->row(t).array().isNaN().all()) {
       const double* noise = options_.sampled_reconstruction ? terms.noise->row(t).data() : nullptr;
-      problem_->AddResidualBlock(new FrameReconstructionCost(projections_, t, k, noise), nullptr, mean, log_sd);
+      problem_->AddResidualBlock(reject_non_finite(new FrameReconstructionCost(projections_, t, k, noise)), nullptr, mean,
+                                 log_sd);
     }
     // A frame's per-state terms read the same latent blocks: one stacked residual block each
     // (see StackedCost).
@@ -297,11 +302,13 @@ GenerativeProblems::GenerativeProblems(GenerativeParams* params, const std::vect
     for (const SequenceTerms& terms : sequences) {
       VariationalParams& q = *terms.posterior;
       for (int t = terms.first_free; t < std::min(config.max_lag(), frames_end(terms)); ++t) {
-        problem->AddResidualBlock(InitialLatentKlCost::Create(k, options_.kl_weight), nullptr, q.mean.row(t).data(),
+        problem->AddResidualBlock(reject_non_finite(InitialLatentKlCost::Create(k, options_.kl_weight)), nullptr,
+                                  q.mean.row(t).data(),
                                   q.log_sd.row(t).data(), params_->initial_latent[t].data());
       }
       if (s > 1 && terms.first_free == 0) {
-        problem->AddResidualBlock(StateKlCost::Create(s, &q.state_prob(0, 0), nullptr, options_.kl_weight), nullptr,
+        problem->AddResidualBlock(reject_non_finite(StateKlCost::Create(s, &q.state_prob(0, 0), nullptr, options_.kl_weight)),
+                                  nullptr,
                                   params_->initial_state_logits.data());
       }
       hold_variational(problem, terms);

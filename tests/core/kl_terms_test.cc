@@ -6,6 +6,9 @@
 #include <random>
 #include <vector>
 
+#include <ceres/sized_cost_function.h>
+
+#include "ceres_model/finite_cost.h"
 #include "ceres_model/kl_terms.h"
 
 namespace switchdyn {
@@ -73,6 +76,31 @@ TEST(CategoricalKl, MatchesDirectSumWithSoftmax) {
     EXPECT_NEAR(categorical_kl(s, q.data(), logits.data()), expected, 1e-9);
     EXPECT_GE(categorical_kl(s, q.data(), logits.data()), -1e-12);
   }
+}
+
+// r = exp(x), dr/dx = exp(x): overflows for large x, as a posterior sd's exp does.
+class ExpCost : public ceres::SizedCostFunction<1, 1> {
+ public:
+  bool Evaluate(double const* const* p, double* r, double** j) const override {
+    r[0] = std::exp(p[0][0]);
+    if (j && j[0]) j[0][0] = r[0];
+    return true;
+  }
+};
+
+TEST(RejectNonFinite, PassesFiniteEvaluationsAndFailsInfiniteOnes) {
+  RejectNonFinite cost(new ExpCost);
+  EXPECT_EQ(cost.num_residuals(), 1);
+  ASSERT_EQ(cost.parameter_block_sizes().size(), 1u);
+  double x = 1.0, r = 0.0, jac = 0.0;
+  const double* parameters[] = {&x};
+  double* jacobians[] = {&jac};
+  ASSERT_TRUE(cost.Evaluate(parameters, &r, jacobians));
+  EXPECT_DOUBLE_EQ(r, std::exp(1.0));
+  EXPECT_DOUBLE_EQ(jac, std::exp(1.0));
+  x = 1000.0;  // exp overflows
+  EXPECT_FALSE(cost.Evaluate(parameters, &r, jacobians));
+  EXPECT_FALSE(cost.Evaluate(parameters, &r, nullptr));
 }
 
 }  // namespace
