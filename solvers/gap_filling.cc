@@ -148,7 +148,7 @@ std::string to_string(Imputer imputer) {
 }
 
 Imputer parse_imputer(const std::string& text) {
-  for (Imputer i : {Imputer::kResidualSpline, Imputer::kResidualInterpolation, Imputer::kPosteriorMean}) {
+  for (Imputer i : kImputers) {
     if (text == to_string(i)) return i;
   }
   throw InputError("--imputer: expected residual-spline, residual-interpolation or posterior-mean, got '" + text + "'");

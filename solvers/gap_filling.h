@@ -39,6 +39,7 @@ RowMatrix residual_interpolation_sd(const RowMatrix& data, const RowMatrix& reco
 // How `switchdyn impute` fills a model's gaps: corrected by the residuals interpolated by a
 // spline (the default) or linearly, or the reconstruction alone.
 enum class Imputer { kResidualSpline, kResidualInterpolation, kPosteriorMean };
+constexpr Imputer kImputers[] = {Imputer::kResidualSpline, Imputer::kResidualInterpolation, Imputer::kPosteriorMean};
 std::string to_string(Imputer imputer);  // residual-spline, residual-interpolation, posterior-mean
 Imputer parse_imputer(const std::string& text);  // InputError naming --imputer otherwise
 

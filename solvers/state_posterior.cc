@@ -46,46 +46,6 @@ RowMatrix sample_latents(const VariationalParams& posterior, const RowMatrix& no
   return posterior.mean + (posterior.log_sd.array().exp() * noise.array()).matrix();
 }
 
-void update_state_posteriors(const GenerativeParams& params, const RowMatrix& z, VariationalParams* posterior, int first,
-                             int end) {
-  const int s = params.config.num_states;
-  const int t_end = end < 0 ? posterior->num_frames() : end;
-  const int max_lag = params.config.max_lag();
-  const auto& lags = params.config.lags;
-  RowMatrix& q = posterior->state_prob;
-  std::vector<const double*> lagged(lags.size());
-  Eigen::VectorXd log_q(s);
-  for (int t = first; t < t_end; ++t) {
-    if (t == 0) {
-      log_q = Eigen::Map<const Eigen::VectorXd>(params.initial_state_logits.data(), s);
-    } else {
-      const Eigen::VectorXd predictive = (q.row(t - 1) * switch_probabilities(params, z.row(t - 1).data())).transpose();
-      log_q = predictive.array().max(1e-300).log();
-    }
-    if (t >= max_lag) {
-      for (size_t j = 0; j < lags.size(); ++j) lagged[j] = z.row(t - lags[j]).data();
-      for (int state = 0; state < s; ++state) {
-        log_q(state) += expected_transition_log_density(params, state, posterior->mean.row(t).data(),
-                                                        posterior->log_sd.row(t).data(), lagged.data());
-      }
-    }
-    const Eigen::VectorXd e = (log_q.array() - log_q.maxCoeff()).exp();
-    q.row(t) = (e / e.sum()).transpose();
-    // Independent frames: q(s_t | s_{t-1}) is q(s_t), for terms that read state_transition.
-    if (posterior->state_transition.size() > 0) {
-      for (int from = 0; from < s; ++from) posterior->state_transition.row(t).segment(from * s, s) = q.row(t);
-    }
-  }
-}
-
-std::string to_string(StatePosterior family) { return family == StatePosterior::kChain ? "chain" : "filtered"; }
-
-StatePosterior parse_state_posterior(const std::string& text) {
-  if (text == "chain") return StatePosterior::kChain;
-  if (text == "filtered") return StatePosterior::kFiltered;
-  throw InputError("--state-posterior: expected chain or filtered, got '" + text + "'");
-}
-
 namespace {
 
 // log phi_t(s): the latent factor of frame t (0 before the lags reach back).
@@ -104,15 +64,48 @@ Eigen::VectorXd log_latent_factor(const GenerativeParams& params, const RowMatri
 
 Eigen::VectorXd normalized(const Eigen::VectorXd& v) { return v / v.sum(); }
 
+// q(s_t | s_{t-1} = s') = q(s_t) for every s': frame t independent of the frame before.
+void set_independent_of_previous(VariationalParams* posterior, int t) {
+  const long s = posterior->state_prob.cols();
+  for (long from = 0; from < s; ++from) posterior->state_transition.row(t).segment(from * s, s) = posterior->state_prob.row(t);
+}
+
 }  // namespace
+
+void update_state_posteriors(const GenerativeParams& params, const RowMatrix& z, VariationalParams* posterior, int first,
+                             int end) {
+  const int s = params.config.num_states;
+  const int t_end = end < 0 ? posterior->num_frames() : end;
+  RowMatrix& q = posterior->state_prob;
+  Eigen::VectorXd log_q(s);
+  for (int t = first; t < t_end; ++t) {
+    if (t == 0) {
+      log_q = Eigen::Map<const Eigen::VectorXd>(params.initial_state_logits.data(), s);
+    } else {
+      const Eigen::VectorXd predictive = (q.row(t - 1) * switch_probabilities(params, z.row(t - 1).data())).transpose();
+      log_q = predictive.array().max(1e-300).log();
+    }
+    log_q += log_latent_factor(params, z, *posterior, t);
+    const Eigen::VectorXd e = (log_q.array() - log_q.maxCoeff()).exp();
+    q.row(t) = (e / e.sum()).transpose();
+    // For terms that read state_transition.
+    if (posterior->state_transition.size() > 0) set_independent_of_previous(posterior, t);
+  }
+}
+
+std::string to_string(StatePosterior family) { return family == StatePosterior::kChain ? "chain" : "filtered"; }
+
+StatePosterior parse_state_posterior(const std::string& text) {
+  if (text == "chain") return StatePosterior::kChain;
+  if (text == "filtered") return StatePosterior::kFiltered;
+  throw InputError("--state-posterior: expected chain or filtered, got '" + text + "'");
+}
 
 void prepare_state_transition(VariationalParams* posterior) {
   const long s = posterior->state_prob.cols();
   if (posterior->state_transition.rows() == posterior->num_frames() && posterior->state_transition.cols() == s * s) return;
   posterior->state_transition.resize(posterior->num_frames(), s * s);
-  for (int t = 0; t < posterior->num_frames(); ++t) {
-    for (long from = 0; from < s; ++from) posterior->state_transition.row(t).segment(from * s, s) = posterior->state_prob.row(t);
-  }
+  for (int t = 0; t < posterior->num_frames(); ++t) set_independent_of_previous(posterior, t);
 }
 
 void update_state_chain(const GenerativeParams& params, const RowMatrix& z, VariationalParams* posterior, int first,
@@ -123,6 +116,7 @@ void update_state_chain(const GenerativeParams& params, const RowMatrix& z, Vari
   if (t_end <= first) return;
   // phi_t b_t per frame, each scaled to a maximum of 1 (the scale cancels in every ratio below).
   std::vector<Eigen::VectorXd> weighted(t_end - first);
+  std::vector<Eigen::MatrixXd> switching(t_end - first);  // P_t, for t >= 1
   Eigen::VectorXd backward = Eigen::VectorXd::Ones(s);
   for (int t = t_end - 1; t >= first; --t) {
     const Eigen::VectorXd log_phi = log_latent_factor(params, z, *posterior, t);
@@ -130,7 +124,8 @@ void update_state_chain(const GenerativeParams& params, const RowMatrix& z, Vari
     w /= w.maxCoeff();
     weighted[t - first] = w;
     if (t > 0) {
-      backward = switch_probabilities(params, z.row(t - 1).data()) * w;
+      switching[t - first] = switch_probabilities(params, z.row(t - 1).data());
+      backward = switching[t - first] * w;
       backward /= backward.maxCoeff();
     }
   }
@@ -143,7 +138,7 @@ void update_state_chain(const GenerativeParams& params, const RowMatrix& z, Vari
       q.row(0) = normalized(prior.cwiseProduct(w).cwiseMax(1e-300)).transpose();
       continue;
     }
-    const Eigen::MatrixXd p = switch_probabilities(params, z.row(t - 1).data());
+    const Eigen::MatrixXd& p = switching[t - first];
     Eigen::VectorXd marginal = Eigen::VectorXd::Zero(s);
     for (int from = 0; from < s; ++from) {
       const Eigen::VectorXd given = normalized(p.row(from).transpose().cwiseProduct(w).cwiseMax(1e-300));

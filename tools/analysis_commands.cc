@@ -1,8 +1,10 @@
 #include "tools/analysis_commands.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <iterator>
 #include <sstream>
 #include <utility>
 
@@ -244,7 +246,7 @@ int run_impute(const std::vector<std::string>& args) {
   const std::string imputer_name = to_string(imputer);
   StagedFolder staged(out, "--out");  // before the inference: an unwritable --out fails at once
   const ModelAndData m = load_and_infer(a);
-  ErrorSums posterior_mean_error, residual_error, residual_spline_error, linear_error, spline_error;
+  ErrorSums imputer_error[std::size(kImputers)], linear_error, spline_error;  // imputer_error: as kImputers
   CalibrationSums calibration;  // of imputed_sd on the hidden entries
   long filled_total = 0;
   for (size_t n = 0; n < m.posteriors.size(); ++n) {
@@ -268,9 +270,9 @@ int run_impute(const std::vector<std::string>& args) {
     if (!m.data.hidden.empty()) {
       const HiddenMask& mask = m.data.hidden[n];
       const RowMatrix truth = mask.select(m.data.originals[n].values, RowMatrix::Constant(mask.rows(), mask.cols(), std::nan("")));
-      posterior_mean_error += error_sums(truth, impute_missing(s.values, mean, Imputer::kPosteriorMean));
-      residual_error += error_sums(truth, impute_missing(s.values, mean, Imputer::kResidualInterpolation));
-      residual_spline_error += error_sums(truth, impute_missing(s.values, mean, Imputer::kResidualSpline));
+      for (size_t i = 0; i < std::size(kImputers); ++i) {
+        imputer_error[i] += error_sums(truth, kImputers[i] == imputer ? imputed : impute_missing(s.values, mean, kImputers[i]));
+      }
       linear_error += error_sums(truth, fill_linear(s.values));
       spline_error += error_sums(truth, fill_cubic_spline(s.values));
       calibration += calibration_sums(truth, imputed, imputed_sd, 0);
@@ -280,15 +282,15 @@ int run_impute(const std::vector<std::string>& args) {
   std::printf("filled %ld missing entries in %zu sequences (%s): %s/NAME/imputed.csv\n", filled_total,
               m.data.sequences.size(), imputer_name.c_str(), out.c_str());
   if (!m.data.hidden.empty()) {
-    const ErrorSums& chosen = imputer == Imputer::kPosteriorMean          ? posterior_mean_error
-                              : imputer == Imputer::kResidualInterpolation ? residual_error
-                                                                          : residual_spline_error;
-    const std::vector<std::pair<std::string, const ErrorSums*>> methods = {
-        {"residual_spline", &residual_spline_error},
-        {"residual_interpolation", &residual_error},
-        {"posterior_mean", &posterior_mean_error},
-        {"linear_interpolation", &linear_error},
-        {"cubic_spline", &spline_error}};
+    std::vector<std::pair<std::string, const ErrorSums*>> methods;
+    for (size_t i = 0; i < std::size(kImputers); ++i) {
+      std::string name = to_string(kImputers[i]);  // residual-spline -> residual_spline
+      std::replace(name.begin(), name.end(), '-', '_');
+      methods.push_back({name, &imputer_error[i]});
+    }
+    methods.push_back({"linear_interpolation", &linear_error});
+    methods.push_back({"cubic_spline", &spline_error});
+    const ErrorSums& chosen = imputer_error[std::find(std::begin(kImputers), std::end(kImputers), imputer) - std::begin(kImputers)];
     std::printf("hidden entries (%ld), RMSE in the data's units (NRMSE %%); imputed_sd: %.1f%% of them within +-1.96 sd, "
                 "rms standardised error %.2f\n",
                 chosen.count, 100.0 * calibration.coverage_95(), calibration.z_rms());
