@@ -47,6 +47,7 @@ std::string FitOptions::describe() const {
       << " state_posterior=" << to_string(state_posterior)
       << " threads=" << num_threads << " seed=" << seed;
   if (initialization != InitializationMethod::kPca) out << " init=" << to_string(initialization);
+  if (linear_warmup_rounds > 0) out << " linear_warmup_rounds=" << linear_warmup_rounds;
   return out.str();
 }
 
@@ -80,6 +81,7 @@ struct RoundSettings {
   // the parameters), every checkpoint_every rounds and when *interrupt is set.
   std::function<void(const FitCheckpoint&)> save_checkpoint = nullptr;
   int checkpoint_every = 0;
+  int round_offset = 0;  // rounds of the fit before this run's (a linear warm-up): checkpoints go by the fit's numbers
   const volatile std::sig_atomic_t* interrupt = nullptr;
   const FitCheckpoint* resume = nullptr;
 };
@@ -426,7 +428,7 @@ FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vecto
   // After round `round`: a checkpoint when one is due or the run was interrupted.
   auto checkpoint = [&](int round) {
     const bool interrupted = settings.interrupt && *settings.interrupt;
-    const bool due = settings.checkpoint_every > 0 && round % settings.checkpoint_every == 0;
+    const bool due = settings.checkpoint_every > 0 && (round + settings.round_offset) % settings.checkpoint_every == 0;
     if (!settings.save_checkpoint || (!interrupted && !due)) return;
     FitCheckpoint cp;
     cp.model.params = *params;
@@ -579,6 +581,55 @@ void check_checkpoint_matches(const FitCheckpoint& cp, const Model& model, const
 
 }  // namespace
 
+namespace {
+
+// The linear warm-up (FitOptions::linear_warmup_rounds) runs the rounds 1..W of a fit with each
+// transition reduced to its linear part; the fit proper, numbered W+1... in reports and
+// checkpoints, then starts from that linear model planted into the network. Its convergence
+// rule and minimum rounds count its own rounds only.
+int linear_warmup_length(const FitOptions& options, const ModelConfig& config) {
+  return config.transition == TransitionType::kLinear ? 0 : options.linear_warmup_rounds;
+}
+
+// The warm-up's report followed by the fit proper's (whose rounds are numbered from 1).
+FitReport after_warmup(const FitReport& warmup, int warmup_rounds, FitReport main) {
+  for (RoundRecord& r : main.history) {
+    r.round += warmup_rounds;
+    r.seconds += warmup.seconds;
+  }
+  main.history.insert(main.history.begin(), warmup.history.begin(), warmup.history.end());
+  main.rounds += warmup_rounds;
+  main.seconds += warmup.seconds;
+  return main;
+}
+
+// A checkpoint of a fit with a warm-up (always taken after it) as the fit proper's own, and
+// the warm-up's rounds. Seconds count from the last recorded warm-up round (not its polish).
+FitCheckpoint main_phase_of(const FitCheckpoint& cp, int warmup_rounds, FitReport* warmup) {
+  if (cp.next_round <= warmup_rounds) {
+    throw InputError("--resume: the checkpoint was taken during the linear warm-up (round " +
+                     std::to_string(cp.next_round - 1) + " of " + std::to_string(warmup_rounds) + ")");
+  }
+  FitCheckpoint main = cp;
+  main.history.clear();
+  *warmup = FitReport{};
+  for (const RoundRecord& r : cp.history) {
+    if (r.round <= warmup_rounds) warmup->history.push_back(r);
+  }
+  warmup->rounds = warmup_rounds;
+  warmup->seconds = warmup->history.empty() ? 0.0 : warmup->history.back().seconds;
+  for (RoundRecord r : cp.history) {
+    if (r.round <= warmup_rounds) continue;
+    r.round -= warmup_rounds;
+    r.seconds -= warmup->seconds;
+    main.history.push_back(r);
+  }
+  main.next_round -= warmup_rounds;
+  return main;
+}
+
+}  // namespace
+
 FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& config, const FitOptions& options) {
   validate_training_data(sequences, config);
   FitResult result;
@@ -625,17 +676,40 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
   settings.state_posterior = options.state_posterior;
   settings.checkpoint_every = options.checkpoint_every;
   settings.interrupt = options.interrupt;
+  const int warmup_rounds = linear_warmup_length(options, config);
+  FitReport warmup;  // of the linear warm-up, when there is one
+  FitCheckpoint main_phase;
   settings.resume = options.resume_from;
+  if (options.resume_from && warmup_rounds > 0) {
+    main_phase = main_phase_of(*options.resume_from, warmup_rounds, &warmup);
+    settings.resume = &main_phase;
+  }
   if (!options.checkpoint_path.empty()) {
     settings.save_checkpoint = [&](const FitCheckpoint& state) {
       FitCheckpoint cp = state;
+      if (warmup_rounds > 0) {
+        FitReport rounds;
+        rounds.history = state.history;
+        cp.history = after_warmup(warmup, warmup_rounds, std::move(rounds)).history;
+        cp.next_round += warmup_rounds;
+      }
       const GenerativeParams params = cp.model.params;
       cp.model = model;  // provenance, normalisation and columns of this fit
       cp.model.params = params;
       save_checkpoint(cp, options.checkpoint_path);
     };
   }
+  if (warmup_rounds > 0 && !options.resume_from) {
+    GenerativeParams linear = linear_part_of(model.params);
+    RoundSettings first = settings;
+    first.max_rounds = first.min_rounds = warmup_rounds;
+    first.save_checkpoint = nullptr;
+    warmup = run_rounds(pointers(data), ranges, first, &rng, &linear, &result.posteriors);
+    plant_linear_transitions(linear, &model.params);
+  }
+  settings.round_offset = warmup_rounds;
   result.report = run_rounds(pointers(data), ranges, settings, &rng, &model.params, &result.posteriors);
+  if (warmup_rounds > 0) result.report = after_warmup(warmup, warmup_rounds, std::move(result.report));
   model.carry_sd = carried_residual_sd(model.params, pointers(data), result.posteriors);
   model.error_autocorrelation = carried_error_autocorrelation(model.params, pointers(data), result.posteriors);
   return result;

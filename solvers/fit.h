@@ -43,6 +43,7 @@ struct FitOptions {
   // step per round, with the trust region carried across rounds.
   int generative_iterations = 1;
   int state_warmup_rounds = 0;       // first rounds that keep the initial q(s) (see fit.cc)
+  int linear_warmup_rounds = 0;      // first rounds with the transitions' linear parts alone
   // Frames drawn (by q_t(s)) for each state's transition-weight solve per round; 0 = all. An
   // unbiased estimate of the state's KL terms whose cost does not grow with the data (see
   // GenerativeProblems::sample_transition_frames); data with fewer frames uses them all. On

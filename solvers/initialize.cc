@@ -359,6 +359,25 @@ void plant_transition(const TransitionLayout& layout, const Eigen::MatrixXd& coe
   }
 }
 
+// Reads the linear autoregression of one state's weights: the linear part of a linear or gated
+// transition; of a Table 1 network (which has none), the lag layers and output bias that
+// plant_transition wrote, i.e. exact for a network as planted.
+void read_linear_part(const TransitionLayout& layout, const double* w, Eigen::MatrixXd* coefficients, Eigen::VectorXd* log_sd) {
+  const int k = layout.latent_dim(), lags = layout.num_lags();
+  const bool mlp = layout.type() == TransitionType::kMlp;
+  coefficients->resize(k, lags * k + 1);
+  for (int j = 0; j < lags; ++j) {
+    const int at = mlp ? layout.lag_hidden(j) : layout.linear(j);
+    for (int r = 0; r < k; ++r) {
+      for (int c = 0; c < k; ++c) (*coefficients)(r, j * k + c) = w[at + r * k + c];
+    }
+  }
+  const int bias = mlp ? layout.output() + k * k : layout.linear_bias();
+  coefficients->col(lags * k) = Eigen::Map<const Eigen::VectorXd>(w + bias, k);
+  const int gamma = layout.type() == TransitionType::kLinear ? layout.log_sd_head() : layout.log_sd_head() + k * k;
+  *log_sd = Eigen::Map<const Eigen::VectorXd>(w + gamma, k);
+}
+
 void initialize_switching(const std::vector<VariationalParams>& posteriors, GenerativeParams* params) {
   const int s = params->config.num_states;
   Eigen::MatrixXd counts = Eigen::MatrixXd::Ones(s, s);  // add-one smoothing
@@ -473,6 +492,39 @@ void initialize_model(const std::vector<const RowMatrix*>& data, const Initializ
   }
   initialize_switching(*posteriors, params);
   initialize_latent_prior(*posteriors, params);
+}
+
+GenerativeParams linear_part_of(const GenerativeParams& params) {
+  ModelConfig config = params.config;
+  config.transition = TransitionType::kLinear;
+  GenerativeParams linear = params;
+  linear.config = config;
+  const TransitionLayout from = params.layout(), to(config);
+  for (int s = 0; s < config.num_states; ++s) {
+    Eigen::MatrixXd coefficients;
+    Eigen::VectorXd log_sd;
+    read_linear_part(from, params.transition[s].data(), &coefficients, &log_sd);
+    linear.transition[s].assign(to.size(), 0.0);
+    plant_transition(to, coefficients, log_sd.array().exp(), linear.transition[s].data());
+  }
+  return linear;
+}
+
+void plant_linear_transitions(const GenerativeParams& linear, GenerativeParams* params) {
+  const ModelConfig config = params->config;
+  const TransitionLayout from = linear.layout(), to = params->layout();
+  *params = linear;
+  params->config = config;
+  for (int s = 0; s < config.num_states; ++s) {
+    Eigen::MatrixXd coefficients;
+    Eigen::VectorXd log_sd;
+    read_linear_part(from, linear.transition[s].data(), &coefficients, &log_sd);
+    params->transition[s].assign(to.size(), 0.0);
+    double* w = params->transition[s].data();
+    plant_transition(to, coefficients, log_sd.array().exp(), w);
+    // Slope 1 makes the network the linear model itself, so the switch changes nothing.
+    w[to.hidden_slope()] = 1.0;
+  }
 }
 
 }  // namespace switchdyn

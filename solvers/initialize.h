@@ -53,4 +53,12 @@ VariationalParams project_onto_emission(const GenerativeParams& params, const Ro
 // missing channels carry at zero, far from any plausible pose.
 VariationalParams initial_posterior(const GenerativeParams& params, const RowMatrix& data, bool causal = false);
 
+// The linear warm-up of a nonlinear transition (FitOptions::linear_warmup_rounds): the same
+// model with each state's transition reduced to its linear part (L_l, c and the constant log sd
+// of a network whose log-sd head has no weights), and the way back, which plants a fitted linear
+// model into the network so that it computes exactly the same transition (PReLU slope 1, the
+// gate at its initial bias). Everything but the transitions is copied.
+GenerativeParams linear_part_of(const GenerativeParams& params);
+void plant_linear_transitions(const GenerativeParams& linear, GenerativeParams* params);
+
 }  // namespace switchdyn

@@ -160,6 +160,7 @@ struct Variant {
   ModelConfig config;
   double initial_state_confidence = FitOptions().initial_state_confidence;
   int state_warmup_rounds = FitOptions().state_warmup_rounds;
+  int linear_warmup_rounds = FitOptions().linear_warmup_rounds;
 };
 
 std::vector<Variant> variants_for(const DatasetSpec& d) {
@@ -173,6 +174,10 @@ std::vector<Variant> variants_for(const DatasetSpec& d) {
   confident.initial_state_confidence = 0.999;
   confident.state_warmup_rounds = 40;
   out.push_back(confident);
+  // The other segmentation-first setting (fit --linear-warmup 15, README).
+  Variant warmed{"full model, linear warm-up 15 rounds", full};
+  warmed.linear_warmup_rounds = 15;
+  out.push_back(warmed);
   Variant mlp{"Table 1 network (mlp)", full};
   mlp.config.transition = TransitionType::kMlp;
   out.push_back(mlp);
@@ -228,6 +233,7 @@ std::string run_dataset(const DatasetSpec& d, const std::vector<uint64_t>& seeds
       options.initial_state_confidence = v.initial_state_confidence;
       options.state_warmup_rounds = v.state_warmup_rounds;
       options.state_posterior = family;
+      options.linear_warmup_rounds = v.linear_warmup_rounds;
       options.on_round = make_fit_progress(options.max_rounds, quiet, d.name + ": " + v.name + " seed " + std::to_string(seed));
       const auto start = std::chrono::steady_clock::now();
       const FitResult fit = fit_model(split.train, v.config, options);

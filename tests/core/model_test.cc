@@ -8,9 +8,11 @@
 #include <random>
 
 #include "ceres_model/reconstruction_cost.h"
+#include "ceres_model/transition.h"
 #include "datasets/errors.h"
 #include "datasets/pendulum.h"
 #include "solvers/allocator.h"
+#include "solvers/checkpoint.h"
 #include "solvers/elbo.h"
 #include "solvers/elbo_problem.h"
 #include "solvers/fit.h"
@@ -369,6 +371,76 @@ TEST(Fit, LearnsTheInitialPriorsOnlyWhenAskedUnderEitherStrategy) {
       }
     }
   }
+}
+
+// The linear warm-up's way into and out of the linear model: a gated or Table 1 network planted
+// from a linear fit computes that fit's transition exactly (the switch between them changes
+// nothing), and the linear part read back is what was planted.
+TEST(Fit, LinearWarmUpPlantsTheLinearModelIntoTheNetworkExactly) {
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> normal(0.0, 0.5);
+  for (TransitionType type : {TransitionType::kGated, TransitionType::kMlp}) {
+    ModelConfig config;
+    config.transition = type;
+    config.latent_dim = 3;
+    const GenerativeParams network = GenerativeParams::zeros(config, 4);
+    GenerativeParams linear = linear_part_of(network);
+    ASSERT_EQ(linear.config.transition, TransitionType::kLinear);
+    for (auto& w : linear.transition) {
+      for (double& v : w) v = normal(rng);
+    }
+    GenerativeParams planted = network;
+    plant_linear_transitions(linear, &planted);
+    EXPECT_EQ(planted.config.transition, type);
+    for (int s = 0; s < config.num_states; ++s) {
+      for (int trial = 0; trial < 5; ++trial) {
+        Eigen::VectorXd z1(3), z2(3);
+        for (int i = 0; i < 3; ++i) z1(i) = 3 * normal(rng), z2(i) = 3 * normal(rng);
+        const double* lagged[2] = {z1.data(), z2.data()};
+        Eigen::VectorXd mean_l(3), sd_l(3), mean_n(3), sd_n(3);
+        transition_moments(linear.layout(), linear.transition[s].data(), lagged, mean_l.data(), sd_l.data());
+        transition_moments(planted.layout(), planted.transition[s].data(), lagged, mean_n.data(), sd_n.data());
+        EXPECT_LT((mean_l - mean_n).cwiseAbs().maxCoeff(), 1e-12) << to_string(type);
+        EXPECT_LT((sd_l - sd_n).cwiseAbs().maxCoeff(), 1e-12) << to_string(type);
+      }
+    }
+    const GenerativeParams back = linear_part_of(planted);
+    for (int s = 0; s < config.num_states; ++s) {
+      for (size_t i = 0; i < linear.transition[s].size(); ++i) {
+        EXPECT_NEAR(back.transition[s][i], linear.transition[s][i], 1e-12) << to_string(type);
+      }
+    }
+  }
+}
+
+// A fit with a linear warm-up reports its rounds numbered through the warm-up, and resuming
+// one of its checkpoints reproduces the uninterrupted fit.
+TEST(Fit, LinearWarmUpRoundsAreCountedAndResumable) {
+  FitOptions o = quick_fit();
+  o.linear_warmup_rounds = 4;
+  o.max_rounds = o.min_rounds = 8;  // rounds after the warm-up
+  const Sequence data = short_pendulum(60);
+  const FitResult straight = fit_model({data}, ModelConfig(), o);
+  ASSERT_EQ(straight.report.rounds, 12);
+  ASSERT_EQ(straight.report.history.size(), 12u);
+  for (size_t i = 0; i < straight.report.history.size(); ++i) {
+    EXPECT_EQ(straight.report.history[i].round, static_cast<int>(i) + 1);
+  }
+  const std::string path = (std::filesystem::temp_directory_path() / "switchdyn_warmup_test.ckpt").string();
+  FitOptions checkpointed = o;
+  checkpointed.checkpoint_path = path;
+  checkpointed.checkpoint_every = 5;
+  fit_model({data}, ModelConfig(), checkpointed);
+  const FitCheckpoint cp = load_checkpoint(path);
+  EXPECT_EQ(cp.next_round, 11);  // the last checkpoint due, round 10 of the fit
+  EXPECT_EQ(cp.history.size(), 10u);
+  FitOptions resumed = o;
+  resumed.resume_from = &cp;
+  const FitResult again = fit_model({data}, ModelConfig(), resumed);
+  std::remove(path.c_str());
+  EXPECT_EQ(again.report.rounds, straight.report.rounds);
+  EXPECT_EQ(again.model.params.transition, straight.model.params.transition);
+  EXPECT_EQ(again.posteriors[0].mean, straight.posteriors[0].mean);
 }
 
 }  // namespace

@@ -9,6 +9,8 @@
 #include <filesystem>
 
 #include "datasets/csv.h"
+#include "datasets/pendulum.h"
+#include "solvers/metrics.h"
 #include "solvers/inference.h"
 
 namespace switchdyn {
@@ -82,6 +84,36 @@ TEST_F(PendulumRegression, PredictiveSdIsCalibratedOnTheTestHalf) {
 TEST_F(PendulumRegression, FilteredProtocolStaysClose) {
   const std::vector<double> filtered = test_nrmse_over_seeds({1, 2}, PredictionProtocol::kFiltered);
   EXPECT_LE(filtered[2], 3.0);
+}
+
+// The swing direction (the sign of the angular velocity) is the pendulum's true state. The
+// full model's networks can each follow both swings, so from the default start its states
+// split the frames some other way (median accuracy 0.60 over seeds 0-9, docs/results.md); after
+// a linear warm-up, which finds the two directions, the networks specialise on them instead
+// (0.96). Seeds 0-4; measured medians 0.951 and 0.58.
+TEST_F(PendulumRegression, LinearWarmUpStatesFollowTheSwingDirection) {
+  const Sequence train = read_csv_sequence(kPendulum + "/train.csv");
+  const Sequence test = read_csv_sequence(kPendulum + "/test.csv");
+  const Eigen::VectorXd velocity = pendulum_angular_velocity(test);
+  std::vector<int> labels;
+  for (long t = 0; t < velocity.size(); ++t) labels.push_back(velocity(t) > 0 ? 1 : 0);
+  std::vector<double> accuracy[2];
+  for (int warmup : {0, 15}) {
+    for (uint64_t seed = 0; seed < 5; ++seed) {
+      FitOptions options;
+      options.seed = seed;
+      options.linear_warmup_rounds = warmup;
+      const FitResult fit = fit_model({train}, ModelConfig(), options);
+      InferOptions infer;
+      infer.seed = seed;
+      const InferenceRun run = run_inference(fit.model, {test}, PredictionProtocol::kSmoothed, infer);
+      accuracy[warmup > 0].push_back(matched_accuracy(most_likely_states(run.sequences[0].posterior.state_prob), labels, 2, 2));
+    }
+    std::sort(accuracy[warmup > 0].begin(), accuracy[warmup > 0].end());
+  }
+  EXPECT_GE(accuracy[1][2], 0.93) << "median with the linear warm-up";
+  EXPECT_GE(accuracy[1][0], 0.85) << "worst seed with the linear warm-up";
+  EXPECT_LT(accuracy[0][2], 0.8) << "median from the default start (if this fails, the default got better: update the docs)";
 }
 
 }  // namespace
