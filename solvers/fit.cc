@@ -27,6 +27,22 @@ namespace switchdyn {
 
 std::string library_version() { return SWITCHDYN_VERSION; }
 
+std::string to_string(Prefit prefit) {
+  switch (prefit) {
+    case Prefit::kNone: return "none";
+    case Prefit::kOneState: return "one-state";
+    case Prefit::kLinear: return "linear";
+  }
+  return "?";
+}
+
+Prefit parse_prefit(const std::string& text) {
+  for (Prefit p : {Prefit::kNone, Prefit::kOneState, Prefit::kLinear}) {
+    if (text == to_string(p)) return p;
+  }
+  throw InputError("--prefit: expected none, one-state or linear, got '" + text + "'");
+}
+
 std::string to_string(SolveStrategy strategy) { return strategy == SolveStrategy::kJoint ? "joint" : "alternating"; }
 
 SolveStrategy parse_solve_strategy(const std::string& text) {
@@ -47,7 +63,7 @@ std::string FitOptions::describe() const {
       << " state_posterior=" << to_string(state_posterior)
       << " threads=" << num_threads << " seed=" << seed;
   if (initialization != InitializationMethod::kPca) out << " init=" << to_string(initialization);
-  if (linear_warmup_rounds > 0) out << " linear_warmup_rounds=" << linear_warmup_rounds;
+  out << " prefit=" << to_string(prefit) << " prefit_rounds=" << prefit_rounds;
   return out.str();
 }
 
@@ -583,48 +599,73 @@ void check_checkpoint_matches(const FitCheckpoint& cp, const Model& model, const
 
 namespace {
 
-// The linear warm-up (FitOptions::linear_warmup_rounds) runs the rounds 1..W of a fit with each
-// transition reduced to its linear part; the fit proper, numbered W+1... in reports and
-// checkpoints, then starts from that linear model planted into the network. Its convergence
-// rule and minimum rounds count its own rounds only.
-int linear_warmup_length(const FitOptions& options, const ModelConfig& config) {
-  return config.transition == TransitionType::kLinear ? 0 : options.linear_warmup_rounds;
+// Rounds of the pre-fit that apply to this model (0 where the pre-fit model is the model).
+int prefit_length(const FitOptions& options, const ModelConfig& config) {
+  switch (options.prefit) {
+    case Prefit::kNone: return 0;
+    case Prefit::kOneState: return config.num_states > 1 ? options.prefit_rounds : 0;
+    case Prefit::kLinear: return config.transition != TransitionType::kLinear ? options.prefit_rounds : 0;
+  }
+  return 0;
 }
 
-// The warm-up's report followed by the fit proper's (whose rounds are numbered from 1).
-FitReport after_warmup(const FitReport& warmup, int warmup_rounds, FitReport main) {
-  for (RoundRecord& r : main.history) {
-    r.round += warmup_rounds;
-    r.seconds += warmup.seconds;
+// Fits the pre-fit model for settings.max_rounds rounds from *params' initialisation and
+// leaves *params and *posteriors where the fit proper starts.
+FitReport run_prefit(Prefit prefit, const std::vector<const RowMatrix*>& data, const std::vector<RangeOfFrames>& ranges,
+                     const RoundSettings& settings, std::mt19937_64* rng, GenerativeParams* params,
+                     std::vector<VariationalParams>* posteriors) {
+  if (prefit == Prefit::kLinear) {
+    GenerativeParams linear = linear_part_of(*params);
+    const FitReport report = run_rounds(data, ranges, settings, rng, &linear, posteriors);
+    plant_linear_transitions(linear, params);
+    return report;
   }
-  main.history.insert(main.history.begin(), warmup.history.begin(), warmup.history.end());
-  main.rounds += warmup_rounds;
-  main.seconds += warmup.seconds;
+  std::vector<RowMatrix> assignment;
+  for (VariationalParams& q : *posteriors) assignment.push_back(q.state_prob);
+  GenerativeParams single = one_state_part_of(*params, posteriors);
+  const FitReport report = run_rounds(data, ranges, settings, rng, &single, posteriors);
+  spread_one_state(single, params);
+  for (size_t n = 0; n < posteriors->size(); ++n) {
+    (*posteriors)[n].state_prob = assignment[n];
+    (*posteriors)[n].state_transition.resize(0, 0);
+  }
+  return report;
+}
+
+// The pre-fit's report followed by the fit proper's (whose rounds are numbered from 1).
+FitReport after_prefit(const FitReport& prefit, int prefit_rounds, FitReport main) {
+  for (RoundRecord& r : main.history) {
+    r.round += prefit_rounds;
+    r.seconds += prefit.seconds;
+  }
+  main.history.insert(main.history.begin(), prefit.history.begin(), prefit.history.end());
+  main.rounds += prefit_rounds;
+  main.seconds += prefit.seconds;
   return main;
 }
 
-// A checkpoint of a fit with a warm-up (always taken after it) as the fit proper's own, and
-// the warm-up's rounds. Seconds count from the last recorded warm-up round (not its polish).
-FitCheckpoint main_phase_of(const FitCheckpoint& cp, int warmup_rounds, FitReport* warmup) {
-  if (cp.next_round <= warmup_rounds) {
-    throw InputError("--resume: the checkpoint was taken during the linear warm-up (round " +
-                     std::to_string(cp.next_round - 1) + " of " + std::to_string(warmup_rounds) + ")");
+// A checkpoint of a fit with a pre-fit (always taken after it) as the fit proper's own, and
+// the pre-fit's rounds. Seconds count from the pre-fit's last recorded round (not its polish).
+FitCheckpoint main_phase_of(const FitCheckpoint& cp, int prefit_rounds, FitReport* prefit) {
+  if (cp.next_round <= prefit_rounds) {
+    throw InputError("--resume: the checkpoint was taken during the pre-fit (round " +
+                     std::to_string(cp.next_round - 1) + " of " + std::to_string(prefit_rounds) + ")");
   }
   FitCheckpoint main = cp;
   main.history.clear();
-  *warmup = FitReport{};
+  *prefit = FitReport{};
   for (const RoundRecord& r : cp.history) {
-    if (r.round <= warmup_rounds) warmup->history.push_back(r);
+    if (r.round <= prefit_rounds) prefit->history.push_back(r);
   }
-  warmup->rounds = warmup_rounds;
-  warmup->seconds = warmup->history.empty() ? 0.0 : warmup->history.back().seconds;
+  prefit->rounds = prefit_rounds;
+  prefit->seconds = prefit->history.empty() ? 0.0 : prefit->history.back().seconds;
   for (RoundRecord r : cp.history) {
-    if (r.round <= warmup_rounds) continue;
-    r.round -= warmup_rounds;
-    r.seconds -= warmup->seconds;
+    if (r.round <= prefit_rounds) continue;
+    r.round -= prefit_rounds;
+    r.seconds -= prefit->seconds;
     main.history.push_back(r);
   }
-  main.next_round -= warmup_rounds;
+  main.next_round -= prefit_rounds;
   return main;
 }
 
@@ -676,22 +717,22 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
   settings.state_posterior = options.state_posterior;
   settings.checkpoint_every = options.checkpoint_every;
   settings.interrupt = options.interrupt;
-  const int warmup_rounds = linear_warmup_length(options, config);
-  FitReport warmup;  // of the linear warm-up, when there is one
+  const int prefit_rounds = prefit_length(options, config);
+  FitReport prefit_report;  // of the pre-fit, when there is one
   FitCheckpoint main_phase;
   settings.resume = options.resume_from;
-  if (options.resume_from && warmup_rounds > 0) {
-    main_phase = main_phase_of(*options.resume_from, warmup_rounds, &warmup);
+  if (options.resume_from && prefit_rounds > 0) {
+    main_phase = main_phase_of(*options.resume_from, prefit_rounds, &prefit_report);
     settings.resume = &main_phase;
   }
   if (!options.checkpoint_path.empty()) {
     settings.save_checkpoint = [&](const FitCheckpoint& state) {
       FitCheckpoint cp = state;
-      if (warmup_rounds > 0) {
+      if (prefit_rounds > 0) {
         FitReport rounds;
         rounds.history = state.history;
-        cp.history = after_warmup(warmup, warmup_rounds, std::move(rounds)).history;
-        cp.next_round += warmup_rounds;
+        cp.history = after_prefit(prefit_report, prefit_rounds, std::move(rounds)).history;
+        cp.next_round += prefit_rounds;
       }
       const GenerativeParams params = cp.model.params;
       cp.model = model;  // provenance, normalisation and columns of this fit
@@ -699,17 +740,21 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
       save_checkpoint(cp, options.checkpoint_path);
     };
   }
-  if (warmup_rounds > 0 && !options.resume_from) {
-    GenerativeParams linear = linear_part_of(model.params);
+  if (prefit_rounds > 0 && !options.resume_from) {
     RoundSettings first = settings;
-    first.max_rounds = first.min_rounds = warmup_rounds;
+    first.max_rounds = first.min_rounds = prefit_rounds;
     first.save_checkpoint = nullptr;
-    warmup = run_rounds(pointers(data), ranges, first, &rng, &linear, &result.posteriors);
-    plant_linear_transitions(linear, &model.params);
+    prefit_report = run_prefit(options.prefit, pointers(data), ranges, first, &rng, &model.params, &result.posteriors);
   }
-  settings.round_offset = warmup_rounds;
+  settings.round_offset = prefit_rounds;
+  // After the one-state pre-fit every state's transition is the same, so q(s) computed from
+  // them would forget the initial assignment: the first round of the fit proper keeps it, and
+  // each state's network first moves towards its own frames.
+  if (prefit_rounds > 0 && options.prefit == Prefit::kOneState) {
+    settings.state_warmup_rounds = std::max(settings.state_warmup_rounds, 1);
+  }
   result.report = run_rounds(pointers(data), ranges, settings, &rng, &model.params, &result.posteriors);
-  if (warmup_rounds > 0) result.report = after_warmup(warmup, warmup_rounds, std::move(result.report));
+  if (prefit_rounds > 0) result.report = after_prefit(prefit_report, prefit_rounds, std::move(result.report));
   model.carry_sd = carried_residual_sd(model.params, pointers(data), result.posteriors);
   model.error_autocorrelation = carried_error_autocorrelation(model.params, pointers(data), result.posteriors);
   return result;

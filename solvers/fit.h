@@ -31,6 +31,22 @@ SolveStrategy parse_solve_strategy(const std::string& text);
 
 struct FitCheckpoint;
 
+// The model fitted first (fit --prefit): its rounds are numbered 1..prefit_rounds in reports
+// and checkpoints, the fit proper's after them.
+enum class Prefit {
+  kNone,
+  // S = 1: one transition fitted to every frame, then copied into every state, q(s) back at the
+  // initial assignment: each state starts from the one-state fit and specialises from there,
+  // instead of from a regression on its initial frames alone. Only where S >= 2.
+  kOneState,
+  // Each transition reduced to its linear part (rSLDS-like), then planted into the network so
+  // that it computes exactly the same transition: the states keep what the linear dynamics tell
+  // apart (the pendulum's swing direction). Only for nonlinear transitions.
+  kLinear,
+};
+std::string to_string(Prefit prefit);
+Prefit parse_prefit(const std::string& text);  // "none" | "one-state" | "linear"
+
 struct FitOptions {
   int max_rounds = 150;
   int min_rounds = 12;
@@ -43,7 +59,11 @@ struct FitOptions {
   // step per round, with the trust region carried across rounds.
   int generative_iterations = 1;
   int state_warmup_rounds = 0;       // first rounds that keep the initial q(s) (see fit.cc)
-  int linear_warmup_rounds = 0;      // first rounds with the transitions' linear parts alone
+  // A simpler model fitted in the first prefit_rounds rounds, which the fit proper starts from
+  // (see Prefit); the fit proper's convergence rule, min_rounds and max_rounds count its own
+  // rounds only. The one-state pre-fit measured better on CMU walking and golf (docs/results.md).
+  Prefit prefit = Prefit::kOneState;
+  int prefit_rounds = 15;
   // Frames drawn (by q_t(s)) for each state's transition-weight solve per round; 0 = all. An
   // unbiased estimate of the state's KL terms whose cost does not grow with the data (see
   // GenerativeProblems::sample_transition_frames); data with fewer frames uses them all. On

@@ -527,4 +527,31 @@ void plant_linear_transitions(const GenerativeParams& linear, GenerativeParams* 
   }
 }
 
+// Also sets each posterior's q(s) to the one state (the caller keeps the assignment).
+GenerativeParams one_state_part_of(const GenerativeParams& params, std::vector<VariationalParams>* posteriors) {
+  ModelConfig config = params.config;
+  config.num_states = 1;
+  GenerativeParams single = GenerativeParams::zeros(config, params.num_channels);
+  single.group_begin = params.group_begin;
+  single.emission = params.emission;
+  single.obs_sd = params.obs_sd;
+  single.initial_latent = params.initial_latent;
+  for (VariationalParams& q : *posteriors) {
+    q.state_prob = RowMatrix::Ones(q.num_frames(), 1);
+    q.state_transition.resize(0, 0);
+  }
+  Eigen::MatrixXd coefficients;
+  Eigen::VectorXd sd;
+  fit_state_autoregression(config, *posteriors, 0, &coefficients, &sd);
+  plant_transition(single.layout(), coefficients, sd, single.transition[0].data());
+  return single;
+}
+
+void spread_one_state(const GenerativeParams& single, GenerativeParams* params) {
+  params->emission = single.emission;
+  params->obs_sd = single.obs_sd;
+  params->initial_latent = single.initial_latent;
+  for (std::vector<double>& w : params->transition) w = single.transition[0];
+}
+
 }  // namespace switchdyn

@@ -53,12 +53,15 @@ VariationalParams project_onto_emission(const GenerativeParams& params, const Ro
 // missing channels carry at zero, far from any plausible pose.
 VariationalParams initial_posterior(const GenerativeParams& params, const RowMatrix& data, bool causal = false);
 
-// The linear warm-up of a nonlinear transition (FitOptions::linear_warmup_rounds): the same
-// model with each state's transition reduced to its linear part (L_l, c and the constant log sd
-// of a network whose log-sd head has no weights), and the way back, which plants a fitted linear
-// model into the network so that it computes exactly the same transition (PReLU slope 1, the
-// gate at its initial bias). Everything but the transitions is copied.
+// The pre-fits of FitOptions::prefit. Linear: the same model with each state's transition
+// reduced to its linear part (L_l, c and the constant log sd of a network whose log-sd head has
+// no weights), and the way back, which plants a fitted linear model into the network so that it
+// computes exactly the same transition (PReLU slope 1, the gate at its initial bias). One state:
+// the model with S = 1, its transition the regression of every frame's latent on its lags, and
+// the way back, which copies the one-state fit into every state. Everything else is copied.
 GenerativeParams linear_part_of(const GenerativeParams& params);
 void plant_linear_transitions(const GenerativeParams& linear, GenerativeParams* params);
+GenerativeParams one_state_part_of(const GenerativeParams& params, std::vector<VariationalParams>* posteriors);
+void spread_one_state(const GenerativeParams& single, GenerativeParams* params);
 
 }  // namespace switchdyn

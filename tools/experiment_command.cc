@@ -160,7 +160,7 @@ struct Variant {
   ModelConfig config;
   double initial_state_confidence = FitOptions().initial_state_confidence;
   int state_warmup_rounds = FitOptions().state_warmup_rounds;
-  int linear_warmup_rounds = FitOptions().linear_warmup_rounds;
+  Prefit prefit = FitOptions().prefit;
 };
 
 std::vector<Variant> variants_for(const DatasetSpec& d) {
@@ -169,15 +169,16 @@ std::vector<Variant> variants_for(const DatasetSpec& d) {
   full.latent_dim = static_cast<int>(d.number("latent", 2));
   full.lags = parse_lags(d.text("lags", "1,2"));
   std::vector<Variant> out = {{"full model (gated, recurrent)", full}};
-  // The segmentation-first setting of README (fit --initial-state-confidence 0.999 --state-warmup 40).
+  // The segmentation-first setting of README (fit --prefit none --initial-state-confidence 0.999 --state-warmup 40).
   Variant confident{"full model, confident initial states held 40 rounds", full};
   confident.initial_state_confidence = 0.999;
   confident.state_warmup_rounds = 40;
+  confident.prefit = Prefit::kNone;  // as measured before the pre-fits: its own start, held
   out.push_back(confident);
-  // The other segmentation-first setting (fit --linear-warmup 15, README).
-  Variant warmed{"full model, linear warm-up 15 rounds", full};
-  warmed.linear_warmup_rounds = 15;
-  out.push_back(warmed);
+  // The other segmentation-first setting (fit --prefit linear, README).
+  Variant linear_prefit{"full model, linear pre-fit", full};
+  linear_prefit.prefit = Prefit::kLinear;
+  out.push_back(linear_prefit);
   Variant mlp{"Table 1 network (mlp)", full};
   mlp.config.transition = TransitionType::kMlp;
   out.push_back(mlp);
@@ -233,7 +234,7 @@ std::string run_dataset(const DatasetSpec& d, const std::vector<uint64_t>& seeds
       options.initial_state_confidence = v.initial_state_confidence;
       options.state_warmup_rounds = v.state_warmup_rounds;
       options.state_posterior = family;
-      options.linear_warmup_rounds = v.linear_warmup_rounds;
+      options.prefit = v.prefit;
       options.on_round = make_fit_progress(options.max_rounds, quiet, d.name + ": " + v.name + " seed " + std::to_string(seed));
       const auto start = std::chrono::steady_clock::now();
       const FitResult fit = fit_model(split.train, v.config, options);

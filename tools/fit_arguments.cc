@@ -9,7 +9,7 @@ namespace switchdyn {
 const std::set<std::string>& fit_tuning_options() {
   static const std::set<std::string> options = {"--transition", "--switching", "--kl-weight", "--max-rounds",
                                                 "--min-rounds", "--iterations", "--window", "--tolerance",
-                                                "--min-obs-sd", "--strategy", "--normalize", "--state-warmup", "--linear-warmup", "--init",
+                                                "--min-obs-sd", "--strategy", "--normalize", "--state-warmup", "--prefit", "--prefit-rounds", "--init",
                                                 "--initial-state-confidence", "--transition-frames", "--min-state-weight",
                                                 "--state-posterior"};
   return options;
@@ -41,7 +41,8 @@ FitOptions fit_options_from(const Arguments& a) {
   o.iterations_per_round = static_cast<int>(a.integer_or("--iterations", o.iterations_per_round, 1, 1000));
   o.convergence_window = static_cast<int>(a.integer_or("--window", o.convergence_window, 1, 1000));
   o.state_warmup_rounds = static_cast<int>(a.integer_or("--state-warmup", o.state_warmup_rounds, 0, 1000000));
-  o.linear_warmup_rounds = static_cast<int>(a.integer_or("--linear-warmup", o.linear_warmup_rounds, 0, 1000000));
+  if (a.has("--prefit")) o.prefit = parse_prefit(a.text("--prefit"));
+  o.prefit_rounds = static_cast<int>(a.integer_or("--prefit-rounds", o.prefit_rounds, 0, 1000000));
   o.initial_state_confidence = a.number_or("--initial-state-confidence", o.initial_state_confidence, 0.5, 0.9999);
   o.transition_frames = static_cast<int>(a.integer_or("--transition-frames", o.transition_frames, 0, 100000000));
   o.min_state_weight = a.number_or("--min-state-weight", o.min_state_weight, 0.0, 0.5);

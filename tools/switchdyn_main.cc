@@ -26,8 +26,8 @@ usage:
                   [--transition mlp|gated|linear] [--switching recurrent|nonrecurrent]
                   [--seed N] [--threads N] [--kl-weight B] [--max-rounds N] [--min-rounds N]
                   [--iterations N] [--window N] [--tolerance T] [--min-obs-sd SD] [--strategy alternating|joint]
-                  [--state-warmup N] [--initial-state-confidence P] [--linear-warmup N]
-                  [--transition-frames N] [--min-state-weight W] [--state-posterior chain|filtered]
+                  [--state-warmup N] [--initial-state-confidence P] [--prefit one-state|linear|none]
+                  [--prefit-rounds N] [--transition-frames N] [--min-state-weight W] [--state-posterior chain|filtered]
                   [--normalize channel-mean|global|channel|none] [--sampled-reconstruction]
                   [--learn-initial-priors] [--history FILE.csv] [--verbose | --quiet]
                   [--checkpoint FILE [--checkpoint-every N]] [--resume FILE]
@@ -40,8 +40,9 @@ usage:
                   by q(s) for each state's transition-weight step (1024; 0 = all)
                   --state-posterior: q(s) as a Markov chain by forward-backward (chain, default)
                   or independent frames by the paper's forward sweep, eq. 7 (filtered)
-                  --linear-warmup: first N rounds with each transition's linear part alone, then
-                  the network from that linear fit (the states keep what the linear model finds)
+                  --prefit: the first --prefit-rounds rounds (15) fit a simpler model that the fit
+                  starts from: one state, copied into every state (default), or each transition's
+                  linear part, planted into the network (states that the linear model finds)
   switchdyn infer --model MODEL --data PATH [PATH...] --out DIR [--protocol smoothed|filtered]
                   [--predictor corrected|residual-carry|latent] [--state-posterior chain|filtered]
                   [--seed N] [--threads N] [--quiet]

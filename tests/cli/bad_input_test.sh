@@ -102,7 +102,8 @@ fit: fractional integer | 2 | --max-rounds: expected an integer, got '2.5' | fit
 fit: threads 0 | 2 | --threads: expected an integer in 1..256, got 0 | fit --data good.csv --threads 0 --model bad.sdm
 fit: min-rounds above max-rounds | 2 | --min-rounds: expected an integer in 1..5, got 10 | fit --data good.csv --max-rounds 5 --min-rounds 10 --model bad.sdm
 fit: initial state confidence of 1 | 2 | --initial-state-confidence: expected a number in [0.5, 0.9999], got 1 | fit --data good.csv --initial-state-confidence 1 --model bad.sdm
-fit: negative linear warm-up | 2 | --linear-warmup: expected an integer in 0..1000000, got -2 | fit --data good.csv --linear-warmup -2 --model bad.sdm
+fit: negative pre-fit rounds | 2 | --prefit-rounds: expected an integer in 0..1000000, got -2 | fit --data good.csv --prefit-rounds -2 --model bad.sdm
+fit: unknown pre-fit | 2 | --prefit: expected none, one-state or linear, got 'two-state' | fit --data good.csv --prefit two-state --model bad.sdm
 fit: negative transition frames | 2 | --transition-frames: expected an integer in 0..100000000, got -5 | fit --data good.csv --transition-frames -5 --model bad.sdm
 fit: state weight above one half | 2 | --min-state-weight: expected a number in [0, 0.5], got 0.9 | fit --data good.csv --min-state-weight 0.9 --model bad.sdm
 fit: negative KL weight | 2 | --kl-weight: expected a number in [1e-09, 1e+06], got -1 | fit --data good.csv --kl-weight -1 --model bad.sdm

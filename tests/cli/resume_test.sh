@@ -31,15 +31,16 @@ round=$(sed -n 's/^next_round //p' ck.txt)
 "$bin" fit "${opts[@]}" --model killed.sdm --resume ck.txt > resumed.log 2>&1 || { fail "resume"; cat resumed.log; }
 if cmp -s straight.sdm killed.sdm; then ok; else fail "the resumed model (from round $round) differs from the uninterrupted one"; fi
 
-# 2. Resume from a scheduled checkpoint of a fit that ran to the end.
+# 2. Resume from a scheduled checkpoint of a fit that ran to the end (15 rounds of pre-fit,
+# which writes none, then 40: checkpoints after rounds 30 and 45 of the fit).
 "$bin" fit "${opts[@]}" --model every.sdm --checkpoint every.txt --checkpoint-every 15 > every.log 2>&1 || fail "checkpointed fit"
 if cmp -s straight.sdm every.sdm; then ok; else fail "checkpointing changed the model"; fi
 # (read before resuming: the resumed fit goes on checkpointing to the same file, every 10 rounds
 # by default, so it rewrites it after round 40 unless it converged in that round)
 next_round=$(sed -n 's/^next_round //p' every.txt)
-"$bin" fit "${opts[@]}" --model from30.sdm --resume every.txt > from30.log 2>&1 || { fail "resume from round 30"; cat from30.log; }
-if [ "$next_round" = 31 ] && cmp -s straight.sdm from30.sdm; then ok;
-else fail "resumed from the round-30 checkpoint: model differs"; fi
+"$bin" fit "${opts[@]}" --model from45.sdm --resume every.txt > from45.log 2>&1 || { fail "resume from round 45"; cat from45.log; }
+if [ "$next_round" = 46 ] && cmp -s straight.sdm from45.sdm; then ok;
+else fail "resumed from the round-45 checkpoint (next_round $next_round): model differs"; fi
 
 # 3. Reproducibility: the same seed and thread count give the same bytes, models and outputs.
 two=(--data walk.csv --states 2 --latent 3 --lags 1,2 --seed 7 --threads 2 --max-rounds 8 --min-rounds 8 --quiet)

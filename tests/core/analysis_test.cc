@@ -341,6 +341,7 @@ TEST(Segments, ConfidentInitialStatesWithWarmUpFollowTheOscillatorsRegimes) {
   o.seed = 2;
   const LabelledSequence test = simulate_switching_oscillator(o);
   FitOptions options;
+  options.prefit = Prefit::kNone;
   options.initial_state_confidence = 0.999;
   options.state_warmup_rounds = 40;
   const FitResult fit = fit_model({train.sequence}, ModelConfig(), options);

@@ -373,10 +373,10 @@ TEST(Fit, LearnsTheInitialPriorsOnlyWhenAskedUnderEitherStrategy) {
   }
 }
 
-// The linear warm-up's way into and out of the linear model: a gated or Table 1 network planted
+// The linear pre-fit's way into and out of the linear model: a gated or Table 1 network planted
 // from a linear fit computes that fit's transition exactly (the switch between them changes
 // nothing), and the linear part read back is what was planted.
-TEST(Fit, LinearWarmUpPlantsTheLinearModelIntoTheNetworkExactly) {
+TEST(Fit, LinearPrefitPlantsTheLinearModelIntoTheNetworkExactly) {
   std::mt19937_64 rng(3);
   std::normal_distribution<double> normal(0.0, 0.5);
   for (TransitionType type : {TransitionType::kGated, TransitionType::kMlp}) {
@@ -413,12 +413,15 @@ TEST(Fit, LinearWarmUpPlantsTheLinearModelIntoTheNetworkExactly) {
   }
 }
 
-// A fit with a linear warm-up reports its rounds numbered through the warm-up, and resuming
-// one of its checkpoints reproduces the uninterrupted fit.
-TEST(Fit, LinearWarmUpRoundsAreCountedAndResumable) {
+// A fit with a pre-fit (either kind) reports its rounds numbered through the pre-fit, and
+// resuming one of its checkpoints reproduces the uninterrupted fit.
+TEST(Fit, PrefitRoundsAreCountedAndResumable) {
+ for (Prefit prefit : {Prefit::kLinear, Prefit::kOneState}) {
+  SCOPED_TRACE(to_string(prefit));
   FitOptions o = quick_fit();
-  o.linear_warmup_rounds = 4;
-  o.max_rounds = o.min_rounds = 8;  // rounds after the warm-up
+  o.prefit = prefit;
+  o.prefit_rounds = 4;
+  o.max_rounds = o.min_rounds = 8;  // rounds after the pre-fit
   const Sequence data = short_pendulum(60);
   const FitResult straight = fit_model({data}, ModelConfig(), o);
   ASSERT_EQ(straight.report.rounds, 12);
@@ -441,6 +444,42 @@ TEST(Fit, LinearWarmUpRoundsAreCountedAndResumable) {
   EXPECT_EQ(again.report.rounds, straight.report.rounds);
   EXPECT_EQ(again.model.params.transition, straight.model.params.transition);
   EXPECT_EQ(again.posteriors[0].mean, straight.posteriors[0].mean);
+ }
+}
+
+// The one-state pre-fit's model: the regression of every frame's latent on its lags (so its
+// one-step squared error over all frames is no larger than any state's own regression's), the
+// posteriors' q(s) that one state; and the way back copies it into every state.
+TEST(Fit, OneStatePrefitFitsEveryFrameAndSpreadsToEveryState) {
+  const Sequence data = short_pendulum(120);
+  ModelConfig config;
+  config.transition = TransitionType::kLinear;
+  GenerativeParams params = GenerativeParams::zeros(config, data.num_channels());
+  std::vector<VariationalParams> posteriors;
+  std::mt19937_64 rng(1);
+  const RowMatrix x = data.values;
+  initialize_model({&x}, InitializationOptions(), &rng, &params, &posteriors);
+  const GenerativeParams single = one_state_part_of(params, &posteriors);
+  ASSERT_EQ(single.config.num_states, 1);
+  ASSERT_EQ(posteriors[0].state_prob.cols(), 1);
+  EXPECT_EQ(single.emission, params.emission);
+  const RowMatrix& m = posteriors[0].mean;
+  auto squared_error = [&](const GenerativeParams& p, int state) {
+    double sum = 0.0;
+    for (int t = 2; t < m.rows(); ++t) {
+      Eigen::VectorXd z1 = m.row(t - 1).transpose(), z2 = m.row(t - 2).transpose(), mean(2), log_sd(2);
+      const double* lagged[2] = {z1.data(), z2.data()};
+      transition_moments(p.layout(), p.transition[state].data(), lagged, mean.data(), log_sd.data());
+      sum += (m.row(t).transpose() - mean).squaredNorm();
+    }
+    return sum;
+  };
+  const double pooled = squared_error(single, 0);
+  for (int s = 0; s < 2; ++s) EXPECT_LE(pooled, squared_error(params, s) * (1 + 1e-9)) << "state " << s;
+  EXPECT_LT(pooled, std::max(squared_error(params, 0), squared_error(params, 1)));
+  spread_one_state(single, &params);
+  for (int s = 0; s < 2; ++s) EXPECT_EQ(params.transition[s], single.transition[0]);
+  EXPECT_EQ(params.config.num_states, 2);
 }
 
 }  // namespace

@@ -89,9 +89,9 @@ TEST_F(PendulumRegression, FilteredProtocolStaysClose) {
 // The swing direction (the sign of the angular velocity) is the pendulum's true state. The
 // full model's networks can each follow both swings, so from the default start its states
 // split the frames some other way (median accuracy 0.60 over seeds 0-9, docs/results.md); after
-// a linear warm-up, which finds the two directions, the networks specialise on them instead
+// a linear pre-fit, which finds the two directions, the networks specialise on them instead
 // (0.96). Seeds 0-4; measured medians 0.951 and 0.58.
-TEST_F(PendulumRegression, LinearWarmUpStatesFollowTheSwingDirection) {
+TEST_F(PendulumRegression, LinearPrefitStatesFollowTheSwingDirection) {
   const Sequence train = read_csv_sequence(kPendulum + "/train.csv");
   const Sequence test = read_csv_sequence(kPendulum + "/test.csv");
   const Eigen::VectorXd velocity = pendulum_angular_velocity(test);
@@ -102,7 +102,7 @@ TEST_F(PendulumRegression, LinearWarmUpStatesFollowTheSwingDirection) {
     for (uint64_t seed = 0; seed < 5; ++seed) {
       FitOptions options;
       options.seed = seed;
-      options.linear_warmup_rounds = warmup;
+      options.prefit = warmup > 0 ? Prefit::kLinear : Prefit::kNone;
       const FitResult fit = fit_model({train}, ModelConfig(), options);
       InferOptions infer;
       infer.seed = seed;
@@ -111,9 +111,9 @@ TEST_F(PendulumRegression, LinearWarmUpStatesFollowTheSwingDirection) {
     }
     std::sort(accuracy[warmup > 0].begin(), accuracy[warmup > 0].end());
   }
-  EXPECT_GE(accuracy[1][2], 0.93) << "median with the linear warm-up";
-  EXPECT_GE(accuracy[1][0], 0.85) << "worst seed with the linear warm-up";
-  EXPECT_LT(accuracy[0][2], 0.8) << "median from the default start (if this fails, the default got better: update the docs)";
+  EXPECT_GE(accuracy[1][2], 0.93) << "median with the linear pre-fit";
+  EXPECT_GE(accuracy[1][0], 0.85) << "worst seed with the linear pre-fit";
+  EXPECT_LT(accuracy[0][2], 0.8) << "median with no pre-fit (if this fails, it got better: update the docs)";
 }
 
 }  // namespace
