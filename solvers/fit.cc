@@ -97,7 +97,10 @@ struct RoundSettings {
   // the parameters), every checkpoint_every rounds and when *interrupt is set.
   std::function<void(const FitCheckpoint&)> save_checkpoint = nullptr;
   int checkpoint_every = 0;
-  int round_offset = 0;  // rounds of the fit before this run's (a linear warm-up): checkpoints go by the fit's numbers
+  // Rounds and seconds of the fit before this run's (its pre-fit): checkpoints and on_round go
+  // by the fit's round numbers.
+  int round_offset = 0;
+  double seconds_offset = 0.0;
   const volatile std::sig_atomic_t* interrupt = nullptr;
   const FitCheckpoint* resume = nullptr;
 };
@@ -491,7 +494,7 @@ FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vecto
     const double seconds = seconds_before + std::chrono::duration<double>(Clock::now() - start).count();
     report.history.push_back({round, terms_now, params->obs_sd, seconds});
     report.rounds = round;
-    if (settings.on_round) settings.on_round(round, terms_now, seconds);
+    if (settings.on_round) settings.on_round(round + settings.round_offset, terms_now, seconds + settings.seconds_offset);
     if (converged(report.history, settings)) {
       report.converged = true;
       break;
@@ -747,6 +750,7 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
     prefit_report = run_prefit(options.prefit, pointers(data), ranges, first, &rng, &model.params, &result.posteriors);
   }
   settings.round_offset = prefit_rounds;
+  settings.seconds_offset = prefit_report.seconds;
   // After the one-state pre-fit every state's transition is the same, so q(s) computed from
   // them would forget the initial assignment: the first round of the fit proper keeps it, and
   // each state's network first moves towards its own frames.

@@ -423,9 +423,14 @@ TEST(Fit, PrefitRoundsAreCountedAndResumable) {
   o.prefit_rounds = 4;
   o.max_rounds = o.min_rounds = 8;  // rounds after the pre-fit
   const Sequence data = short_pendulum(60);
-  const FitResult straight = fit_model({data}, ModelConfig(), o);
+  std::vector<int> seen;  // what a progress display or the restarts' screening is told
+  FitOptions watched = o;
+  watched.on_round = [&](int round, const ElboTerms&, double) { seen.push_back(round); };
+  const FitResult straight = fit_model({data}, ModelConfig(), watched);
   ASSERT_EQ(straight.report.rounds, 12);
   ASSERT_EQ(straight.report.history.size(), 12u);
+  ASSERT_EQ(seen.size(), 12u);
+  for (size_t i = 0; i < seen.size(); ++i) EXPECT_EQ(seen[i], static_cast<int>(i) + 1);
   for (size_t i = 0; i < straight.report.history.size(); ++i) {
     EXPECT_EQ(straight.report.history[i].round, static_cast<int>(i) + 1);
   }
