@@ -75,7 +75,7 @@ Model true_linear_model(const SwitchingLinearOptions& o, const Sequence& data) {
 int main(int argc, char** argv) {
   switchdyn::retain_freed_memory();  // solvers/allocator.h: every solve reallocates
   if (argc < 2) {
-    std::fprintf(stderr, "usage: %s OUT_DIR [SEEDS] [JOBS] [linear|oscillator] [RESTARTS] [gated|linear|mlp] [FRAMES]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s OUT_DIR [SEEDS] [JOBS] [linear|oscillator] [RESTARTS] [gated|linear|mlp] [FRAMES] [FITS]\n", argv[0]);
     return 2;
   }
   const std::string out = argv[1];
@@ -86,6 +86,7 @@ int main(int argc, char** argv) {
   ModelConfig base;
   if (argc > 6) base.transition = parse_transition_type(argv[6]);
   const int frames = argc > 7 ? std::atoi(argv[7]) : 600;
+  const int fits = argc > 8 ? std::atoi(argv[8]) : 1;  // per fold and setting: 1, as the docs' tables were made
   if (kind != "linear" && kind != "oscillator") {
     std::fprintf(stderr, "data: expected linear or oscillator, got '%s'\n", kind.c_str());
     return 2;
@@ -134,6 +135,7 @@ int main(int argc, char** argv) {
     options.fit.seed = static_cast<uint64_t>(seed);
     options.jobs = jobs;
     options.restarts = restarts;
+    options.seeds = fits;
     const SelectionResult r = run_selection(fold_splits({data.sequence}, 5, 6), grid, options);
     // Mean and SE of every score per setting, beside the data.
     if (FILE* f = std::fopen((out + "/" + kind + "3_seed" + std::to_string(seed) + "_scores.csv").c_str(), "w")) {

@@ -73,7 +73,10 @@ HeldoutScores score_heldout(const Model& model, const std::vector<Sequence>& tes
 struct SelectionOptions {
   FitOptions fit;        // seed: the first seed; num_threads: per fit
   InferOptions infer;
-  int seeds = 1;         // fits per setting and split (seeds fit.seed, fit.seed + 1, ...)
+  // Fits per setting and split (seeds fit.seed, fit.seed + 1, ...), their scores averaged: with
+  // one, which S wins on the pendulum moved with the seed (the true S = 2 in 3 of 5 seeds; with
+  // 3 in 4 of 5, docs/model_selection.md).
+  int seeds = 3;
   int restarts = 1;      // fit_with_restarts per fit
   int jobs = 1;          // fits run at once
   // After each fit (from the thread that ran it, one at a time): done so far, of total.

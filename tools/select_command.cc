@@ -176,7 +176,7 @@ int run_select(const std::vector<std::string>& args) {
   selection.fit.num_threads = 1;  // the grid's fits run side by side instead
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   selection.jobs = static_cast<int>(a.integer_or("--threads", cores, 1, 256));
-  selection.seeds = static_cast<int>(a.integer_or("--seeds", 1, 1, 1000));
+  selection.seeds = static_cast<int>(a.integer_or("--seeds", selection.seeds, 1, 1000));
   selection.restarts = static_cast<int>(a.integer_or("--restarts", 1, 1, 1000));
   const double holdout = a.number_or("--holdout", 0.25, 0.01, 0.99);
   const int folds = static_cast<int>(a.integer_or("--folds", 5, 2, 1000));

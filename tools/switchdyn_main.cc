@@ -64,7 +64,7 @@ usage:
                   fit the grid on each split (N folds, default 5; or the last F held out), score
                   the held-out one-step predictive log-likelihood (default), held-out ELBO/frame,
                   held-out NRMSE and training BIC; recommend the smallest model within 1 SE of
-                  the best (docs/model_selection.md)
+                  the best (docs/model_selection.md); --seeds: fits per setting and split (3)
   switchdyn compare-states --models A.sdm B.sdm --data PATH... | --infer DIR_A DIR_B [--out FILE.csv]
                   match the states of two fits one-to-one (Hungarian, on posterior overlap)
   switchdyn experiment --config FILE [--out FILE.md] [--seeds N] [--only NAME]

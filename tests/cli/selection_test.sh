@@ -20,14 +20,14 @@ cp last.log select.log
 for f in selection.csv fits.csv selection.png recommendation.txt; do check "select wrote $f" test -s "sel/$f"; done
 check "selection.png is a PNG" bash -c "head -c 8 sel/selection.png | od -An -c | grep -q 'P   N   G'"
 check "one row per setting" test "$(tail -n +2 sel/selection.csv | wc -l)" -eq 2
-check "one row per fit (2 settings x 3 folds)" test "$(tail -n +2 sel/fits.csv | wc -l)" -eq 6
+check "one row per fit (2 settings x 3 folds x 3 seeds, the default)" test "$(tail -n +2 sel/fits.csv | wc -l)" -eq 18
 recommended=$(sed -n 's/^recommended: S=\([0-9]*\) K=\([0-9]*\).*/\1,\2/p' sel/recommendation.txt)
 check "recommendation.txt names a setting" test -n "$recommended"
 check "selection.csv marks the same setting as recommended by predictive (the default)" \
   bash -c "grep -E '^$recommended,.*(,| )predictive' sel/selection.csv"
 check "stdout gives the same recommendation" grep -q "^recommended: S=${recommended%,*} K=${recommended#*,}" select.log
 check "select with --holdout" "$bin" select --data "$train" --states 1,2 --holdout 0.3 $quick --out sel_holdout --quiet
-check "holdout: one fit per setting" test "$(tail -n +2 sel_holdout/fits.csv | wc -l)" -eq 2
+check "holdout: 3 fits (seeds) per setting" test "$(tail -n +2 sel_holdout/fits.csv | wc -l)" -eq 6
 check "select on sequences as folds" "$bin" select --data "$train" "$test_csv" --states 2 --folds 2 $quick --out sel_seq --quiet
 check "select --criterion nrmse" "$bin" select --data "$train" --states 1,2 --holdout 0.3 --criterion nrmse $quick --out sel_nrmse --quiet
 check "the nrmse recommendation is marked" grep -q "nrmse" sel_nrmse/selection.csv

@@ -244,6 +244,7 @@ TEST(ModelSelection, SelectionOnThreeRegimeDataFollowsTheRule) {
   o.map_seed = 7;
   const Sequence data = simulate_switching_oscillator(o).sequence;
   SelectionOptions options;
+  options.seeds = 1;  // as measured
   options.jobs = 2;
   options.fit.max_rounds = 60;
   const std::vector<ModelConfig> grid = selection_grid(ModelConfig{}, {1, 2, 3}, {2}, {{1, 2}});
@@ -288,6 +289,7 @@ SelectionResult select_linear_states(const Sequence& data, const std::vector<int
   ModelConfig base;
   base.transition = TransitionType::kLinear;
   SelectionOptions options;
+  options.seeds = 1;  // one fit per fold, as measured (docs/model_selection.md)
   options.jobs = 2;
   options.fit.max_rounds = max_rounds;
   return run_selection(fold_splits({data}, folds, 6), selection_grid(base, states, {2}, {{1, 2}}), options);
