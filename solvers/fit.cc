@@ -598,10 +598,6 @@ void check_checkpoint_matches(const FitCheckpoint& cp, const Model& model, const
   }
 }
 
-}  // namespace
-
-namespace {
-
 // Rounds of the pre-fit that apply to this model (0 where the pre-fit model is the model).
 int prefit_length(const FitOptions& options, const ModelConfig& config) {
   switch (options.prefit) {
