@@ -345,6 +345,16 @@ bool converged(const std::vector<RoundRecord>& history, const RoundSettings& set
   return recent - previous < std::max(settings.tolerance * std::max(1.0, std::abs(recent)), standard_error);
 }
 
+// A training round whose ELBO fell by more than kMaxElboDropPerEntry nats per observed entry
+// below the round before: a step that blew a transition up while staying finite (measured: a
+// randomly initialised pendulum fit went from +3 to -3.5e6 per entry in one round, and the
+// convergence rule then saw only a wide window). Rolled back like a non-finite round. The
+// per-round estimate's own noise is some 0.01-0.1 nats per entry.
+constexpr double kMaxElboDropPerEntry = 5.0;
+bool collapsed(const std::vector<RoundRecord>& history, const ElboTerms& now, bool train) {
+  return train && !history.empty() && now.elbo_per_entry() < history.back().terms.elbo_per_entry() - kMaxElboDropPerEntry;
+}
+
 FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vector<RangeOfFrames>& ranges,
                      const RoundSettings& settings, std::mt19937_64* rng, GenerativeParams* params,
                      std::vector<VariationalParams>* posteriors) {
@@ -471,17 +481,17 @@ FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vecto
     solve(&memory);
     if (settings.train) update_observation_noise(data, *posteriors, settings.min_obs_sd, params);
     const ElboTerms terms_now = evaluate();
-    if (!std::isfinite(terms_now.elbo())) {
+    if (!std::isfinite(terms_now.elbo()) || collapsed(report.history, terms_now, settings.train)) {
       // Numerical safety: roll back to the last good round and try again with fresh noise.
       *params = last_good_params;
       *posteriors = last_good_posteriors;
       if (++failures >= kMaxConsecutiveFailures) {
         // Stop with the last good round's model rather than lose the work done.
         report.numerical_failure = true;
-        report.stop_reason = "the ELBO became non-finite in " + std::to_string(failures) + " consecutive rounds (up to round " +
-                             std::to_string(round) + ")";
+        report.stop_reason = "the ELBO became non-finite or collapsed in " + std::to_string(failures) +
+                             " consecutive rounds (up to round " + std::to_string(round + settings.round_offset) + ")";
         if (!settings.train) break;  // inference reports it as an error (infer_posteriors)
-        report.stop_reason += "; the model is that of round " + std::to_string(report.rounds) +
+        report.stop_reason += "; the model is that of round " + std::to_string(report.rounds + settings.round_offset) +
                               ", the last good one; try a larger --min-obs-sd or a smaller --latent";
         break;
       }

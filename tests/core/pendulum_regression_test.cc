@@ -12,6 +12,7 @@
 #include "datasets/pendulum.h"
 #include "solvers/metrics.h"
 #include "solvers/inference.h"
+#include "solvers/initialize.h"
 
 namespace switchdyn {
 namespace {
@@ -114,6 +115,26 @@ TEST_F(PendulumRegression, LinearPrefitStatesFollowTheSwingDirection) {
   EXPECT_GE(accuracy[1][2], 0.93) << "median with the linear pre-fit";
   EXPECT_GE(accuracy[1][0], 0.85) << "worst seed with the linear pre-fit";
   EXPECT_LT(accuracy[0][2], 0.8) << "median with no pre-fit (if this fails, it got better: update the docs)";
+}
+
+// A round whose ELBO collapses (a step that blows a transition up while staying finite) is
+// rolled back like a non-finite one, so no fit reports such a round, nor convergence after it.
+// Before the guard, the randomly initialised fit of seed 2 recorded rounds at -3.5e6 nats per
+// entry and then "converged" (the wide window passed the convergence rule) at ELBO -768.
+TEST_F(PendulumRegression, NoRecordedRoundCollapsesEvenFromARandomStart) {
+  const Sequence train = read_csv_sequence(kPendulum + "/train.csv");
+  for (uint64_t seed = 0; seed < 10; ++seed) {
+    FitOptions options;
+    options.seed = seed;
+    options.initialization = InitializationMethod::kRandom;
+    const FitResult fit = fit_model({train}, ModelConfig(), options);
+    const auto& h = fit.report.history;
+    for (size_t i = 1; i < h.size(); ++i) {
+      EXPECT_GE(h[i].terms.elbo_per_entry(), h[i - 1].terms.elbo_per_entry() - 5.0)
+          << "seed " << seed << ", round " << h[i].round;
+    }
+    if (fit.report.converged) EXPECT_GT(fit.report.final_terms.elbo_per_entry(), 0.0) << "seed " << seed;
+  }
 }
 
 }  // namespace
