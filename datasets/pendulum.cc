@@ -54,4 +54,11 @@ Eigen::VectorXd pendulum_angular_velocity(const Sequence& s) {
   return velocity;
 }
 
+std::vector<int> pendulum_swing_direction(const Sequence& sequence) {
+  const Eigen::VectorXd velocity = pendulum_angular_velocity(sequence);
+  std::vector<int> labels(velocity.size());
+  for (long t = 0; t < velocity.size(); ++t) labels[t] = velocity(t) > 0 ? 1 : 0;
+  return labels;
+}
+
 }  // namespace switchdyn

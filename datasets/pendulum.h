@@ -4,6 +4,7 @@
 // Gaussian observation noise. Integrated with RK4 on a fine sub-step.
 
 #include <cstdint>
+#include <vector>
 
 #include "datasets/sequence.h"
 
@@ -26,5 +27,8 @@ Sequence simulate_pendulum(const PendulumOptions& options);
 // Angular velocity of the bob seen from the pivot, by central differences of atan2(x, -y):
 // its sign is the swing direction (the pendulum's true discrete state).
 Eigen::VectorXd pendulum_angular_velocity(const Sequence& sequence);
+
+// Per frame, 1 where the angular velocity is positive, else 0: the true state labels.
+std::vector<int> pendulum_swing_direction(const Sequence& sequence);
 
 }  // namespace switchdyn

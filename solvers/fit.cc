@@ -641,13 +641,18 @@ FitReport run_prefit(Prefit prefit, const std::vector<const RowMatrix*>& data, c
   return report;
 }
 
-// The pre-fit's report followed by the fit proper's (whose rounds are numbered from 1).
-FitReport after_prefit(const FitReport& prefit, int prefit_rounds, FitReport main) {
-  for (RoundRecord& r : main.history) {
+// The pre-fit's rounds followed by the fit proper's (numbered from 1), numbered through.
+std::vector<RoundRecord> after_prefit(const FitReport& prefit, int prefit_rounds, std::vector<RoundRecord> main) {
+  for (RoundRecord& r : main) {
     r.round += prefit_rounds;
     r.seconds += prefit.seconds;
   }
-  main.history.insert(main.history.begin(), prefit.history.begin(), prefit.history.end());
+  main.insert(main.begin(), prefit.history.begin(), prefit.history.end());
+  return main;
+}
+
+FitReport after_prefit(const FitReport& prefit, int prefit_rounds, FitReport main) {
+  main.history = after_prefit(prefit, prefit_rounds, std::move(main.history));
   main.rounds += prefit_rounds;
   main.seconds += prefit.seconds;
   return main;
@@ -738,9 +743,7 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
     settings.save_checkpoint = [&](const FitCheckpoint& state) {
       FitCheckpoint cp = state;
       if (prefit_rounds > 0) {
-        FitReport rounds;
-        rounds.history = state.history;
-        cp.history = after_prefit(prefit_report, prefit_rounds, std::move(rounds)).history;
+        cp.history = after_prefit(prefit_report, prefit_rounds, state.history);
         cp.next_round += prefit_rounds;
       }
       const GenerativeParams params = cp.model.params;

@@ -378,6 +378,16 @@ void read_linear_part(const TransitionLayout& layout, const double* w, Eigen::Ma
   *log_sd = Eigen::Map<const Eigen::VectorXd>(w + gamma, k);
 }
 
+// One state's weights in layout `to`, planted from the linear part of weights in layout `from`.
+std::vector<double> replant_linear_part(const TransitionLayout& from, const std::vector<double>& w, const TransitionLayout& to) {
+  Eigen::MatrixXd coefficients;
+  Eigen::VectorXd log_sd;
+  read_linear_part(from, w.data(), &coefficients, &log_sd);
+  std::vector<double> out(to.size(), 0.0);
+  plant_transition(to, coefficients, log_sd.array().exp(), out.data());
+  return out;
+}
+
 void initialize_switching(const std::vector<VariationalParams>& posteriors, GenerativeParams* params) {
   const int s = params->config.num_states;
   Eigen::MatrixXd counts = Eigen::MatrixXd::Ones(s, s);  // add-one smoothing
@@ -495,35 +505,23 @@ void initialize_model(const std::vector<const RowMatrix*>& data, const Initializ
 }
 
 GenerativeParams linear_part_of(const GenerativeParams& params) {
-  ModelConfig config = params.config;
-  config.transition = TransitionType::kLinear;
   GenerativeParams linear = params;
-  linear.config = config;
-  const TransitionLayout from = params.layout(), to(config);
-  for (int s = 0; s < config.num_states; ++s) {
-    Eigen::MatrixXd coefficients;
-    Eigen::VectorXd log_sd;
-    read_linear_part(from, params.transition[s].data(), &coefficients, &log_sd);
-    linear.transition[s].assign(to.size(), 0.0);
-    plant_transition(to, coefficients, log_sd.array().exp(), linear.transition[s].data());
+  linear.config.transition = TransitionType::kLinear;
+  for (int s = 0; s < params.config.num_states; ++s) {
+    linear.transition[s] = replant_linear_part(params.layout(), params.transition[s], linear.layout());
   }
   return linear;
 }
 
 void plant_linear_transitions(const GenerativeParams& linear, GenerativeParams* params) {
   const ModelConfig config = params->config;
-  const TransitionLayout from = linear.layout(), to = params->layout();
   *params = linear;
   params->config = config;
+  const TransitionLayout to = params->layout();
   for (int s = 0; s < config.num_states; ++s) {
-    Eigen::MatrixXd coefficients;
-    Eigen::VectorXd log_sd;
-    read_linear_part(from, linear.transition[s].data(), &coefficients, &log_sd);
-    params->transition[s].assign(to.size(), 0.0);
-    double* w = params->transition[s].data();
-    plant_transition(to, coefficients, log_sd.array().exp(), w);
+    params->transition[s] = replant_linear_part(linear.layout(), linear.transition[s], to);
     // Slope 1 makes the network the linear model itself, so the switch changes nothing.
-    w[to.hidden_slope()] = 1.0;
+    params->transition[s][to.hidden_slope()] = 1.0;
   }
 }
 

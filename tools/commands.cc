@@ -223,9 +223,7 @@ int run_demo(const std::vector<std::string>& args) {
     print_inference_summary(run);
     if (protocol == PredictionProtocol::kSmoothed) {
       // The pendulum's true state is its swing direction: the sign of the angular velocity.
-      const Eigen::VectorXd velocity = pendulum_angular_velocity(test);
-      std::vector<int> truth(velocity.size());
-      for (long t = 0; t < velocity.size(); ++t) truth[t] = velocity(t) > 0 ? 1 : 0;
+      const std::vector<int> truth = pendulum_swing_direction(test);
       const std::vector<int> states = most_likely_states(run.sequences[0].posterior.state_prob);
       std::printf("segmentation accuracy vs swing direction: %.3f\n", matched_accuracy(states, truth, config.num_states, 2));
     }

@@ -93,13 +93,6 @@ struct Split {
   std::vector<std::vector<int>> test_labels;  // empty when unlabelled
 };
 
-std::vector<int> pendulum_labels(const Sequence& s) {
-  const Eigen::VectorXd v = pendulum_angular_velocity(s);
-  std::vector<int> labels;
-  for (long t = 0; t < v.size(); ++t) labels.push_back(v(t) > 0 ? 1 : 0);
-  return labels;
-}
-
 Split load_split(const DatasetSpec& d) {
   Split split;
   const std::string simulate = d.text("simulate", "");
@@ -110,7 +103,7 @@ Split load_split(const DatasetSpec& d) {
     const int half = all.num_frames() / 2;
     split.train = {frames_of(all, 0, half, "_train")};
     split.test = {frames_of(all, half, all.num_frames(), "_test")};
-    split.test_labels = {pendulum_labels(split.test[0])};
+    split.test_labels = {pendulum_swing_direction(split.test[0])};
     return split;
   }
   if (simulate == "oscillator") {
@@ -150,7 +143,7 @@ Split load_split(const DatasetSpec& d) {
     }
   }
   if (d.text("labels", "") == "pendulum") {
-    for (const Sequence& s : split.test) split.test_labels.push_back(pendulum_labels(s));
+    for (const Sequence& s : split.test) split.test_labels.push_back(pendulum_swing_direction(s));
   }
   return split;
 }

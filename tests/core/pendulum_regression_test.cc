@@ -95,9 +95,7 @@ TEST_F(PendulumRegression, FilteredProtocolStaysClose) {
 TEST_F(PendulumRegression, LinearPrefitStatesFollowTheSwingDirection) {
   const Sequence train = read_csv_sequence(kPendulum + "/train.csv");
   const Sequence test = read_csv_sequence(kPendulum + "/test.csv");
-  const Eigen::VectorXd velocity = pendulum_angular_velocity(test);
-  std::vector<int> labels;
-  for (long t = 0; t < velocity.size(); ++t) labels.push_back(velocity(t) > 0 ? 1 : 0);
+  const std::vector<int> labels = pendulum_swing_direction(test);
   std::vector<double> accuracy[2];
   for (int warmup : {0, 15}) {
     for (uint64_t seed = 0; seed < 5; ++seed) {
