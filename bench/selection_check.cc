@@ -8,7 +8,7 @@
 // The fitted models' transition is the last argument (default gated, the CLI's default).
 // RESTARTS 0 only writes the data (DIR/KIND3_seedN.csv) and its regimes (..._labels.csv); for
 // linear data the generating model's held-out scores go to stderr (RESTARTS -1: and no selection).
-// usage: switchdyn_selection_check OUT_DIR [SEEDS] [JOBS] [linear|oscillator] [RESTARTS] [gated|linear|mlp] [FRAMES]
+// usage: switchdyn_selection_check OUT_DIR [SEEDS] [JOBS] [linear|oscillator] [RESTARTS] [gated|linear|mlp] [FRAMES] [FITS] [PREFIT]
 
 #include <cstdio>
 #include <cstdlib>
@@ -75,7 +75,7 @@ Model true_linear_model(const SwitchingLinearOptions& o, const Sequence& data) {
 int main(int argc, char** argv) {
   switchdyn::retain_freed_memory();  // solvers/allocator.h: every solve reallocates
   if (argc < 2) {
-    std::fprintf(stderr, "usage: %s OUT_DIR [SEEDS] [JOBS] [linear|oscillator] [RESTARTS] [gated|linear|mlp] [FRAMES] [FITS]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s OUT_DIR [SEEDS] [JOBS] [linear|oscillator] [RESTARTS] [gated|linear|mlp] [FRAMES] [FITS] [one-state|linear|none]\n", argv[0]);
     return 2;
   }
   const std::string out = argv[1];
@@ -87,6 +87,7 @@ int main(int argc, char** argv) {
   if (argc > 6) base.transition = parse_transition_type(argv[6]);
   const int frames = argc > 7 ? std::atoi(argv[7]) : 600;
   const int fits = argc > 8 ? std::atoi(argv[8]) : 1;  // per fold and setting: 1, as the docs' tables were made
+  const Prefit prefit = argc > 9 ? parse_prefit(argv[9]) : FitOptions().prefit;
   if (kind != "linear" && kind != "oscillator") {
     std::fprintf(stderr, "data: expected linear or oscillator, got '%s'\n", kind.c_str());
     return 2;
@@ -136,6 +137,7 @@ int main(int argc, char** argv) {
     options.jobs = jobs;
     options.restarts = restarts;
     options.seeds = fits;
+    options.fit.prefit = prefit;
     const SelectionResult r = run_selection(fold_splits({data.sequence}, 5, 6), grid, options);
     // Mean and SE of every score per setting, beside the data.
     if (FILE* f = std::fopen((out + "/" + kind + "3_seed" + std::to_string(seed) + "_scores.csv").c_str(), "w")) {

@@ -5,6 +5,7 @@
 //   switchdyn_bench [--workloads salsa-sized,walking-sized,golf-sized,pendulum,cmu-walking,cmu-golf]
 //                   [--threads 1,2] [--reps 3] [--scaling] [--scaling-only] [--max-rounds N] [--verbose]
 //                   [--transition-frames N] [--min-state-weight W]  (FitOptions fields; default: theirs)
+//                   [--seed N]  (of the fit and the test inference; default 0)
 
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -57,6 +58,7 @@ struct RunSpec {
   bool verbose = false;
   int transition_frames = -1;     // < 0: the FitOptions default
   double min_state_weight = -1;   // < 0: the default
+  uint64_t seed = 0;              // of the fit and the inference
 };
 
 Workload make_workload(const RunSpec& spec) {
@@ -75,6 +77,7 @@ Measurement run_once(const RunSpec& spec) {
   m.frames = static_cast<double>(w.train_frames());
   FitOptions fit;
   fit.num_threads = spec.threads;
+  fit.seed = spec.seed;
   if (spec.transition_frames >= 0) fit.transition_frames = spec.transition_frames;
   if (spec.min_state_weight >= 0) fit.min_state_weight = spec.min_state_weight;
   if (spec.max_rounds > 0) fit.max_rounds = spec.max_rounds, fit.min_rounds = std::min(fit.min_rounds, spec.max_rounds);
@@ -92,6 +95,7 @@ Measurement run_once(const RunSpec& spec) {
   m.elbo_per_entry = result.report.final_terms.elbo_per_entry();
   InferOptions infer;
   infer.num_threads = spec.threads;
+  infer.seed = spec.seed;
   if (spec.min_state_weight >= 0) infer.min_state_weight = spec.min_state_weight;
   wall = wall_seconds(), cpu = cpu_seconds();
   const InferenceRun run = run_inference(result.model, w.test, PredictionProtocol::kSmoothed, infer, Predictor::kResidualCarry);
@@ -197,6 +201,7 @@ int main(int argc, char** argv) {
   std::vector<int> threads = {1, 2};
   int reps = 3, max_rounds = 0, transition_frames = -1;
   double min_state_weight = -1;
+  uint64_t seed = 0;
   bool scaling = false, table = true, verbose = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -220,6 +225,8 @@ int main(int argc, char** argv) {
       transition_frames = std::atoi(value().c_str());
     } else if (a == "--min-state-weight") {
       min_state_weight = std::atof(value().c_str());
+    } else if (a == "--seed") {
+      seed = std::strtoull(value().c_str(), nullptr, 10);
     } else if (a == "--scaling") {
       scaling = true;
     } else if (a == "--scaling-only") {
@@ -228,21 +235,22 @@ int main(int argc, char** argv) {
       verbose = true;
     } else {
       std::fprintf(stderr, "usage: %s [--workloads a,b] [--threads 1,2] [--reps N] [--scaling|--scaling-only] "
-                   "[--max-rounds N] [--transition-frames N] [--min-state-weight W] [--verbose]\nunknown argument '%s'\n",
+                   "[--max-rounds N] [--transition-frames N] [--min-state-weight W] [--seed N] [--verbose]\nunknown argument '%s'\n",
                    argv[0], a.c_str());
       return 2;
     }
   }
   std::string command = "switchdyn_bench";
   for (int i = 1; i < argc; ++i) command += std::string(" ") + argv[i];
-  std::printf("Command: `%s` (median of %d runs each; seed 0; defaults of FitOptions/InferOptions)\n\n", command.c_str(), reps);
+  std::printf("Command: `%s` (median of %d runs each; seed %llu; defaults of FitOptions/InferOptions)\n\n", command.c_str(), reps,
+              static_cast<unsigned long long>(seed));
   if (table) {
     print_header(false);
     for (const std::string& name : workloads) {
       for (int t : threads) {
         std::vector<Measurement> runs;
         for (int r = 0; r < reps; ++r) {
-          const Measurement m = run_in_child({name, 1, t, max_rounds, verbose, transition_frames, min_state_weight});
+          const Measurement m = run_in_child({name, 1, t, max_rounds, verbose, transition_frames, min_state_weight, seed});
           if (m.ok) runs.push_back(m);
         }
         if (!runs.empty()) print_row(display_name(name), t, median_of(runs), nullptr);
@@ -257,7 +265,7 @@ int main(int argc, char** argv) {
       std::vector<Measurement> runs;
       for (int r = 0; r < reps; ++r) {
         const Measurement m =
-            run_in_child({"walking-sized", repeat, threads.back(), max_rounds, verbose, transition_frames, min_state_weight});
+            run_in_child({"walking-sized", repeat, threads.back(), max_rounds, verbose, transition_frames, min_state_weight, seed});
         if (m.ok) runs.push_back(m);
       }
       if (runs.empty()) continue;

@@ -109,7 +109,7 @@ class GenerativeProblems {
   // Residual blocks of problem i: a rough cost measure, for scheduling.
   int num_residual_blocks(int i) const { return problems_[i]->NumResidualBlocks(); }
 
-  // With options.transition_frames = M > 0 and more frames than M, rebuilds each state's
+  // With options.transition_frames = M > 0 and more than 2M frames, rebuilds each state's
   // transition problem on M frames drawn by systematic sampling with probability q_t(s), each
   // weighted by the share of sum_t q_t(s) it stands for: an unbiased estimate of that state's
   // KL terms, so that the cost of a round's weight solve (a dense P x P Gauss-Newton matrix)
@@ -123,7 +123,7 @@ class GenerativeProblems {
     int t;
   };
   ceres::Problem* add_problem();
-  bool samples_frames() const;  // more frames than options_.transition_frames (> 0)
+  bool samples_frames() const;  // more than twice options_.transition_frames (> 0) frames
   void add_transition_term(ceres::Problem* problem, const FrameRef& frame, int state, const double* weight);
   void hold_variational(ceres::Problem* problem, const SequenceTerms& terms);
 

@@ -67,8 +67,10 @@ struct FitOptions {
   // Frames drawn (by q_t(s)) for each state's transition-weight solve per round; 0 = all. An
   // unbiased estimate of the state's KL terms whose cost does not grow with the data (see
   // GenerativeProblems::sample_transition_frames); data with fewer frames uses them all. On
-  // walking-sized data (10k frames) 1024 reached the final ELBO and test NRMSE of all frames.
-  int transition_frames = 1024;
+  // walking-sized data (10k frames) 1024 reached the final ELBO and test NRMSE of all frames;
+  // 512 the same test NRMSE there in 17% less time, and on the K = 10 workloads 20-30% less
+  // time and half the memory for a test NRMSE 0-0.6% higher (docs/benchmarks.md).
+  int transition_frames = 512;
   // Variational terms of states with q_t(s) below this are left out of the round's solve (see
   // ElboProblemOptions::min_state_weight); 0 keeps every term. 1e-3 cut the variational CPU
   // time of golf-sized rounds (S = 4, K = 10) by 30%, but not of walking-sized ones (S = 2),

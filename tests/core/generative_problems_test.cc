@@ -88,5 +88,25 @@ TEST(GenerativeProblems, SamplingLeavesSmallDataExact) {
   EXPECT_DOUBLE_EQ(cost_of(problems.problem(0)), before);
 }
 
+// A sample of more than half the frames would save little and add its noise: up to twice the
+// budget every frame stays, beyond it the sample is drawn.
+TEST(GenerativeProblems, SamplesOnlyWhereTheBudgetIsAtMostHalfTheFrames) {
+  for (const int frames : {300, 402, 403, 600}) {
+    Fixture f(frames);
+    ElboProblemOptions options;
+    options.transition_frames = 200;
+    const std::vector<SequenceTerms> terms = f.terms();
+    GenerativeProblems problems(&f.params, terms, options);
+    std::mt19937_64 rng(5);
+    problems.sample_transition_frames(&rng);
+    const bool sampled = frames - 2 > 2 * options.transition_frames;  // frames after max(lags)
+    if (sampled) {
+      EXPECT_LE(problems.num_residual_blocks(0), 200) << frames << " frames";
+    } else {
+      EXPECT_EQ(problems.num_residual_blocks(0), frames - 2) << frames << " frames";
+    }
+  }
+}
+
 }  // namespace
 }  // namespace switchdyn
