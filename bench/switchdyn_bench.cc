@@ -4,7 +4,8 @@
 //
 //   switchdyn_bench [--workloads salsa-sized,walking-sized,golf-sized,pendulum,cmu-walking,cmu-golf]
 //                   [--threads 1,2] [--reps 3] [--scaling] [--scaling-only] [--max-rounds N] [--verbose]
-//                   [--transition-frames N] [--min-state-weight W]  (FitOptions fields; default: theirs)
+//                   [--transition-frames N] [--min-state-weight W] [--prefit-rounds N]  (FitOptions fields;
+//                   default: theirs)
 //                   [--seed N]  (of the fit and the test inference; default 0)
 
 #include <sys/resource.h>
@@ -59,6 +60,7 @@ struct RunSpec {
   int transition_frames = -1;     // < 0: the FitOptions default
   double min_state_weight = -1;   // < 0: the default
   uint64_t seed = 0;              // of the fit and the inference
+  int prefit_rounds = -1;         // < 0: the FitOptions default
 };
 
 Workload make_workload(const RunSpec& spec) {
@@ -78,6 +80,7 @@ Measurement run_once(const RunSpec& spec) {
   FitOptions fit;
   fit.num_threads = spec.threads;
   fit.seed = spec.seed;
+  if (spec.prefit_rounds >= 0) fit.prefit_rounds = spec.prefit_rounds;
   if (spec.transition_frames >= 0) fit.transition_frames = spec.transition_frames;
   if (spec.min_state_weight >= 0) fit.min_state_weight = spec.min_state_weight;
   if (spec.max_rounds > 0) fit.max_rounds = spec.max_rounds, fit.min_rounds = std::min(fit.min_rounds, spec.max_rounds);
@@ -199,7 +202,7 @@ int main(int argc, char** argv) {
   switchdyn::retain_freed_memory();  // solvers/allocator.h: every solve reallocates
   std::vector<std::string> workloads = {"pendulum", "walking-sized", "salsa-sized", "golf-sized", "cmu-walking", "cmu-golf"};
   std::vector<int> threads = {1, 2};
-  int reps = 3, max_rounds = 0, transition_frames = -1;
+  int reps = 3, max_rounds = 0, transition_frames = -1, prefit_rounds = -1;
   double min_state_weight = -1;
   uint64_t seed = 0;
   bool scaling = false, table = true, verbose = false;
@@ -225,6 +228,8 @@ int main(int argc, char** argv) {
       transition_frames = std::atoi(value().c_str());
     } else if (a == "--min-state-weight") {
       min_state_weight = std::atof(value().c_str());
+    } else if (a == "--prefit-rounds") {
+      prefit_rounds = std::atoi(value().c_str());
     } else if (a == "--seed") {
       seed = std::strtoull(value().c_str(), nullptr, 10);
     } else if (a == "--scaling") {
@@ -235,7 +240,7 @@ int main(int argc, char** argv) {
       verbose = true;
     } else {
       std::fprintf(stderr, "usage: %s [--workloads a,b] [--threads 1,2] [--reps N] [--scaling|--scaling-only] "
-                   "[--max-rounds N] [--transition-frames N] [--min-state-weight W] [--seed N] [--verbose]\nunknown argument '%s'\n",
+                   "[--max-rounds N] [--transition-frames N] [--min-state-weight W] [--prefit-rounds N] [--seed N] [--verbose]\nunknown argument '%s'\n",
                    argv[0], a.c_str());
       return 2;
     }
@@ -250,7 +255,7 @@ int main(int argc, char** argv) {
       for (int t : threads) {
         std::vector<Measurement> runs;
         for (int r = 0; r < reps; ++r) {
-          const Measurement m = run_in_child({name, 1, t, max_rounds, verbose, transition_frames, min_state_weight, seed});
+          const Measurement m = run_in_child({name, 1, t, max_rounds, verbose, transition_frames, min_state_weight, seed, prefit_rounds});
           if (m.ok) runs.push_back(m);
         }
         if (!runs.empty()) print_row(display_name(name), t, median_of(runs), nullptr);
@@ -265,7 +270,7 @@ int main(int argc, char** argv) {
       std::vector<Measurement> runs;
       for (int r = 0; r < reps; ++r) {
         const Measurement m =
-            run_in_child({"walking-sized", repeat, threads.back(), max_rounds, verbose, transition_frames, min_state_weight, seed});
+            run_in_child({"walking-sized", repeat, threads.back(), max_rounds, verbose, transition_frames, min_state_weight, seed, prefit_rounds});
         if (m.ok) runs.push_back(m);
       }
       if (runs.empty()) continue;

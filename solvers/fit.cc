@@ -36,6 +36,8 @@ std::string to_string(Prefit prefit) {
   return "?";
 }
 
+int default_prefit_rounds(Prefit prefit) { return prefit == Prefit::kLinear ? 8 : 15; }
+
 Prefit parse_prefit(const std::string& text) {
   for (Prefit p : {Prefit::kNone, Prefit::kOneState, Prefit::kLinear}) {
     if (text == to_string(p)) return p;
@@ -63,7 +65,7 @@ std::string FitOptions::describe() const {
       << " state_posterior=" << to_string(state_posterior)
       << " threads=" << num_threads << " seed=" << seed;
   if (initialization != InitializationMethod::kPca) out << " init=" << to_string(initialization);
-  out << " prefit=" << to_string(prefit) << " prefit_rounds=" << prefit_rounds;
+  out << " prefit=" << to_string(prefit) << " prefit_rounds=" << prefit_rounds_used();
   return out.str();
 }
 
@@ -612,8 +614,8 @@ void check_checkpoint_matches(const FitCheckpoint& cp, const Model& model, const
 int prefit_length(const FitOptions& options, const ModelConfig& config) {
   switch (options.prefit) {
     case Prefit::kNone: return 0;
-    case Prefit::kOneState: return config.num_states > 1 ? options.prefit_rounds : 0;
-    case Prefit::kLinear: return config.transition != TransitionType::kLinear ? options.prefit_rounds : 0;
+    case Prefit::kOneState: return config.num_states > 1 ? options.prefit_rounds_used() : 0;
+    case Prefit::kLinear: return config.transition != TransitionType::kLinear ? options.prefit_rounds_used() : 0;
   }
   return 0;
 }

@@ -46,6 +46,11 @@ enum class Prefit {
 };
 std::string to_string(Prefit prefit);
 Prefit parse_prefit(const std::string& text);  // "none" | "one-state" | "linear"
+// Rounds of each pre-fit unless FitOptions::prefit_rounds says: one-state 15, linear 8 (with 8
+// instead of 15 the linear pre-fit measured better on the pendulum, 0.22% at 0.971 against
+// 0.31% at 0.961, and no worse elsewhere; the one-state pre-fit at 8 was 25-40% faster but
+// less accurate on CMU walking and golf, 0.75 and 0.77% against 0.71 and 0.74%: docs/results.md).
+int default_prefit_rounds(Prefit prefit);
 
 struct FitOptions {
   int max_rounds = 150;
@@ -63,7 +68,8 @@ struct FitOptions {
   // (see Prefit); the fit proper's convergence rule, min_rounds and max_rounds count its own
   // rounds only. The one-state pre-fit measured better on CMU walking and golf (docs/results.md).
   Prefit prefit = Prefit::kOneState;
-  int prefit_rounds = 15;
+  // < 0: the pre-fit's own default (default_prefit_rounds).
+  int prefit_rounds = -1;
   // Frames drawn (by q_t(s)) for each state's transition-weight solve per round; 0 = all. An
   // unbiased estimate of the state's KL terms whose cost does not grow with the data (see
   // GenerativeProblems::sample_transition_frames); data with fewer frames uses them all. On
@@ -108,6 +114,8 @@ struct FitOptions {
   const FitCheckpoint* resume_from = nullptr;
 
   std::string describe() const;  // "key=value ..." for the model file
+  // prefit_rounds, or the pre-fit's default where it is < 0.
+  int prefit_rounds_used() const { return prefit_rounds >= 0 ? prefit_rounds : default_prefit_rounds(prefit); }
 };
 
 struct RoundRecord {

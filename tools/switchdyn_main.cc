@@ -40,7 +40,7 @@ usage:
                   by q(s) for each state's transition-weight step (512; 0 = all)
                   --state-posterior: q(s) as a Markov chain by forward-backward (chain, default)
                   or independent frames by the paper's forward sweep, eq. 7 (filtered)
-                  --prefit: the first --prefit-rounds rounds (15) fit a simpler model that the fit
+                  --prefit: the first --prefit-rounds rounds (one-state 15, linear 8) fit a simpler model that the fit
                   starts from: one state, copied into every state (default), or each transition's
                   linear part, planted into the network (states that the linear model finds)
   switchdyn infer --model MODEL --data PATH [PATH...] --out DIR [--protocol smoothed|filtered]

@@ -452,6 +452,25 @@ TEST(Fit, PrefitRoundsAreCountedAndResumable) {
  }
 }
 
+// Without --prefit-rounds each pre-fit runs its own default number of rounds (the linear one
+// fewer: docs/results.md), an explicit count overrides it, and the model file records the count
+// used.
+TEST(Fit, EachPrefitRunsItsOwnDefaultNumberOfRounds) {
+  const Sequence data = short_pendulum(60);
+  for (Prefit prefit : {Prefit::kLinear, Prefit::kOneState}) {
+    SCOPED_TRACE(to_string(prefit));
+    FitOptions o = quick_fit();
+    o.prefit = prefit;
+    o.max_rounds = o.min_rounds = 3;  // rounds after the pre-fit
+    const int expected = prefit == Prefit::kLinear ? 8 : 15;
+    EXPECT_EQ(o.prefit_rounds_used(), expected);
+    EXPECT_EQ(fit_model({data}, ModelConfig(), o).report.rounds, expected + 3);
+    EXPECT_NE(o.describe().find("prefit_rounds=" + std::to_string(expected)), std::string::npos);
+    o.prefit_rounds = 2;
+    EXPECT_EQ(fit_model({data}, ModelConfig(), o).report.rounds, 2 + 3);
+  }
+}
+
 // The one-state pre-fit's model: the regression of every frame's latent on its lags (so its
 // one-step squared error over all frames is no larger than any state's own regression's), the
 // posteriors' q(s) that one state; and the way back copies it into every state.
