@@ -37,7 +37,8 @@ usage:
                   --restarts: N fits from seeds seed + i*1000003, poor ones stopped at round 20,
                   the best training ELBO kept; prints their ELBO spread and state agreement
                   --iterations: accepted steps per round (2); --transition-frames: frames drawn
-                  by q(s) for each state's transition-weight step (512; 0 = all)
+                  by q(s) for each state's transition-weight step (512, drawn where the data
+                  have more than twice as many; 0 = all)
                   --state-posterior: q(s) as a Markov chain by forward-backward (chain, default)
                   or independent frames by the paper's forward sweep, eq. 7 (filtered)
                   --prefit: the first --prefit-rounds rounds (one-state 15, linear 8) fit a simpler model that the fit
