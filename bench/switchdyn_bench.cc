@@ -194,6 +194,23 @@ std::string display_name(const std::string& workload) {
   return workload + " (synthetic)";
 }
 
+RunSpec with_shape(RunSpec spec, const std::string& workload, int repeat, int threads) {
+  spec.workload = workload;
+  spec.repeat = repeat;
+  spec.threads = threads;
+  return spec;
+}
+
+// The runs of `reps` repetitions that completed.
+std::vector<Measurement> successful_runs(const RunSpec& spec, int reps) {
+  std::vector<Measurement> runs;
+  for (int r = 0; r < reps; ++r) {
+    const Measurement m = run_in_child(spec);
+    if (m.ok) runs.push_back(m);
+  }
+  return runs;
+}
+
 }  // namespace
 }  // namespace switchdyn::bench
 
@@ -202,10 +219,9 @@ int main(int argc, char** argv) {
   switchdyn::retain_freed_memory();  // solvers/allocator.h: every solve reallocates
   std::vector<std::string> workloads = {"pendulum", "walking-sized", "salsa-sized", "golf-sized", "cmu-walking", "cmu-golf"};
   std::vector<int> threads = {1, 2};
-  int reps = 3, max_rounds = 0, transition_frames = -1, prefit_rounds = -1;
-  double min_state_weight = -1;
-  uint64_t seed = 0;
-  bool scaling = false, table = true, verbose = false;
+  int reps = 3;
+  RunSpec settings;  // the options every run shares; workload, repeat and threads set per run
+  bool scaling = false, table = true;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -223,21 +239,21 @@ int main(int argc, char** argv) {
     } else if (a == "--reps") {
       reps = std::max(1, std::atoi(value().c_str()));
     } else if (a == "--max-rounds") {
-      max_rounds = std::atoi(value().c_str());
+      settings.max_rounds = std::atoi(value().c_str());
     } else if (a == "--transition-frames") {
-      transition_frames = std::atoi(value().c_str());
+      settings.transition_frames = std::atoi(value().c_str());
     } else if (a == "--min-state-weight") {
-      min_state_weight = std::atof(value().c_str());
+      settings.min_state_weight = std::atof(value().c_str());
     } else if (a == "--prefit-rounds") {
-      prefit_rounds = std::atoi(value().c_str());
+      settings.prefit_rounds = std::atoi(value().c_str());
     } else if (a == "--seed") {
-      seed = std::strtoull(value().c_str(), nullptr, 10);
+      settings.seed = std::strtoull(value().c_str(), nullptr, 10);
     } else if (a == "--scaling") {
       scaling = true;
     } else if (a == "--scaling-only") {
       scaling = true, table = false;
     } else if (a == "--verbose") {
-      verbose = true;
+      settings.verbose = true;
     } else {
       std::fprintf(stderr, "usage: %s [--workloads a,b] [--threads 1,2] [--reps N] [--scaling|--scaling-only] "
                    "[--max-rounds N] [--transition-frames N] [--min-state-weight W] [--prefit-rounds N] [--seed N] [--verbose]\nunknown argument '%s'\n",
@@ -248,16 +264,12 @@ int main(int argc, char** argv) {
   std::string command = "switchdyn_bench";
   for (int i = 1; i < argc; ++i) command += std::string(" ") + argv[i];
   std::printf("Command: `%s` (median of %d runs each; seed %llu; defaults of FitOptions/InferOptions)\n\n", command.c_str(), reps,
-              static_cast<unsigned long long>(seed));
+              static_cast<unsigned long long>(settings.seed));
   if (table) {
     print_header(false);
     for (const std::string& name : workloads) {
       for (int t : threads) {
-        std::vector<Measurement> runs;
-        for (int r = 0; r < reps; ++r) {
-          const Measurement m = run_in_child({name, 1, t, max_rounds, verbose, transition_frames, min_state_weight, seed, prefit_rounds});
-          if (m.ok) runs.push_back(m);
-        }
+        const std::vector<Measurement> runs = successful_runs(with_shape(settings, name, 1, t), reps);
         if (!runs.empty()) print_row(display_name(name), t, median_of(runs), nullptr);
       }
     }
@@ -267,12 +279,7 @@ int main(int argc, char** argv) {
     print_header(true);
     Measurement base;
     for (int repeat : {1, 4, 16}) {
-      std::vector<Measurement> runs;
-      for (int r = 0; r < reps; ++r) {
-        const Measurement m =
-            run_in_child({"walking-sized", repeat, threads.back(), max_rounds, verbose, transition_frames, min_state_weight, seed, prefit_rounds});
-        if (m.ok) runs.push_back(m);
-      }
+      const std::vector<Measurement> runs = successful_runs(with_shape(settings, "walking-sized", repeat, threads.back()), reps);
       if (runs.empty()) continue;
       const Measurement m = median_of(runs);
       if (repeat == 1) base = m;
