@@ -7,10 +7,23 @@
 #include <sstream>
 
 #include "datasets/csv.h"
+#include "solvers/elbo.h"
 #include "solvers/gap_filling.h"
 
 namespace switchdyn {
 namespace fs = std::filesystem;
+
+Eigen::VectorXd filtered_log_densities(const Model& model, const RowMatrix& raw, const RowMatrix& normalised,
+                                       const FilteredOptions& options, Prediction* prediction,
+                                       RowMatrix* reconstruction_before) {
+  Eigen::VectorXd density;
+  Prediction predicted = predict_filtered(model, normalised, options, reconstruction_before, &density);
+  for (long t = 0; t < density.size(); ++t) {
+    if (!std::isnan(density(t))) density(t) -= model.normalization.observed_log_scale(raw, t);
+  }
+  if (prediction) *prediction = std::move(predicted);
+  return density;
+}
 
 InferenceRun run_inference(const Model& model, const std::vector<Sequence>& sequences, PredictionProtocol protocol,
                            const InferOptions& options, Predictor predictor) {
@@ -37,8 +50,11 @@ InferenceRun run_inference(const Model& model, const std::vector<Sequence>& sequ
       FilteredOptions filtered;
       filtered.infer.seed = options.seed;
       filtered.infer.num_threads = options.num_threads;
-      normalised_prediction = predict_filtered(model, data[n], filtered, &reconstruction_before);
+      out.log_density = filtered_log_densities(model, sequences[n].values, data[n], filtered, &normalised_prediction,
+                                               &reconstruction_before);
     }
+    out.elbo = evaluate_elbo(model.params, data[n], posteriors[n], posteriors[n].mean).elbo() -
+               norm.observed_log_scale(sequences[n].values);
     const RowMatrix latent = norm.invert(normalised_prediction.mean);
     const RowMatrix carried_normalised = carry_residual(normalised_prediction.mean, reconstruction_before, data[n], lag);
     const RowMatrix carried = norm.invert(carried_normalised);
@@ -95,6 +111,25 @@ void score_imputation(const std::vector<Sequence>& originals, const std::vector<
 
 namespace {
 
+// Per frame, pooled over sequences: the ELBO, and the predictive log density over the frames
+// that have one (NaN when none has).
+struct LikelihoodPerFrame {
+  double elbo_sum = 0.0, density_sum = 0.0;
+  long frames = 0, predicted = 0;
+
+  void add(const SequenceInference& s) {
+    elbo_sum += s.elbo;
+    frames += s.posterior.num_frames();
+    for (long t = 0; t < s.log_density.size(); ++t) {
+      if (std::isnan(s.log_density(t))) continue;
+      density_sum += s.log_density(t);
+      ++predicted;
+    }
+  }
+  double elbo() const { return frames ? elbo_sum / static_cast<double>(frames) : std::nan(""); }
+  double log_density() const { return predicted ? density_sum / static_cast<double>(predicted) : std::nan(""); }
+};
+
 std::string json_number(double v) {
   if (!std::isfinite(v)) return "null";
   char buffer[32];
@@ -138,7 +173,29 @@ void write_latents(const SequenceInference& s, const std::string& path) {
   write_csv(path, header, table);
 }
 
+void write_log_density(const SequenceInference& s, const std::string& path) {
+  RowMatrix table(s.log_density.size(), 2);
+  for (long t = 0; t < table.rows(); ++t) table(t, 0) = static_cast<double>(t);
+  table.col(1) = s.log_density;
+  write_csv(path, {"frame", "log_density"}, table);
+}
+
+std::string likelihood_json(const LikelihoodPerFrame& l, PredictionProtocol protocol) {
+  std::string out = ", \"elbo_per_frame\": " + json_number(l.elbo());
+  if (protocol == PredictionProtocol::kFiltered) out += ", \"predictive_log_density_per_frame\": " + json_number(l.log_density());
+  return out;
+}
+
+LikelihoodPerFrame pooled_likelihood(const InferenceRun& run) {
+  LikelihoodPerFrame pooled;
+  for (const SequenceInference& s : run.sequences) pooled.add(s);
+  return pooled;
+}
+
 }  // namespace
+
+double elbo_per_frame(const InferenceRun& run) { return pooled_likelihood(run).elbo(); }
+double predictive_log_density_per_frame(const InferenceRun& run) { return pooled_likelihood(run).log_density(); }
 
 std::string metrics_json(const InferenceRun& run) {
   std::ostringstream out;
@@ -151,6 +208,9 @@ std::string metrics_json(const InferenceRun& run) {
          "prediction, persistence (x^_t = x_{t-1}) and constant velocity (x^_t = 2 x_{t-1} - x_{t-2}) over frames >= max lag\",\n";
   out << "  \"calibration_definition\": \"of the predictor's sd over the same entries: coverage_95 = share with "
          "|x-xhat| <= 1.96 sd (0.95 when calibrated), z_rms = sqrt(mean(((x-xhat)/sd)^2)) (1 when calibrated)\",\n";
+  out << "  \"likelihood_definition\": \"in the data's units, the model fixed: elbo_per_frame = ELBO of the inferred "
+         "posterior over frames; predictive_log_density_per_frame (filtered protocol) = mean of log p(x_t | x_{<t}) over "
+         "frames >= max lag, each frame's in NAME/log_density.csv\",\n";
   out << "  \"overall\": {\"prediction_nrmse\": " << json_number(run.prediction_error.nrmse_percent())
       << ", \"latent_prediction_nrmse\": " << json_number(run.latent_prediction_error.nrmse_percent())
       << ", \"residual_carry_prediction_nrmse\": " << json_number(run.carry_prediction_error.nrmse_percent())
@@ -161,6 +221,7 @@ std::string metrics_json(const InferenceRun& run) {
       << ", \"prediction_rmse\": " << json_number(run.prediction_error.rmse())
       << ", \"prediction_coverage_95\": " << json_number(run.prediction_calibration.coverage_95())
       << ", \"prediction_z_rms\": " << json_number(run.prediction_calibration.z_rms());
+  out << likelihood_json(pooled_likelihood(run), run.protocol);
   if (run.scored_imputation) {
     out << ", \"imputation_rmse\": " << json_number(run.imputation_error.rmse())
         << ", \"imputation_nrmse\": " << json_number(run.imputation_error.nrmse_percent())
@@ -182,6 +243,9 @@ std::string metrics_json(const InferenceRun& run) {
         << ", \"constant_velocity_nrmse\": " << json_number(s.velocity_error.nrmse_percent())
         << ", \"prediction_coverage_95\": " << json_number(s.prediction_calibration.coverage_95())
         << ", \"prediction_z_rms\": " << json_number(s.prediction_calibration.z_rms());
+    LikelihoodPerFrame one;
+    one.add(s);
+    out << likelihood_json(one, run.protocol);
     if (run.scored_imputation) out << ", \"imputation_rmse\": " << json_number(s.imputation_error.rmse());
     out << "}";
   }
@@ -210,6 +274,7 @@ void write_inference_outputs(const InferenceRun& run, const std::string& dir) {
     write_csv(folder + "/reconstruction.csv", s.columns, s.reconstruction.mean);
     write_states(s, folder + "/states.csv");
     write_latents(s, folder + "/latents.csv");
+    if (s.log_density.size() > 0) write_log_density(s, folder + "/log_density.csv");
   }
   write_file_atomically((fs::path(dir) / "metrics.json").string(), metrics_json(run));
 }

@@ -30,6 +30,11 @@ struct SequenceInference {
   ErrorSums imputation_error;      // reconstruction on entries hidden by --hide (score_imputation)
   ErrorSums corrected_imputation_error;  // the same, corrected by interpolated residuals
   ErrorSums spline_imputation_error;     // corrected by residuals interpolated by a spline (impute's default)
+  // In the data's units (densities of x, not of the normalised x), with the model fixed: the
+  // ELBO of the inferred posterior, and under the filtered protocol (else empty) each frame's
+  // one-step predictive log density log p(x_t | x_{<t}) (filtered_log_densities).
+  double elbo = 0.0;
+  Eigen::VectorXd log_density;
 };
 
 struct InferenceRun {
@@ -46,6 +51,14 @@ struct InferenceRun {
   double seconds = 0.0;
 };
 
+// log p(x_t | x_{<t}) of each row of `raw` in its units: predictive_log_density under the
+// filtered protocol (predict_filtered) on its normalised copy, less the log scales of the row's
+// observed entries; NaN in rows < max lag. `prediction` and `reconstruction_before` (when not
+// null) receive what predict_filtered returns for them.
+Eigen::VectorXd filtered_log_densities(const Model& model, const RowMatrix& raw, const RowMatrix& normalised,
+                                       const FilteredOptions& options, Prediction* prediction = nullptr,
+                                       RowMatrix* reconstruction_before = nullptr);
+
 InferenceRun run_inference(const Model& model, const std::vector<Sequence>& sequences, PredictionProtocol protocol,
                            const InferOptions& options, Predictor predictor = Predictor::kCorrected);
 
@@ -53,9 +66,14 @@ InferenceRun run_inference(const Model& model, const std::vector<Sequence>& sequ
 // values before hiding, alone and corrected by interpolated residuals (gap_filling.h).
 void score_imputation(const std::vector<Sequence>& originals, const std::vector<HiddenMask>& masks, InferenceRun* run);
 
-// DIR/NAME/{prediction,prediction_sd,reconstruction,states,latents}.csv and DIR/metrics.json.
+// DIR/NAME/{prediction,prediction_sd,reconstruction,states,latents}.csv (and log_density.csv
+// under the filtered protocol) and DIR/metrics.json.
 void write_inference_outputs(const InferenceRun& run, const std::string& dir);
 std::string metrics_json(const InferenceRun& run);
+// Per frame, pooled over the run's sequences (NaN where none): the ELBO and, under the filtered
+// protocol, the one-step predictive log density (the frames that have one).
+double elbo_per_frame(const InferenceRun& run);
+double predictive_log_density_per_frame(const InferenceRun& run);
 
 // The ELBO and its terms per round of a fit, as CSV:
 // round,seconds,elbo,reconstruction,categorical_kl,gaussian_kl,obs_sd,elbo_per_entry

@@ -133,25 +133,9 @@ PairedChoice paired_one_standard_error_rule(const std::vector<std::vector<double
 
 namespace {
 
-// sum of log scale_c over the observed entries of row t: what turns a log density of the
-// normalised data into one of the data in its own units.
-double observed_log_scale(const Model& model, const RowMatrix& values, long t) {
-  double sum = 0.0;
-  for (long c = 0; c < values.cols(); ++c) {
-    if (!std::isnan(values(t, c))) sum += std::log(model.normalization.scale(c));
-  }
-  return sum;
-}
-
-double observed_log_scale(const Model& model, const Sequence& sequence) {
-  double sum = 0.0;
-  for (long t = 0; t < sequence.values.rows(); ++t) sum += observed_log_scale(model, sequence.values, t);
-  return sum;
-}
-
 double observed_log_scale(const Model& model, const std::vector<Sequence>& sequences) {
   double sum = 0.0;
-  for (const Sequence& s : sequences) sum += observed_log_scale(model, s);
+  for (const Sequence& s : sequences) sum += model.normalization.observed_log_scale(s.values);
   return sum;
 }
 
@@ -163,16 +147,13 @@ HeldoutScores score_heldout(const Model& model, const std::vector<Sequence>& tes
   double elbo = 0.0, log_density = 0.0;
   long frames = 0, predicted = 0;
   for (size_t n = 0; n < test.size(); ++n) {
-    // Into the data's units: the density of x is that of the normalised x over the scale.
-    Eigen::VectorXd density;
-    predict_filtered(model, normalised[n], FilteredOptions(), nullptr, &density);
+    const Eigen::VectorXd density = filtered_log_densities(model, test[n].values, normalised[n], FilteredOptions());
     for (long t = 0; t < density.size(); ++t) {
       if (std::isnan(density(t))) continue;
-      log_density += density(t) - observed_log_scale(model, test[n].values, t);
+      log_density += density(t);
       ++predicted;
     }
-    const VariationalParams& q = run.sequences[n].posterior;
-    elbo += evaluate_elbo(model.params, normalised[n], q, q.mean).elbo() - observed_log_scale(model, test[n]);
+    elbo += run.sequences[n].elbo;
     frames += test[n].num_frames();
   }
   HeldoutScores out;

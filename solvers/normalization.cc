@@ -97,4 +97,18 @@ RowMatrix Normalization::invert_sd(const RowMatrix& normalised_sd) const {
   return (normalised_sd.array().rowwise() * scale.transpose().array()).matrix();
 }
 
+double Normalization::observed_log_scale(const RowMatrix& raw, long t) const {
+  double sum = 0.0;
+  for (long c = 0; c < raw.cols(); ++c) {
+    if (!std::isnan(raw(t, c))) sum += std::log(scale(c));
+  }
+  return sum;
+}
+
+double Normalization::observed_log_scale(const RowMatrix& raw) const {
+  double sum = 0.0;
+  for (long t = 0; t < raw.rows(); ++t) sum += observed_log_scale(raw, t);
+  return sum;
+}
+
 }  // namespace switchdyn

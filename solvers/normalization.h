@@ -39,6 +39,10 @@ struct Normalization {
   RowMatrix apply(const RowMatrix& raw) const;
   RowMatrix invert(const RowMatrix& normalised) const;
   RowMatrix invert_sd(const RowMatrix& normalised_sd) const;
+  // Sum of log scale_c over the observed (non-NaN) entries of row t of `raw` (or of every row):
+  // what a log density of the normalised data loses to become one of the data in its units.
+  double observed_log_scale(const RowMatrix& raw, long t) const;
+  double observed_log_scale(const RowMatrix& raw) const;
 };
 
 }  // namespace switchdyn

@@ -67,6 +67,11 @@ void print_inference_summary(const InferenceRun& run) {
               "error %.2f (1)\n",
               to_string(run.predictor).c_str(), 100.0 * run.prediction_calibration.coverage_95(),
               run.prediction_calibration.z_rms());
+  std::printf("log likelihood per frame (data units): ELBO %.4g", elbo_per_frame(run));
+  if (run.protocol == PredictionProtocol::kFiltered) {
+    std::printf(", one-step predictive %.4g (each frame's in NAME/log_density.csv)", predictive_log_density_per_frame(run));
+  }
+  std::printf("\n");
 }
 
 }  // namespace

@@ -47,6 +47,8 @@ usage:
   switchdyn infer --model MODEL --data PATH [PATH...] --out DIR [--protocol smoothed|filtered]
                   [--predictor corrected|residual-carry|latent] [--state-posterior chain|filtered]
                   [--seed N] [--threads N] [--quiet]
+                  --protocol filtered also writes each frame's one-step predictive log density
+                  (NAME/log_density.csv)
   switchdyn segment  --model M --data PATH... --out DIR [--method marginal|viterbi] [--min-duration N]
                   per-frame states, segments table and per-state summaries
   switchdyn generate --model M --data SEED --out FILE.csv [--state S] [--steps H] [--samples N]

@@ -38,12 +38,17 @@ check "metrics.json reports the constant-velocity baseline, better than persiste
   -v v="$(nrmse_of "$work/out/metrics.json" constant_velocity)" -v p="$(nrmse_of "$work/out/metrics.json" persistence)" \
   'BEGIN { exit !(v != "" && v + 0 < p + 0) }'
 check "metrics.json names the corrected predictor's rho" grep -q '"error_autocorrelation": -*[0-9.e-]*,' "$work/out/metrics.json"
-check "metrics.json reports the predictive sd's calibration" grep -q '"prediction_coverage_95": [0-9.]*, "prediction_z_rms": [0-9.]*}' "$work/out/metrics.json"
+check "metrics.json reports the predictive sd's calibration" grep -q '"prediction_coverage_95": [0-9.]*, "prediction_z_rms": [0-9.]*,' "$work/out/metrics.json"
+check "metrics.json reports the ELBO per frame, and the smoothed protocol no predictive density" bash -c \
+  "grep -q '\"elbo_per_frame\": -*[0-9.e+-]*}' '$work/out/metrics.json' && ! grep -q '\"predictive_log_density_per_frame\": ' '$work/out/metrics.json' && test ! -e '$work/out/pendulum_test/log_density.csv'"
 check "forecast --holdout" "$bin" forecast --model "$work/m.sdm" --data "$test_csv" --out "$work/fc" --holdout 10 --samples 50
 check "forecast scores its sd" grep -q '"forecast_coverage_95": [0-9.]*, "forecast_z_rms": [0-9.]*}' "$work/fc/metrics.json"
 check "forecast reports the constant-velocity baseline" grep -q '"constant_velocity_nrmse": [0-9.]*, "forecast_coverage_95"' "$work/fc/metrics.json"
 check "filtered protocol" "$bin" infer --model "$work/m.sdm" --data "$test_csv" --out "$work/outf" --protocol filtered
 check "filtered named in metrics" grep -q '"protocol": "filtered"' "$work/outf/metrics.json"
+check "filtered protocol writes each frame's log density, empty before max(lags)" bash -c \
+  "head -4 '$work/outf/pendulum_test/log_density.csv' | tr '\n' ' ' | grep -Eq '^frame,log_density 0, 1, 2,-?[0-9]' && test \$(wc -l < '$work/outf/pendulum_test/log_density.csv') -eq $rows_in"
+check "filtered metrics report the mean predictive log density" grep -q '"predictive_log_density_per_frame": -*[0-9.e+-]*}' "$work/outf/metrics.json"
 
 # impute fills by default with the posterior mean corrected by its residuals interpolated by a
 # spline, and scores every imputer beside the interpolation baselines on hidden entries.

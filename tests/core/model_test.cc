@@ -111,6 +111,41 @@ TEST(ModelFile, SaveLoadRoundTripReproducesPredictionsExactly) {
   EXPECT_EQ(before.sequences[0].posterior.state_prob, after.sequences[0].posterior.state_prob);
 }
 
+TEST(Inference, LikelihoodsAreInTheDataUnitsAndPooledOverFrames) {
+  const Sequence s = short_pendulum(60);
+  const FitResult fit = fit_model({s}, ModelConfig(), quick_fit());
+  const Sequence a = short_pendulum(40, 3), b = short_pendulum(30, 4);
+  const InferenceRun run = run_inference(fit.model, {a, b}, PredictionProtocol::kFiltered, InferOptions());
+  const int lag = fit.model.config().max_lag();
+  const Eigen::VectorXd& density = run.sequences[0].log_density;
+  ASSERT_EQ(density.size(), a.num_frames());
+  for (int t = 0; t < a.num_frames(); ++t) EXPECT_EQ(std::isnan(density(t)), t < lag) << "frame " << t;
+  const double pooled_elbo = (run.sequences[0].elbo + run.sequences[1].elbo) / (a.num_frames() + b.num_frames());
+  EXPECT_NEAR(elbo_per_frame(run), pooled_elbo, 1e-12);
+  const double pooled_density = (density.tail(a.num_frames() - lag).sum() +
+                                 run.sequences[1].log_density.tail(b.num_frames() - lag).sum()) /
+                                (a.num_frames() + b.num_frames() - 2 * lag);
+  EXPECT_NEAR(predictive_log_density_per_frame(run), pooled_density, 1e-12);
+  EXPECT_EQ(run_inference(fit.model, {a}, PredictionProtocol::kSmoothed, InferOptions()).sequences[0].log_density.size(), 0);
+
+  // The same data in units half as large, with the model's normalisation scaled to match (by a
+  // power of two: exactly, so the normalised problem is the same to the bit): every density of x
+  // loses log 2 per observed entry.
+  Model rescaled = fit.model;
+  rescaled.normalization.offset *= 2.0;
+  rescaled.normalization.scale *= 2.0;
+  Sequence doubled = a;
+  doubled.values *= 2.0;
+  const InferenceRun run2 = run_inference(rescaled, {doubled}, PredictionProtocol::kFiltered, InferOptions());
+  // (Against `a` inferred alone: the rounds of a joint inference run until all its sequences converge.)
+  const InferenceRun alone = run_inference(fit.model, {a}, PredictionProtocol::kFiltered, InferOptions());
+  const double per_frame = a.num_channels() * std::log(2.0);
+  EXPECT_NEAR(run2.sequences[0].elbo, alone.sequences[0].elbo - a.num_frames() * per_frame, 1e-9);
+  for (int t = lag; t < a.num_frames(); ++t) {
+    EXPECT_NEAR(run2.sequences[0].log_density(t), alone.sequences[0].log_density(t) - per_frame, 1e-9);
+  }
+}
+
 TEST(ModelFile, CorruptedTruncatedAndFutureFilesAreRejectedClearly) {
   const FitResult fit = fit_model({short_pendulum(40)}, ModelConfig(), quick_fit());
   const std::string text = serialize_model(fit.model);
