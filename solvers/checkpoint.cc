@@ -16,7 +16,8 @@ namespace switchdyn {
 namespace {
 
 constexpr const char* kMagic = "switchdyn-checkpoint";
-constexpr long kCheckpointFormatVersion = 1;
+// 2 adds the transition prior's centre (FitCheckpoint::transition_prior_centre).
+constexpr long kCheckpointFormatVersion = 2;
 
 void put_double(std::string* out, double v) {
   char buffer[40];
@@ -95,6 +96,8 @@ void save_checkpoint(const FitCheckpoint& cp, const std::string& path) {
   out += "rng " + cp.rng_state + "\n";
   out += "radii " + std::to_string(cp.trust_radii.size());
   for (double r : cp.trust_radii) put_double(&out, r);
+  out += "\nprior_centre " + std::to_string(cp.transition_prior_centre.size());
+  for (double w : cp.transition_prior_centre) put_double(&out, w);
   out += "\nhistory " + std::to_string(cp.history.size()) + "\n";
   for (const RoundRecord& r : cp.history) {
     out += "round " + std::to_string(r.round);
@@ -154,6 +157,16 @@ FitCheckpoint load_checkpoint(const std::string& path) {
       double r = 0;
       if (!(words >> r)) reader.fail("expected " + std::to_string(n) + " radii");
       cp.trust_radii.push_back(r);
+    }
+  }
+  if (version >= 2) {  // a version 1 checkpoint comes from a fit without the prior
+    std::istringstream words = reader.keyed("prior_centre");
+    long size = 0;
+    if (!(words >> size) || size < 0) reader.fail("expected the number of weights after 'prior_centre'");
+    for (long i = 0; i < size; ++i) {
+      double w = 0;
+      if (!(words >> w)) reader.fail("expected " + std::to_string(size) + " weights after 'prior_centre'");
+      cp.transition_prior_centre.push_back(w);
     }
   }
   const long rounds = reader.integer("history");

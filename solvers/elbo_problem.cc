@@ -6,6 +6,7 @@
 
 #include <Eigen/Dense>
 
+#include "ceres_model/gaussian_prior_cost.h"
 #include "ceres_model/categorical_kl_cost.h"
 #include "ceres_model/finite_cost.h"
 #include "ceres_model/gaussian_kl_cost.h"
@@ -284,7 +285,10 @@ GenerativeProblems::GenerativeProblems(GenerativeParams* params, const std::vect
       add_transition_term(problem, frame, state, &frame.terms->posterior->state_prob(frame.t, state));
     }
     for (const SequenceTerms& terms : sequences_) hold_variational(problem, terms);
-    if (problem->NumResidualBlocks() > 0) transition_problem_[state] = static_cast<int>(problems_.size()) - 1;
+    if (problem->NumResidualBlocks() > 0) {
+      add_transition_prior(problem, state);
+      transition_problem_[state] = static_cast<int>(problems_.size()) - 1;
+    }
   }
   // Switching parameters of each previous state s': q_{t-1}(s') KL(q_t || p(s_t | s', z_{t-1})).
   for (int from = 0; s > 1 && from < s; ++from) {
@@ -376,9 +380,16 @@ void GenerativeProblems::sample_transition_frames(std::mt19937_64* rng) {
       add_transition_term(problem.get(), transition_frames_[frame], state, &weights.back());
     }
     for (const SequenceTerms& terms : sequences_) hold_variational(problem.get(), terms);
+    add_transition_prior(problem.get(), state);
     problems_[transition_problem_[state]] = std::move(problem);  // the old costs go before their weights
     sampled_weights_[state] = std::move(weights);
   }
+}
+
+void GenerativeProblems::add_transition_prior(ceres::Problem* problem, int state) {
+  if (!(options_.transition_prior_sd > 0.0)) return;
+  problem->AddResidualBlock(new GaussianPriorCost(&options_.transition_prior_centre, options_.transition_prior_sd), nullptr,
+                            params_->transition[state].data());
 }
 
 ceres::Problem* GenerativeProblems::add_problem() {

@@ -41,6 +41,10 @@ struct ElboProblemOptions {
   // sequence that starts elsewhere is dragged towards them. Held, they stay at their
   // data-driven initial values (the latents' marginal, the initial state frequencies).
   bool learn_initial_priors = false;
+  // With transition_prior_sd > 0: each state's transition weights get the prior
+  // N(transition_prior_centre, sd^2 I) in its generative solve (see FitOptions::state_prior_sd).
+  std::vector<double> transition_prior_centre;
+  double transition_prior_sd = 0.0;
 };
 
 class ElboProblem {
@@ -126,6 +130,7 @@ class GenerativeProblems {
   bool samples_frames() const;  // more than twice options_.transition_frames (> 0) frames
   void add_transition_term(ceres::Problem* problem, const FrameRef& frame, int state, const double* weight);
   void hold_variational(ceres::Problem* problem, const SequenceTerms& terms);
+  void add_transition_prior(ceres::Problem* problem, int state);
 
   GenerativeParams* params_;
   ElboProblemOptions options_;

@@ -61,7 +61,7 @@ std::string FitOptions::describe() const {
       << " learn_initial_priors=" << learn_initial_priors << " min_obs_sd=" << min_obs_sd << " strategy=" << to_string(strategy)
       << " normalize=" << to_string(normalization) << " generative_iterations=" << generative_iterations
       << " state_warmup_rounds=" << state_warmup_rounds << " initial_state_confidence=" << initial_state_confidence
-      << " transition_frames=" << transition_frames << " min_state_weight=" << min_state_weight
+      << " transition_frames=" << transition_frames << " min_state_weight=" << min_state_weight << " state_prior_sd=" << state_prior_sd
       << " state_posterior=" << to_string(state_posterior)
       << " threads=" << num_threads << " seed=" << seed;
   if (initialization != InitializationMethod::kPca) out << " init=" << to_string(initialization);
@@ -94,6 +94,11 @@ struct RoundSettings {
   int state_warmup_rounds = 0;    // first rounds of a fit that keep the initial q(s)
   int transition_frames = 0;      // frames sampled per state for the transition solves (0: all)
   double min_state_weight = 0.0;  // variational terms of states with less q(s) are left out
+  std::vector<double> transition_prior_centre;  // ElboProblemOptions::transition_prior_centre
+  double transition_prior_sd = 0.0;
+  // ELBO per entry of the round before this run's first (its pre-fit's last): what the collapse
+  // guard compares that round with. NaN: none.
+  double elbo_before = std::nan("");
   StatePosterior state_posterior = kDefaultStatePosterior;
   // Checkpoints (training only): save receives the state after a round (its model holds only
   // the parameters), every checkpoint_every rounds and when *interrupt is set.
@@ -251,6 +256,10 @@ ElboProblemOptions elbo_problem_options(const RoundSettings& settings) {
   options.learn_initial_priors = settings.learn_initial_priors;
   options.transition_frames = settings.transition_frames;
   options.min_state_weight = settings.min_state_weight;
+  if (settings.train) {
+    options.transition_prior_centre = settings.transition_prior_centre;
+    options.transition_prior_sd = settings.transition_prior_sd;
+  }
   return options;
 }
 
@@ -353,8 +362,9 @@ bool converged(const std::vector<RoundRecord>& history, const RoundSettings& set
 // convergence rule then saw only a wide window). Rolled back like a non-finite round. The
 // per-round estimate's own noise is some 0.01-0.1 nats per entry.
 constexpr double kMaxElboDropPerEntry = 5.0;
-bool collapsed(const std::vector<RoundRecord>& history, const ElboTerms& now, bool train) {
-  return train && !history.empty() && now.elbo_per_entry() < history.back().terms.elbo_per_entry() - kMaxElboDropPerEntry;
+bool collapsed(const std::vector<RoundRecord>& history, double elbo_before, const ElboTerms& now, bool train) {
+  const double before = history.empty() ? elbo_before : history.back().terms.elbo_per_entry();
+  return train && std::isfinite(before) && now.elbo_per_entry() < before - kMaxElboDropPerEntry;
 }
 
 FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vector<RangeOfFrames>& ranges,
@@ -472,6 +482,7 @@ FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vecto
     cp.rng_state = state.str();
     cp.trust_radii = {memory.variational.radius(), memory.generative.radius()};
     if (split) for (double r : split->radii()) cp.trust_radii.push_back(r);
+    cp.transition_prior_centre = settings.transition_prior_centre;
     settings.save_checkpoint(cp);
     if (interrupted) throw FitInterrupted("interrupted after round " + std::to_string(round), round);
   };
@@ -483,7 +494,7 @@ FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vecto
     solve(&memory);
     if (settings.train) update_observation_noise(data, *posteriors, settings.min_obs_sd, params);
     const ElboTerms terms_now = evaluate();
-    if (!std::isfinite(terms_now.elbo()) || collapsed(report.history, terms_now, settings.train)) {
+    if (!std::isfinite(terms_now.elbo()) || collapsed(report.history, settings.elbo_before, terms_now, settings.train)) {
       // Numerical safety: roll back to the last good round and try again with fresh noise.
       *params = last_good_params;
       *posteriors = last_good_posteriors;
@@ -762,11 +773,19 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
   }
   settings.round_offset = prefit_rounds;
   settings.seconds_offset = prefit_report.seconds;
+  if (!prefit_report.history.empty()) settings.elbo_before = prefit_report.history.back().terms.elbo_per_entry();
   // After the one-state pre-fit every state's transition is the same, so q(s) computed from
   // them would forget the initial assignment: the first round of the fit proper keeps it, and
   // each state's network first moves towards its own frames.
   if (prefit_rounds > 0 && options.prefit == Prefit::kOneState) {
     settings.state_warmup_rounds = std::max(settings.state_warmup_rounds, 1);
+    // The prior's centre: the pre-fit's transition, now every state's (a resumed fit's from its
+    // checkpoint).
+    if (options.state_prior_sd > 0.0) {
+      settings.transition_prior_centre =
+          options.resume_from ? options.resume_from->transition_prior_centre : model.params.transition.front();
+      settings.transition_prior_sd = options.state_prior_sd;
+    }
   }
   result.report = run_rounds(pointers(data), ranges, settings, &rng, &model.params, &result.posteriors);
   if (prefit_rounds > 0) result.report = after_prefit(prefit_report, prefit_rounds, std::move(result.report));

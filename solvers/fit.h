@@ -82,6 +82,12 @@ struct FitOptions {
   // time of golf-sized rounds (S = 4, K = 10) by 30%, but not of walking-sized ones (S = 2),
   // and moved the test NRMSE of CMU walking from 2.60% to 2.80%: off by default.
   double min_state_weight = 0.0;
+  // > 0, after the one-state pre-fit: each state's transition weights get the prior
+  // N(w_shared, sd^2 I) centred on the pre-fit's transition, which every frame trained (partial
+  // pooling). Where a state has frames of its own the data outweigh it; elsewhere its network
+  // stays near the shared one instead of extrapolating what it learnt from its own frames
+  // (docs/model_selection.md). 0: no prior.
+  double state_prior_sd = 1.0;
   StatePosterior state_posterior = kDefaultStatePosterior;  // fit --state-posterior
   // q(s) of the assigned state in the initial assignment. At the default the first rounds fit
   // every state's network to all frames a little, and with lags {1,2} the states then split
@@ -146,6 +152,7 @@ struct FitCheckpoint {
   int failures = 0;                            // consecutive rounds rolled back
   std::string rng_state;                       // std::mt19937_64, then the normal distribution (operator<<)
   std::vector<double> trust_radii;             // Levenberg-Marquardt radii carried across rounds
+  std::vector<double> transition_prior_centre;  // FitOptions::state_prior_sd's centre; empty: none
 };
 
 // Thrown by fit_model when options.interrupt was set; the checkpoint has been written.

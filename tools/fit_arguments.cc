@@ -10,7 +10,7 @@ const std::set<std::string>& fit_tuning_options() {
   static const std::set<std::string> options = {"--transition", "--switching", "--kl-weight", "--max-rounds",
                                                 "--min-rounds", "--iterations", "--window", "--tolerance",
                                                 "--min-obs-sd", "--strategy", "--normalize", "--state-warmup", "--prefit", "--prefit-rounds", "--init",
-                                                "--initial-state-confidence", "--transition-frames", "--min-state-weight",
+                                                "--initial-state-confidence", "--transition-frames", "--min-state-weight", "--state-prior-sd",
                                                 "--state-posterior"};
   return options;
 }
@@ -46,6 +46,7 @@ FitOptions fit_options_from(const Arguments& a) {
   o.initial_state_confidence = a.number_or("--initial-state-confidence", o.initial_state_confidence, 0.5, 0.9999);
   o.transition_frames = static_cast<int>(a.integer_or("--transition-frames", o.transition_frames, 0, 100000000));
   o.min_state_weight = a.number_or("--min-state-weight", o.min_state_weight, 0.0, 0.5);
+  o.state_prior_sd = a.number_or("--state-prior-sd", o.state_prior_sd, 0.0, 1e6);
   o.elbo_tolerance = a.number_or("--tolerance", o.elbo_tolerance, 0.0, 1.0);
   o.min_obs_sd = a.number_or("--min-obs-sd", o.min_obs_sd, 1e-8, 1e3);
   o.sampled_reconstruction = a.has("--sampled-reconstruction");

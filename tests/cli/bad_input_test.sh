@@ -55,7 +55,7 @@ printf 'a file, not a folder\n' > plain_file
 head -c 1500 ck.txt > truncated_ck.txt
 awk 'NR == 6 { sub(/[0-9]/, "5") } { print }' ck.txt > corrupted_ck.txt
 cmp -s ck.txt corrupted_ck.txt && { echo "fixture: corrupted_ck.txt is not corrupted"; exit 1; }
-sed '1s/ 1$/ 9/' ck.txt > future_ck.txt
+sed '1s/ [0-9]*$/ 9/' ck.txt > future_ck.txt
 
 # --- The table. ------------------------------------------------------------------------------
 # case | exit | message fragment | arguments after `switchdyn` (outputs go to bad.sdm, bad_out, bad.csv)

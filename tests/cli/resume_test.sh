@@ -59,7 +59,7 @@ expect() {  # expect NAME FRAGMENT ARGS...
 }
 head -c 2000 every.txt > truncated.txt
 awk 'NR == 8 { sub(/[0-9]/, "5") } { print }' every.txt > corrupted.txt
-sed '1s/ 1$/ 9/' every.txt > future.txt
+sed '1s/ [0-9]*$/ 9/' every.txt > future.txt
 expect "truncated checkpoint" "the checkpoint is truncated" "${opts[@]}" --model bad.sdm --resume truncated.txt
 expect "corrupted checkpoint" "checksum mismatch: the checkpoint is corrupted" "${opts[@]}" --model bad.sdm --resume corrupted.txt
 expect "future checkpoint" "checkpoint format version 9 is newer" "${opts[@]}" --model bad.sdm --resume future.txt

@@ -1,9 +1,12 @@
 // The sampled transition problems of GenerativeProblems: an unbiased, low-variance estimate
-// of each state's KL terms over all frames, and no change at all when the data is small.
+// of each state's KL terms over all frames, and no change at all when the data is small; and
+// the transition weights' prior (ElboProblemOptions::transition_prior_sd).
 
 #include <gtest/gtest.h>
 
 #include <random>
+
+#include <ceres/solver.h>
 
 #include "solvers/elbo_problem.h"
 
@@ -106,6 +109,28 @@ TEST(GenerativeProblems, SamplesOnlyWhereTheBudgetIsAtMostHalfTheFrames) {
       EXPECT_EQ(problems.num_residual_blocks(0), frames - 2) << frames << " frames";
     }
   }
+}
+
+TEST(GenerativeProblems, TransitionPriorAddsItsTermAndHoldsAStateWithoutFramesAtItsCentre) {
+  Fixture f(200);
+  for (int t = 0; t < 200; ++t) f.q.state_prob(t, 0) = 1.0, f.q.state_prob(t, 1) = 0.0;  // state 1 has no frame
+  const std::vector<SequenceTerms> terms = f.terms();
+  ElboProblemOptions plain, with_prior;
+  with_prior.transition_prior_sd = 0.5;
+  with_prior.transition_prior_centre.assign(f.params.transition[0].size(), 0.0);
+  for (size_t i = 0; i < with_prior.transition_prior_centre.size(); ++i) with_prior.transition_prior_centre[i] = 0.01 * i;
+  GenerativeProblems without(&f.params, terms, plain);
+  GenerativeProblems with(&f.params, terms, with_prior);
+  const std::vector<double>& centre = with_prior.transition_prior_centre;
+  double squared = 0.0;
+  for (size_t i = 0; i < centre.size(); ++i) squared += std::pow(f.params.transition[0][i] - centre[i], 2);
+  EXPECT_NEAR(cost_of(with.problem(0)) - cost_of(without.problem(0)), squared / (2 * 0.5 * 0.5), 1e-9);
+
+  ceres::Solver::Options options;
+  options.max_num_iterations = 50;
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &with.problem(1), &summary);
+  for (size_t i = 0; i < centre.size(); ++i) EXPECT_NEAR(f.params.transition[1][i], centre[i], 1e-6) << "weight " << i;
 }
 
 }  // namespace

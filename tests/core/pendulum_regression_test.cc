@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <limits>
 
 #include "datasets/csv.h"
 #include "datasets/pendulum.h"
@@ -116,7 +117,8 @@ TEST_F(PendulumRegression, LinearPrefitStatesFollowTheSwingDirection) {
 }
 
 // A round whose ELBO collapses (a step that blows a transition up while staying finite) is
-// rolled back like a non-finite one, so no fit reports such a round, nor convergence after it.
+// rolled back like a non-finite one, so no fit reports such a round, nor convergence after it;
+// the first round after the pre-fit is compared with the pre-fit's last.
 // Before the guard, the randomly initialised fit of seed 2 recorded rounds at -3.5e6 nats per
 // entry and then "converged" (the wide window passed the convergence rule) at ELBO -768.
 TEST_F(PendulumRegression, NoRecordedRoundCollapsesEvenFromARandomStart) {
@@ -131,7 +133,12 @@ TEST_F(PendulumRegression, NoRecordedRoundCollapsesEvenFromARandomStart) {
       EXPECT_GE(h[i].terms.elbo_per_entry(), h[i - 1].terms.elbo_per_entry() - 5.0)
           << "seed " << seed << ", round " << h[i].round;
     }
-    if (fit.report.converged) EXPECT_GT(fit.report.final_terms.elbo_per_entry(), 0.0) << "seed " << seed;
+    // Nor is convergence claimed right after one: the final round is within the guard's drop of
+    // the best. (A random start can still end in a poor optimum, which restarts screen out:
+    // seed 2 at -0.5 nats per entry, against +3.1 to +3.6 for the others.)
+    double best = -std::numeric_limits<double>::infinity();
+    for (const RoundRecord& r : h) best = std::max(best, r.terms.elbo_per_entry());
+    if (fit.report.converged) EXPECT_GT(fit.report.final_terms.elbo_per_entry(), best - 5.0) << "seed " << seed;
   }
 }
 
