@@ -27,7 +27,8 @@ usage:
                   [--seed N] [--threads N] [--kl-weight B] [--max-rounds N] [--min-rounds N]
                   [--iterations N] [--window N] [--tolerance T] [--min-obs-sd SD] [--strategy alternating|joint]
                   [--state-warmup N] [--initial-state-confidence P] [--prefit one-state|linear|none]
-                  [--prefit-rounds N] [--transition-frames N] [--min-state-weight W] [--state-posterior chain|filtered]
+                  [--prefit-rounds N] [--transition-frames N] [--min-state-weight W] [--state-prior-sd SD]
+                  [--state-posterior chain|filtered]
                   [--normalize channel-mean|global|channel|none] [--sampled-reconstruction]
                   [--learn-initial-priors] [--history FILE.csv] [--verbose | --quiet]
                   [--checkpoint FILE [--checkpoint-every N]] [--resume FILE]
@@ -44,6 +45,8 @@ usage:
                   --prefit: the first --prefit-rounds rounds (one-state 15, linear 8) fit a simpler model that the fit
                   starts from: one state, copied into every state (default), or each transition's
                   linear part, planted into the network (states that the linear model finds)
+                  --state-prior-sd: after the one-state pre-fit, each state's transition weights
+                  get the prior N(shared weights, SD^2) (default 1; 0 = none)
   switchdyn infer --model MODEL --data PATH [PATH...] --out DIR [--protocol smoothed|filtered]
                   [--predictor corrected|residual-carry|latent] [--state-posterior chain|filtered]
                   [--seed N] [--threads N] [--quiet]
