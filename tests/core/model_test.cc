@@ -484,6 +484,18 @@ TEST(Fit, PrefitRoundsAreCountedAndResumable) {
   EXPECT_EQ(again.report.rounds, straight.report.rounds);
   EXPECT_EQ(again.model.params.transition, straight.model.params.transition);
   EXPECT_EQ(again.posteriors[0].mean, straight.posteriors[0].mean);
+  if (prefit == Prefit::kOneState) {
+    // The transition prior's centre travels in the checkpoint; one without it (format 1, a fit
+    // from before the prior) resumes without the prior, as that fit ran: no other result.
+    ASSERT_EQ(cp.transition_prior_centre.size(), straight.model.params.transition.front().size());
+    FitCheckpoint old_format = cp;
+    old_format.transition_prior_centre.clear();
+    FitOptions resumed_old = o;
+    resumed_old.resume_from = &old_format;
+    const FitResult without = fit_model({data}, ModelConfig(), resumed_old);
+    EXPECT_EQ(without.report.rounds, straight.report.rounds);
+    EXPECT_NE(without.model.params.transition, straight.model.params.transition);
+  }
  }
 }
 
