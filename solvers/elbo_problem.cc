@@ -6,10 +6,10 @@
 
 #include <Eigen/Dense>
 
-#include "ceres_model/gaussian_prior_cost.h"
 #include "ceres_model/categorical_kl_cost.h"
 #include "ceres_model/finite_cost.h"
 #include "ceres_model/gaussian_kl_cost.h"
+#include "ceres_model/gaussian_prior_cost.h"
 #include "ceres_model/reconstruction_cost.h"
 #include "ceres_model/stacked_cost.h"
 

@@ -780,8 +780,7 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
   if (prefit_rounds > 0 && options.prefit == Prefit::kOneState) {
     settings.state_warmup_rounds = std::max(settings.state_warmup_rounds, 1);
     // The prior's centre: the pre-fit's transition, now every state's (a resumed fit's from its
-    // checkpoint).
-    // (A checkpoint of format 1 has none: its fit had no prior, and goes on without it.)
+    // checkpoint; one of format 1 has none, its fit had no prior, and goes on without it).
     if (options.state_prior_sd > 0.0) {
       settings.transition_prior_centre =
           options.resume_from ? options.resume_from->transition_prior_centre : model.params.transition.front();
