@@ -94,7 +94,7 @@ struct RoundSettings {
   int state_warmup_rounds = 0;    // first rounds of a fit that keep the initial q(s)
   int transition_frames = 0;      // frames sampled per state for the transition solves (0: all)
   double min_state_weight = 0.0;  // variational terms of states with less q(s) are left out
-  std::vector<double> transition_prior_centre;  // ElboProblemOptions::transition_prior_centre
+  std::vector<double> transition_prior_centre = {};  // ElboProblemOptions::transition_prior_centre
   double transition_prior_sd = 0.0;
   // ELBO per entry of the round before this run's first (its pre-fit's last): what the collapse
   // guard compares that round with. NaN: none.
