@@ -365,5 +365,42 @@ TEST(Restarts, KeepTheBestElboScreenAndReportAgreement) {
   EXPECT_EQ(report.best, 0);
 }
 
+// The transition prior's purpose (docs/model_selection.md, "Why the gated S = 3 fits lose some
+// held-out blocks"): on three simulated regimes with a block held out, a gated S = 3 fit finds
+// the regimes on its training frames either way, but without the prior one state's network
+// extrapolates badly where the held-out latent leaves that regime's training range, and the
+// held-out one-step predictive score falls far below S = 2's (measured: 9.93 against 10.85
+// nats/frame); with the prior the loss on this block is small (10.72), and over all folds
+// select then prefers S = 3.
+TEST(ModelSelection, TransitionPriorKeepsTheThreeStateFitOnAHeldOutBlock) {
+  SwitchingLinearOptions o;
+  o.seed = 0;
+  o.map_seed = 7;
+  o.num_frames = 1200;
+  const Sequence all = simulate_switching_linear(o).sequence;
+  auto frames = [&](int begin, int end, const char* name) {
+    Sequence s = all;
+    s.name = name;
+    s.values = all.values.middleRows(begin, end - begin);
+    return s;
+  };
+  const std::vector<Sequence> train = {frames(0, 240, "a"), frames(480, 1200, "c")};
+  const std::vector<Sequence> heldout = {frames(240, 480, "b")};
+  auto heldout_score = [&](int states, double prior_sd) {
+    ModelConfig c;
+    c.num_states = states;
+    c.latent_dim = 2;
+    FitOptions f;
+    f.seed = 0;
+    f.state_prior_sd = prior_sd;
+    return score_heldout(fit_model(train, c, f).model, heldout, InferOptions()).predictive_per_frame;
+  };
+  const double two = heldout_score(2, 1.0), with_prior = heldout_score(3, 1.0), without = heldout_score(3, 0.0);
+  std::printf("held-out predictive per frame: S=2 %.3f, S=3 with the prior %.3f, without %.3f\n", two, with_prior, without);
+  EXPECT_GT(with_prior, without + 0.3);
+  EXPECT_GT(with_prior, two - 0.25);
+  EXPECT_LT(without, two - 0.5);  // the failure the prior is for (if this fails, it got better)
+}
+
 }  // namespace
 }  // namespace switchdyn
