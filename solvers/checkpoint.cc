@@ -25,6 +25,13 @@ void put_double(std::string* out, double v) {
   *out += buffer;
 }
 
+// "key N v_1 ... v_N" and a newline.
+void put_counted(std::string* out, const char* key, const std::vector<double>& values) {
+  *out += std::string(key) + " " + std::to_string(values.size());
+  for (double v : values) put_double(out, v);
+  *out += '\n';
+}
+
 void put_matrix(std::string* out, const char* key, const RowMatrix& m) {
   *out += key;
   for (long i = 0; i < m.size(); ++i) put_double(out, m.data()[i]);
@@ -75,6 +82,19 @@ class Reader {
     }
     return values;
   }
+  // A line "key N v_1 ... v_N".
+  std::vector<double> counted_numbers(const std::string& key) {
+    std::istringstream words = keyed(key);
+    long count = 0;
+    if (!(words >> count) || count < 0) fail("expected a count after '" + key + "'");
+    std::vector<double> values;
+    for (long i = 0; i < count; ++i) {
+      double v = 0;
+      if (!(words >> v)) fail("expected " + std::to_string(count) + " numbers after '" + key + "'");
+      values.push_back(v);
+    }
+    return values;
+  }
   RowMatrix matrix(const std::string& key, long rows, long cols) {
     const std::vector<double> v = numbers(key, rows * cols);
     return Eigen::Map<const RowMatrix>(v.data(), rows, cols);
@@ -94,11 +114,9 @@ void save_checkpoint(const FitCheckpoint& cp, const std::string& path) {
   out += "next_round " + std::to_string(cp.next_round) + "\n";
   out += "failures " + std::to_string(cp.failures) + "\n";
   out += "rng " + cp.rng_state + "\n";
-  out += "radii " + std::to_string(cp.trust_radii.size());
-  for (double r : cp.trust_radii) put_double(&out, r);
-  out += "\nprior_centre " + std::to_string(cp.transition_prior_centre.size());
-  for (double w : cp.transition_prior_centre) put_double(&out, w);
-  out += "\nhistory " + std::to_string(cp.history.size()) + "\n";
+  put_counted(&out, "radii", cp.trust_radii);
+  put_counted(&out, "prior_centre", cp.transition_prior_centre);
+  out += "history " + std::to_string(cp.history.size()) + "\n";
   for (const RoundRecord& r : cp.history) {
     out += "round " + std::to_string(r.round);
     for (double v : {r.obs_sd, r.seconds, r.terms.reconstruction, r.terms.categorical_kl, r.terms.gaussian_kl}) put_double(&out, v);
@@ -149,26 +167,8 @@ FitCheckpoint load_checkpoint(const std::string& path) {
     if (rng.rfind("rng ", 0) != 0) reader.fail("expected 'rng'");
     cp.rng_state = rng.substr(4);
   }
-  {
-    std::istringstream words = reader.keyed("radii");
-    long n = 0;
-    words >> n;
-    for (long i = 0; i < n; ++i) {
-      double r = 0;
-      if (!(words >> r)) reader.fail("expected " + std::to_string(n) + " radii");
-      cp.trust_radii.push_back(r);
-    }
-  }
-  if (version >= 2) {  // a version 1 checkpoint comes from a fit without the prior
-    std::istringstream words = reader.keyed("prior_centre");
-    long size = 0;
-    if (!(words >> size) || size < 0) reader.fail("expected the number of weights after 'prior_centre'");
-    for (long i = 0; i < size; ++i) {
-      double w = 0;
-      if (!(words >> w)) reader.fail("expected " + std::to_string(size) + " weights after 'prior_centre'");
-      cp.transition_prior_centre.push_back(w);
-    }
-  }
+  cp.trust_radii = reader.counted_numbers("radii");
+  if (version >= 2) cp.transition_prior_centre = reader.counted_numbers("prior_centre");  // 1: a fit without the prior
   const long rounds = reader.integer("history");
   for (long i = 0; i < rounds; ++i) {
     std::istringstream words = reader.keyed("round");

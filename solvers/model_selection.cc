@@ -142,23 +142,15 @@ double observed_log_scale(const Model& model, const std::vector<Sequence>& seque
 }  // namespace
 
 HeldoutScores score_heldout(const Model& model, const std::vector<Sequence>& test, const InferOptions& options) {
-  const InferenceRun run = run_inference(model, test, PredictionProtocol::kSmoothed, options);
+  // The smoothed protocol's posterior (ELBO, NRMSE), each frame's density from the filtered one.
+  InferenceRun run = run_inference(model, test, PredictionProtocol::kSmoothed, options);
   const std::vector<RowMatrix> normalised = normalise_for_model(model, test);
-  double elbo = 0.0, log_density = 0.0;
-  long frames = 0, predicted = 0;
   for (size_t n = 0; n < test.size(); ++n) {
-    const Eigen::VectorXd density = filtered_log_densities(model, test[n].values, normalised[n], FilteredOptions());
-    for (long t = 0; t < density.size(); ++t) {
-      if (std::isnan(density(t))) continue;
-      log_density += density(t);
-      ++predicted;
-    }
-    elbo += run.sequences[n].elbo;
-    frames += test[n].num_frames();
+    run.sequences[n].log_density = filtered_log_densities(model, test[n].values, normalised[n], FilteredOptions());
   }
   HeldoutScores out;
-  out.predictive_per_frame = predicted ? log_density / static_cast<double>(predicted) : std::nan("");
-  out.elbo_per_frame = elbo / static_cast<double>(std::max<long>(frames, 1));
+  out.predictive_per_frame = predictive_log_density_per_frame(run);
+  out.elbo_per_frame = elbo_per_frame(run);
   out.nrmse_percent = run.prediction_error.nrmse_percent();
   return out;
 }
