@@ -26,6 +26,7 @@
 #include "ceres_model/model_config.h"
 #include "solvers/data_splits.h"
 #include "solvers/fit.h"
+#include "solvers/restarts.h"
 
 namespace switchdyn {
 
@@ -78,6 +79,7 @@ struct SelectionOptions {
   // 3 in 4 of 5, docs/model_selection.md).
   int seeds = 3;
   int restarts = 1;      // fit_with_restarts per fit
+  RestartCriterion restart_criterion = RestartCriterion::kTrainingPrediction;
   int jobs = 1;          // fits run at once
   // After each fit (from the thread that ran it, one at a time): done so far, of total.
   std::function<void(int done, int total)> on_fit;

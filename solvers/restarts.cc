@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <sstream>
 
+#include "datasets/errors.h"
+#include "solvers/inference.h"
 #include "solvers/metrics.h"
 #include "solvers/state_matching.h"
 
@@ -24,12 +26,37 @@ int RestartReport::completed() const {
   return static_cast<int>(std::count(screened_out.begin(), screened_out.end(), false));
 }
 
+std::string to_string(RestartCriterion criterion) {
+  return criterion == RestartCriterion::kTrainingElbo ? "elbo" : "prediction";
+}
+
+RestartCriterion parse_restart_criterion(const std::string& text) {
+  if (text == "prediction") return RestartCriterion::kTrainingPrediction;
+  if (text == "elbo") return RestartCriterion::kTrainingElbo;
+  throw InputError("--restart-criterion: expected prediction or elbo, got '" + text + "'");
+}
+
 std::string RestartReport::BriefReport() const {
   std::ostringstream out;
   char text[64];
   std::snprintf(text, sizeof text, "%.3f", elbos[best]);
   out << elbos.size() << " restarts (" << completed() << " run to the end, " << elbos.size() - completed()
-      << " stopped early); kept seed " << seeds[best] << " (ELBO " << text << ")";
+      << " stopped early); kept seed " << seeds[best] << " (ELBO " << text;
+  if (criterion == RestartCriterion::kTrainingPrediction) {
+    std::snprintf(text, sizeof text, "%.4f", training_prediction_nrmse[best]);
+    out << ", lowest training one-step NRMSE " << text << "%; of each:";
+    for (size_t i = 0; i < training_prediction_nrmse.size(); ++i) {
+      if (screened_out[i]) {
+        out << " -";
+      } else {
+        std::snprintf(text, sizeof text, " %.4f", training_prediction_nrmse[i]);
+        out << text;
+      }
+    }
+  } else {
+    out << ", the best training ELBO";
+  }
+  out << ")";
   std::snprintf(text, sizeof text, "%.3f", elbo_spread());
   out << "; ELBO spread " << text << "; state agreement with the kept fit:";
   for (size_t i = 0; i < state_agreement.size(); ++i) {
@@ -61,15 +88,27 @@ double windowed_elbo_per_entry(const std::vector<double>& per_round, int round, 
 
 }  // namespace
 
+double training_prediction_nrmse(const Model& model, const std::vector<Sequence>& sequences, const FitOptions& options) {
+  InferOptions infer;  // what `switchdyn infer` uses, with the fit's seed, threads and q(s)
+  infer.seed = options.seed;
+  infer.num_threads = options.num_threads;
+  infer.state_posterior = options.state_posterior;
+  return run_inference(model, sequences, PredictionProtocol::kFiltered, infer).prediction_error.nrmse_percent();
+}
+
 FitResult fit_with_restarts(const std::vector<Sequence>& sequences, const ModelConfig& config, const FitOptions& options,
-                            int restarts, RestartReport* report, const RestartScreening& screening) {
+                            const RestartOptions& restarts, RestartReport* report) {
   RestartReport local;
   RestartReport& r = report ? *report : local;
   r = RestartReport{};
+  r.criterion = restarts.criterion;
+  const RestartScreening& screening = restarts.screening;
   std::vector<FitResult> fits;  // completed ones, by restart index (empty result when screened out)
-  std::vector<double> best_trajectory;  // ELBO per entry per round of the best completed fit
-  double best_elbo = -INFINITY;
-  for (int i = 0; i < std::max(restarts, 1); ++i) {
+  // The ELBO per entry per round of the completed fit with the best ELBO: the screening's bar,
+  // whichever criterion keeps a fit.
+  std::vector<double> best_trajectory;
+  double best_elbo = -INFINITY, best_score = INFINITY;  // score: lower is better
+  for (int i = 0; i < std::max(restarts.restarts, 1); ++i) {
     FitOptions o = options;
     o.seed = restart_seed(options.seed, i);
     const int screen_at = best_trajectory.empty() || screening.round <= 0
@@ -91,16 +130,27 @@ FitResult fit_with_restarts(const std::vector<Sequence>& sequences, const ModelC
     } catch (const ScreenedOut& stop) {
       fits.emplace_back();
       r.elbos.push_back(stop.terms.elbo());
+      r.training_prediction_nrmse.push_back(std::nan(""));
       r.screened_out.push_back(true);
       continue;
     }
     const FitResult& fit = fits.back();
-    r.elbos.push_back(fit.report.numerical_failure ? -INFINITY : fit.report.final_terms.elbo());
+    const bool failed = fit.report.numerical_failure;
+    r.elbos.push_back(failed ? -INFINITY : fit.report.final_terms.elbo());
+    r.training_prediction_nrmse.push_back(restarts.criterion == RestartCriterion::kTrainingPrediction && !failed
+                                              ? training_prediction_nrmse(fit.model, sequences, o)
+                                              : std::nan(""));
     r.screened_out.push_back(false);
     if (r.elbos.back() > best_elbo) {
       best_elbo = r.elbos.back();
-      r.best = i;
       best_trajectory = trajectory;  // what on_round saw: the ELBO per entry of each recorded round
+    }
+    const double score = restarts.criterion == RestartCriterion::kTrainingElbo ? -r.elbos.back()
+                         : failed                                             ? INFINITY
+                                                                              : r.training_prediction_nrmse.back();
+    if (i == 0 || score < best_score) {
+      best_score = score;
+      r.best = i;
     }
   }
   auto state_probs = [](const FitResult& fit) {

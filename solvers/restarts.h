@@ -1,9 +1,12 @@
 #pragma once
-// Several independent fits from different seeds, keeping the one with the best training ELBO:
-// the rounds reach different local optima from different draws, and the ELBO is the fit's own
-// measure of which is better. Restarts that are clearly behind early on are stopped there
-// (screening), so that most of the time goes to the promising ones. The report says how much
-// the restarts disagree.
+// Several independent fits from different seeds, keeping the best: the rounds reach different
+// local optima from different draws. "Best" is by default the lowest one-step prediction error
+// on the training data under the filtered protocol (each frame predicted from inference on the
+// frames before it, the model fixed), not the training ELBO: over 50 pendulum fits the ELBO was
+// uncorrelated with the test NRMSE (-0.07) where this error correlated 0.89, and on CMU walking
+// keeping the best ELBO made the test NRMSE worse than a single fit (docs/model_selection.md).
+// Restarts whose ELBO is clearly behind early on are stopped there (screening), so that most of
+// the time goes to the promising ones. The report says how much the restarts disagree.
 
 #include <cstdint>
 #include <string>
@@ -21,9 +24,26 @@ struct RestartScreening {
   double margin = 0.05;  // nats per observed entry
 };
 
+enum class RestartCriterion {
+  kTrainingPrediction,  // lowest filtered one-step NRMSE on the training data (default)
+  kTrainingElbo,        // highest final training ELBO
+};
+std::string to_string(RestartCriterion criterion);
+RestartCriterion parse_restart_criterion(const std::string& text);  // "prediction" | "elbo"
+
+struct RestartOptions {
+  int restarts = 1;
+  RestartCriterion criterion = RestartCriterion::kTrainingPrediction;
+  RestartScreening screening;
+};
+
 struct RestartReport {
+  RestartCriterion criterion = RestartCriterion::kTrainingPrediction;
   std::vector<uint64_t> seeds;
   std::vector<double> elbos;        // final ELBO of each restart (at the stop, when screened out)
+  // Filtered one-step NRMSE % on the training data, of the completed restarts under
+  // kTrainingPrediction (NaN otherwise, and for a screened-out one).
+  std::vector<double> training_prediction_nrmse;
   std::vector<bool> screened_out;   // stopped early by the screening
   int best = 0;                     // index of the kept restart
   // Agreement of each completed restart's most likely training states with the kept one's,
@@ -39,8 +59,10 @@ struct RestartReport {
 // that the restarts of nearby seeds (0, 1, 2, ...) never share a draw.
 uint64_t restart_seed(uint64_t seed, int index);
 
+// The filtered one-step NRMSE % of `model` on `sequences` (its training data), the model fixed.
+double training_prediction_nrmse(const Model& model, const std::vector<Sequence>& sequences, const FitOptions& options);
+
 FitResult fit_with_restarts(const std::vector<Sequence>& sequences, const ModelConfig& config, const FitOptions& options,
-                            int restarts, RestartReport* report = nullptr,
-                            const RestartScreening& screening = RestartScreening{});
+                            const RestartOptions& restarts, RestartReport* report = nullptr);
 
 }  // namespace switchdyn

@@ -25,7 +25,7 @@ namespace {
 std::set<std::string> fit_command_options() {
   std::set<std::string> options = fit_tuning_options();
   options.insert({"--states", "--latent", "--lags", "--seed", "--threads", "--model", "--history", "--checkpoint",
-                  "--checkpoint-every", "--resume", "--restarts"});
+                  "--checkpoint-every", "--resume", "--restarts", "--restart-criterion"});
   return options;
 }
 std::set<std::string> fit_command_flags() {
@@ -98,8 +98,10 @@ int run_fit(const std::vector<std::string>& args) {
     options.checkpoint_path = a.text("--checkpoint");
     check_output_file(options.checkpoint_path, "--checkpoint");
   }
-  const int restarts = static_cast<int>(a.integer_or("--restarts", 1, 1, 1000));
-  if (restarts > 1 && (a.has("--checkpoint") || a.has("--resume"))) {
+  RestartOptions restarts;
+  restarts.restarts = static_cast<int>(a.integer_or("--restarts", 1, 1, 1000));
+  restarts.criterion = parse_restart_criterion(a.text_or("--restart-criterion", "prediction"));
+  if (restarts.restarts > 1 && (a.has("--checkpoint") || a.has("--resume"))) {
     throw UsageError("--restarts cannot be combined with --checkpoint or --resume");
   }
   FitCheckpoint resume;
@@ -119,7 +121,7 @@ int run_fit(const std::vector<std::string>& args) {
   FitResult result;
   RestartReport restart_report;
   try {
-    result = restarts > 1 ? fit_with_restarts(sequences, config, options, restarts, &restart_report)
+    result = restarts.restarts > 1 ? fit_with_restarts(sequences, config, options, restarts, &restart_report)
                           : fit_model(sequences, config, options);
   } catch (const FitInterrupted& e) {
     options.on_round = nullptr;
@@ -138,7 +140,7 @@ int run_fit(const std::vector<std::string>& args) {
   std::printf("fit: %zu sequences, %ld frames, S=%d K=%d lags {%s} %s: %s\n", sequences.size(), result.model.training_frames,
               config.num_states, config.latent_dim, format_lags(config.lags).c_str(), to_string(config.transition).c_str(),
               result.report.BriefReport().c_str());
-  if (restarts > 1) std::printf("restarts: %s\n", restart_report.BriefReport().c_str());
+  if (restarts.restarts > 1) std::printf("restarts: %s\n", restart_report.BriefReport().c_str());
   std::printf("model written to %s\n", model_path.c_str());
   return 0;
 }

@@ -32,11 +32,13 @@ usage:
                   [--normalize channel-mean|global|channel|none] [--sampled-reconstruction]
                   [--learn-initial-priors] [--history FILE.csv] [--verbose | --quiet]
                   [--checkpoint FILE [--checkpoint-every N]] [--resume FILE]
-                  [--init pca|random] [--restarts N]
+                  [--init pca|random] [--restarts N [--restart-criterion prediction|elbo]]
                   --checkpoint: the full fit state every N rounds (default 10) and on
                   SIGINT/SIGTERM (exit 130/143); --resume continues it to the same model
-                  --restarts: N fits from seeds seed + i*1000003, poor ones stopped at round 20,
-                  the best training ELBO kept; prints their ELBO spread and state agreement
+                  --restarts: N fits from seeds seed + i*1000003, poor ones (by ELBO) stopped at
+                  round 20; kept: the lowest one-step NRMSE on the training data, filtered
+                  (prediction, default), or the best training ELBO; prints their spread and
+                  state agreement
                   --iterations: accepted steps per round (2); --transition-frames: frames drawn
                   by q(s) for each state's transition-weight step (512, drawn where the data
                   have more than twice as many; 0 = all)
@@ -65,7 +67,7 @@ usage:
                   posterior's widened by the residual's drift); with --hide, score every imputer
                   beside linear interpolation and cubic splines of the data
   switchdyn select --data PATH... --out DIR [--states 1..8] [--latent 2,5,10] [--lags 1,2 [1 ...]]
-                  [--folds N | --holdout F] [--seeds N] [--restarts N] [--threads N]
+                  [--folds N | --holdout F] [--seeds N] [--restarts N] [--restart-criterion C] [--threads N]
                   [--criterion predictive|elbo|nrmse|bic] [--title T] [fit options]
                   fit the grid on each split (N folds, default 5; or the last F held out), score
                   the held-out one-step predictive log-likelihood (default), held-out ELBO/frame,

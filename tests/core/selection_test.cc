@@ -342,9 +342,11 @@ TEST(Restarts, KeepTheBestElboScreenAndReportAgreement) {
   FitOptions options;
   options.max_rounds = 30;
   RestartReport report;
-  RestartScreening screening;
-  screening.round = 10;
-  const FitResult best = fit_with_restarts({simulate_pendulum(o)}, ModelConfig(), options, 4, &report, screening);
+  RestartOptions restarts;
+  restarts.restarts = 4;
+  restarts.criterion = RestartCriterion::kTrainingElbo;
+  restarts.screening.round = 10;
+  const FitResult best = fit_with_restarts({simulate_pendulum(o)}, ModelConfig(), options, restarts, &report);
   ASSERT_EQ(report.elbos.size(), 4u);
   EXPECT_FALSE(report.screened_out[0]);  // the first is always run to the end
   for (size_t i = 0; i < report.elbos.size(); ++i) {
@@ -359,10 +361,46 @@ TEST(Restarts, KeepTheBestElboScreenAndReportAgreement) {
     for (int j = 0; j < 5; ++j) EXPECT_NE(restart_seed(1, i), restart_seed(0, j));
   }
   // A screening bar no fit can pass stops every restart after the first.
-  screening.margin = -1e9;
-  fit_with_restarts({simulate_pendulum(o)}, ModelConfig(), options, 3, &report, screening);
+  restarts.restarts = 3;
+  restarts.screening.margin = -1e9;
+  fit_with_restarts({simulate_pendulum(o)}, ModelConfig(), options, restarts, &report);
   EXPECT_EQ(report.completed(), 1);
   EXPECT_EQ(report.best, 0);
+}
+
+// The default criterion keeps the restart with the lowest filtered one-step NRMSE on the
+// training data, each completed restart's score being that of its own model (recomputed here),
+// and, where the ELBO would keep another restart, it keeps this one all the same.
+TEST(Restarts, DefaultKeepsTheLowestTrainingPredictionError) {
+  PendulumOptions o;
+  o.num_frames = 120;
+  o.noise_sd = 0.01;
+  const std::vector<Sequence> data = {simulate_pendulum(o)};
+  FitOptions options;
+  options.max_rounds = 30;
+  RestartOptions restarts;
+  restarts.restarts = 4;
+  restarts.screening.round = 0;  // every restart completes
+  ASSERT_EQ(restarts.criterion, RestartCriterion::kTrainingPrediction);
+  RestartReport report;
+  const FitResult best = fit_with_restarts(data, ModelConfig(), options, restarts, &report);
+  ASSERT_EQ(report.completed(), 4);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_LE(report.training_prediction_nrmse[report.best], report.training_prediction_nrmse[i]);
+  }
+  FitOptions kept = options;
+  kept.seed = report.seeds[report.best];
+  EXPECT_NEAR(training_prediction_nrmse(best.model, data, kept), report.training_prediction_nrmse[report.best], 1e-9);
+  EXPECT_DOUBLE_EQ(best.report.final_terms.elbo(), report.elbos[report.best]);
+  EXPECT_NE(report.BriefReport().find("lowest training one-step NRMSE"), std::string::npos) << report.BriefReport();
+  // The ELBO criterion on the same restarts keeps the best ELBO.
+  restarts.criterion = RestartCriterion::kTrainingElbo;
+  RestartReport by_elbo;
+  fit_with_restarts(data, ModelConfig(), options, restarts, &by_elbo);
+  const int best_elbo = static_cast<int>(std::max_element(by_elbo.elbos.begin(), by_elbo.elbos.end()) - by_elbo.elbos.begin());
+  EXPECT_EQ(by_elbo.best, best_elbo);
+  EXPECT_EQ(by_elbo.elbos, report.elbos);  // the same fits, only the choice differs
+  EXPECT_NE(by_elbo.best, report.best);     // here the two criteria disagree (measured: 1 and 2)
 }
 
 // The transition prior's purpose (docs/model_selection.md, "Why the gated S = 3 fits lose some
