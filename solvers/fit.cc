@@ -356,15 +356,21 @@ bool converged(const std::vector<RoundRecord>& history, const RoundSettings& set
   return recent - previous < std::max(settings.tolerance * std::max(1.0, std::abs(recent)), standard_error);
 }
 
-// A training round whose ELBO fell by more than kMaxElboDropPerEntry nats per observed entry
-// below the round before: a step that blew a transition up while staying finite (measured: a
-// randomly initialised pendulum fit went from +3 to -3.5e6 per entry in one round, and the
-// convergence rule then saw only a wide window). Rolled back like a non-finite round. The
-// per-round estimate's own noise is some 0.01-0.1 nats per entry.
+// A round whose ELBO fell by more than kMaxElboDropPerEntry nats per observed entry below the
+// round before: a step that blew a transition up while staying finite (measured: a randomly
+// initialised pendulum fit went from +3 to -3.5e6 per entry in one round, and the convergence
+// rule then saw only a wide window), or in inference a posterior step that did the same (CMU
+// walking test trials, one model, 2 of 16 inference seeds: +1.2 to -3237 per entry, then
+// "converged" there, test NRMSE 0.85-0.90% against 0.70%). Rolled back like a non-finite round.
+// The per-round estimate's own noise is some 0.01-0.1 nats per entry where the model fits, but
+// grows with the ELBO's magnitude where it does not: inference on CMU golf's held-out
+// follow-through starts at -325 nats per entry and moves by up to a third of that from round to
+// round. Hence a collapse is a drop of 5 nats per entry and of twice the last round's magnitude.
 constexpr double kMaxElboDropPerEntry = 5.0;
-bool collapsed(const std::vector<RoundRecord>& history, double elbo_before, const ElboTerms& now, bool train) {
+constexpr double kRollbackRadiusScale = 0.1;  // per consecutive rollback
+bool collapsed(const std::vector<RoundRecord>& history, double elbo_before, const ElboTerms& now) {
   const double before = history.empty() ? elbo_before : history.back().terms.elbo_per_entry();
-  return train && std::isfinite(before) && now.elbo_per_entry() < before - kMaxElboDropPerEntry;
+  return std::isfinite(before) && now.elbo_per_entry() < before - std::max(kMaxElboDropPerEntry, 2.0 * std::abs(before));
 }
 
 FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vector<RangeOfFrames>& ranges,
@@ -442,10 +448,24 @@ FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vecto
 
   FitReport report;
   SolveMemory memory;
+  // Every trust-region radius of this run (the shared two, then the split problems'), what a
+  // rollback restores with the parameters.
+  auto radii = [&]() {
+    std::vector<double> out = {memory.variational.radius(), memory.generative.radius()};
+    if (split) for (double r : split->radii()) out.push_back(r);
+    return out;
+  };
+  auto set_radii = [&](std::vector<double> r, double scale) {
+    for (double& x : r) x *= scale;
+    memory.variational.set_radius(r[0]);
+    memory.generative.set_radius(r[1]);
+    if (split) split->set_radii(r, 2);
+  };
   GenerativeParams last_good_params = *params;
   std::vector<VariationalParams> last_good_posteriors = *posteriors;
+  std::vector<double> last_good_radii = radii();
   constexpr int kMaxConsecutiveFailures = 5;
-  int failures = 0;
+  int failures = 0, non_finite_failures = 0;
   int first_round = 1;
   double seconds_before = 0.0;  // of the rounds before a resumed checkpoint
   if (settings.resume) {
@@ -480,8 +500,7 @@ FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vecto
     std::ostringstream state;
     state << *rng << ' ' << normal;
     cp.rng_state = state.str();
-    cp.trust_radii = {memory.variational.radius(), memory.generative.radius()};
-    if (split) for (double r : split->radii()) cp.trust_radii.push_back(r);
+    cp.trust_radii = radii();
     cp.transition_prior_centre = settings.transition_prior_centre;
     settings.save_checkpoint(cp);
     if (interrupted) throw FitInterrupted("interrupted after round " + std::to_string(round), round);
@@ -494,11 +513,25 @@ FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vecto
     solve(&memory);
     if (settings.train) update_observation_noise(data, *posteriors, settings.min_obs_sd, params);
     const ElboTerms terms_now = evaluate();
-    if (!std::isfinite(terms_now.elbo()) || collapsed(report.history, settings.elbo_before, terms_now, settings.train)) {
-      // Numerical safety: roll back to the last good round and try again with fresh noise.
+    const bool finite = std::isfinite(terms_now.elbo());
+    if (!finite || collapsed(report.history, settings.elbo_before, terms_now)) {
+      // Numerical safety: roll back to the last good round and try again with fresh noise and
+      // smaller trust regions (the same radii took the same overlong step again: CMU walking,
+      // S = 1, inference seed 8 collapsed in 5 consecutive rounds).
       *params = last_good_params;
       *posteriors = last_good_posteriors;
-      if (++failures >= kMaxConsecutiveFailures) {
+      ++failures;
+      if (!finite) ++non_finite_failures;
+      set_radii(last_good_radii, std::pow(kRollbackRadiusScale, failures));
+      // Inference whose retries all fell far but stayed finite keeps the last good round's
+      // posterior, which is as good as the rounds got (a short filtered window with sampled
+      // reconstruction did so at its first frames).
+      if (failures >= kMaxConsecutiveFailures && !settings.train && non_finite_failures == 0 && !report.history.empty()) {
+        report.stop_reason = "stopped at round " + std::to_string(report.rounds) + ": the next " + std::to_string(failures) +
+                             " tries collapsed";
+        break;
+      }
+      if (failures >= kMaxConsecutiveFailures) {
         // Stop with the last good round's model rather than lose the work done.
         report.numerical_failure = true;
         report.stop_reason = "the ELBO became non-finite or collapsed in " + std::to_string(failures) +
@@ -511,9 +544,10 @@ FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vecto
       checkpoint(round);
       continue;
     }
-    failures = 0;
+    failures = non_finite_failures = 0;
     last_good_params = *params;
     last_good_posteriors = *posteriors;
+    last_good_radii = radii();
     const double seconds = seconds_before + std::chrono::duration<double>(Clock::now() - start).count();
     report.history.push_back({round, terms_now, params->obs_sd, seconds});
     report.rounds = round;
