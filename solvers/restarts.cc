@@ -36,6 +36,24 @@ RestartCriterion parse_restart_criterion(const std::string& text) {
   throw InputError("--restart-criterion: expected prediction or elbo, got '" + text + "'");
 }
 
+namespace {
+
+// " v0 v1 - v3": one value per restart, "-" for a screened-out one.
+void append_per_restart(const std::vector<double>& values, const std::vector<bool>& screened_out, const char* format,
+                        std::ostringstream* out) {
+  char text[64];
+  for (size_t i = 0; i < values.size(); ++i) {
+    if (screened_out[i]) {
+      *out << " -";
+    } else {
+      std::snprintf(text, sizeof text, format, values[i]);
+      *out << ' ' << text;
+    }
+  }
+}
+
+}  // namespace
+
 std::string RestartReport::BriefReport() const {
   std::ostringstream out;
   char text[64];
@@ -45,28 +63,14 @@ std::string RestartReport::BriefReport() const {
   if (criterion == RestartCriterion::kTrainingPrediction) {
     std::snprintf(text, sizeof text, "%.4f", training_prediction_nrmse[best]);
     out << ", lowest training one-step NRMSE " << text << "%; of each:";
-    for (size_t i = 0; i < training_prediction_nrmse.size(); ++i) {
-      if (screened_out[i]) {
-        out << " -";
-      } else {
-        std::snprintf(text, sizeof text, " %.4f", training_prediction_nrmse[i]);
-        out << text;
-      }
-    }
+    append_per_restart(training_prediction_nrmse, screened_out, "%.4f", &out);
   } else {
     out << ", the best training ELBO";
   }
   out << ")";
   std::snprintf(text, sizeof text, "%.3f", elbo_spread());
   out << "; ELBO spread " << text << "; state agreement with the kept fit:";
-  for (size_t i = 0; i < state_agreement.size(); ++i) {
-    if (screened_out[i]) {
-      out << " -";
-    } else {
-      std::snprintf(text, sizeof text, " %.3f", state_agreement[i]);
-      out << text;
-    }
-  }
+  append_per_restart(state_agreement, screened_out, "%.3f", &out);
   return out.str();
 }
 
