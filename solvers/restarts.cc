@@ -97,7 +97,7 @@ double training_prediction_nrmse(const Model& model, const std::vector<Sequence>
   infer.seed = options.seed;
   infer.num_threads = options.num_threads;
   infer.state_posterior = options.state_posterior;
-  return run_inference(model, sequences, PredictionProtocol::kFiltered, infer).prediction_error.nrmse_percent();
+  return run_inference(model, sequences, PredictionProtocol::kSmoothed, infer).prediction_error.nrmse_percent();
 }
 
 FitResult fit_with_restarts(const std::vector<Sequence>& sequences, const ModelConfig& config, const FitOptions& options,

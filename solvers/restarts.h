@@ -1,10 +1,12 @@
 #pragma once
 // Several independent fits from different seeds, keeping the best: the rounds reach different
 // local optima from different draws. "Best" is by default the lowest one-step prediction error
-// on the training data under the filtered protocol (each frame predicted from inference on the
-// frames before it, the model fixed), not the training ELBO: over 50 pendulum fits the ELBO was
-// uncorrelated with the test NRMSE (-0.07) where this error correlated 0.89, and on CMU walking
-// keeping the best ELBO made the test NRMSE worse than a single fit (docs/model_selection.md).
+// on the training data (inference on it with the model fixed, smoothed protocol, infer's
+// default predictor), not the training ELBO: over 50 fits of each, the ELBO was uncorrelated
+// with the test NRMSE (pendulum -0.07, CMU walking -0.13) where this error correlated 0.93 and
+// 0.57, and keeping the best ELBO left the CMU walking median above a single fit's
+// (docs/model_selection.md). The filtered protocol correlated about as well (0.89, 0.70) at
+// 5-8 times the cost (a window refined at every frame: on CMU golf as long as the fit itself).
 // Restarts whose ELBO is clearly behind early on are stopped there (screening), so that most of
 // the time goes to the promising ones. The report says how much the restarts disagree.
 
@@ -25,7 +27,7 @@ struct RestartScreening {
 };
 
 enum class RestartCriterion {
-  kTrainingPrediction,  // lowest filtered one-step NRMSE on the training data (default)
+  kTrainingPrediction,  // lowest one-step NRMSE on the training data, smoothed protocol (default)
   kTrainingElbo,        // highest final training ELBO
 };
 std::string to_string(RestartCriterion criterion);
@@ -41,7 +43,7 @@ struct RestartReport {
   RestartCriterion criterion = RestartCriterion::kTrainingPrediction;
   std::vector<uint64_t> seeds;
   std::vector<double> elbos;        // final ELBO of each restart (at the stop, when screened out)
-  // Filtered one-step NRMSE % on the training data, of the completed restarts under
+  // One-step NRMSE % on the training data (smoothed protocol), of the completed restarts under
   // kTrainingPrediction (NaN otherwise, and for a screened-out one).
   std::vector<double> training_prediction_nrmse;
   std::vector<bool> screened_out;   // stopped early by the screening
@@ -59,7 +61,8 @@ struct RestartReport {
 // that the restarts of nearby seeds (0, 1, 2, ...) never share a draw.
 uint64_t restart_seed(uint64_t seed, int index);
 
-// The filtered one-step NRMSE % of `model` on `sequences` (its training data), the model fixed.
+// The one-step NRMSE % of `model` on `sequences` (its training data), the model fixed, smoothed
+// protocol.
 double training_prediction_nrmse(const Model& model, const std::vector<Sequence>& sequences, const FitOptions& options);
 
 FitResult fit_with_restarts(const std::vector<Sequence>& sequences, const ModelConfig& config, const FitOptions& options,

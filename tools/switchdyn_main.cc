@@ -36,7 +36,7 @@ usage:
                   --checkpoint: the full fit state every N rounds (default 10) and on
                   SIGINT/SIGTERM (exit 130/143); --resume continues it to the same model
                   --restarts: N fits from seeds seed + i*1000003, poor ones (by ELBO) stopped at
-                  round 20; kept: the lowest one-step NRMSE on the training data, filtered
+                  round 20; kept: the lowest one-step NRMSE on the training data
                   (prediction, default), or the best training ELBO; prints their spread and
                   state agreement
                   --iterations: accepted steps per round (2); --transition-frames: frames drawn

@@ -368,7 +368,7 @@ TEST(Restarts, KeepTheBestElboScreenAndReportAgreement) {
   EXPECT_EQ(report.best, 0);
 }
 
-// The default criterion keeps the restart with the lowest filtered one-step NRMSE on the
+// The default criterion keeps the restart with the lowest one-step NRMSE on the
 // training data, each completed restart's score being that of its own model (recomputed here),
 // and, where the ELBO would keep another restart, it keeps this one all the same.
 TEST(Restarts, DefaultKeepsTheLowestTrainingPredictionError) {
