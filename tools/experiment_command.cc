@@ -188,6 +188,10 @@ std::vector<Variant> variants_for(const DatasetSpec& d) {
   slds.name = "linear, non-recurrent (SLDS-like)";
   slds.config.switching = SwitchType::kNonRecurrent;
   out.push_back(slds);
+  // No switching and linear dynamics: the plain linear dynamical system (Kalman-filter-like).
+  Variant lds{"linear, one state (LDS-like)", rslds.config};
+  lds.config.num_states = 1;
+  out.push_back(lds);
   return out;
 }
 
