@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <stdexcept>
 
 #include "datasets/errors.h"
 #include "solvers/inference.h"
@@ -24,10 +25,6 @@ double RestartReport::elbo_spread() const {
 
 int RestartReport::completed() const {
   return static_cast<int>(std::count(screened_out.begin(), screened_out.end(), false));
-}
-
-std::string to_string(RestartCriterion criterion) {
-  return criterion == RestartCriterion::kTrainingElbo ? "elbo" : "prediction";
 }
 
 RestartCriterion parse_restart_criterion(const std::string& text) {
@@ -141,17 +138,23 @@ FitResult fit_with_restarts(const std::vector<Sequence>& sequences, const ModelC
     const FitResult& fit = fits.back();
     const bool failed = fit.report.numerical_failure;
     r.elbos.push_back(failed ? -INFINITY : fit.report.final_terms.elbo());
-    r.training_prediction_nrmse.push_back(restarts.criterion == RestartCriterion::kTrainingPrediction && !failed
-                                              ? training_prediction_nrmse(fit.model, sequences, o)
-                                              : std::nan(""));
+    double scored = std::nan("");
+    if (restarts.criterion == RestartCriterion::kTrainingPrediction && !failed) {
+      try {
+        scored = training_prediction_nrmse(fit.model, sequences, o);
+      } catch (const std::runtime_error&) {
+        // Its inference failed numerically: a model that cannot be scored is not kept.
+      }
+    }
+    r.training_prediction_nrmse.push_back(scored);
     r.screened_out.push_back(false);
     if (r.elbos.back() > best_elbo) {
       best_elbo = r.elbos.back();
       best_trajectory = trajectory;  // what on_round saw: the ELBO per entry of each recorded round
     }
     const double score = restarts.criterion == RestartCriterion::kTrainingElbo ? -r.elbos.back()
-                         : failed                                             ? INFINITY
-                                                                              : r.training_prediction_nrmse.back();
+                         : std::isnan(scored)                                  ? INFINITY
+                                                                              : scored;
     if (i == 0 || score < best_score) {
       best_score = score;
       r.best = i;

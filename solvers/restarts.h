@@ -30,7 +30,6 @@ enum class RestartCriterion {
   kTrainingPrediction,  // lowest one-step NRMSE on the training data, smoothed protocol (default)
   kTrainingElbo,        // highest final training ELBO
 };
-std::string to_string(RestartCriterion criterion);
 RestartCriterion parse_restart_criterion(const std::string& text);  // "prediction" | "elbo"
 
 struct RestartOptions {
@@ -44,7 +43,7 @@ struct RestartReport {
   std::vector<uint64_t> seeds;
   std::vector<double> elbos;        // final ELBO of each restart (at the stop, when screened out)
   // One-step NRMSE % on the training data (smoothed protocol), of the completed restarts under
-  // kTrainingPrediction (NaN otherwise, and for a screened-out one).
+  // kTrainingPrediction (NaN otherwise, for a screened-out one, and where its inference failed).
   std::vector<double> training_prediction_nrmse;
   std::vector<bool> screened_out;   // stopped early by the screening
   int best = 0;                     // index of the kept restart
