@@ -50,6 +50,12 @@ add_test(NAME cli_selection
                  ${CMAKE_CURRENT_BINARY_DIR}/selection)
 set_tests_properties(cli_selection PROPERTIES TIMEOUT 600)
 
+# experiment on a small config: its rows, and that they are what fit + infer give.
+add_test(NAME cli_experiment
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/experiment_test.sh $<TARGET_FILE:switchdyn_cli>
+                 ${CMAKE_CURRENT_BINARY_DIR}/experiment)
+set_tests_properties(cli_experiment PROPERTIES TIMEOUT 600)
+
 # A folder of 500 small sequences fits and segments.
 add_test(NAME cli_many_sequences
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/many_sequences_test.sh $<TARGET_FILE:switchdyn_cli>

@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# End-to-end check of `switchdyn experiment`: it runs a small config, writes one table row per
+# model and baseline, and its numbers are what `fit` + `infer` give for the same seed.
+# usage: experiment_test.sh SWITCHDYN_BINARY WORK_DIR
+set -u
+bin=$1; work=$2
+rm -rf "$work"; mkdir -p "$work"; cd "$work" || exit 1
+failures=0; passed=0
+check() {  # check NAME COMMAND... : the command must succeed
+  local name=$1; shift
+  if "$@" >last.log 2>&1; then passed=$((passed + 1)); else echo "FAIL: $name"; cat last.log; failures=$((failures + 1)); fi
+}
+"$bin" demo --out demo --frames 200 > demo.log 2>&1 || { echo "demo failed"; cat demo.log; exit 1; }
+cat > small.cfg <<'CFG'
+seeds 0
+[demo pendulum]
+train demo/pendulum_train.csv
+test demo/pendulum_test.csv
+states 2
+latent 2
+lags 1,2
+[simulated pendulum]
+simulate pendulum
+frames 160
+states 2
+latent 2
+lags 1,2
+CFG
+check "experiment runs" "$bin" experiment --config small.cfg --out small.md --quiet
+check "it wrote the table" test -s small.md
+# The rows of one dataset's table: "| label | ..." between its heading and the next.
+rows() { awk -v want="### $1" '/^### /{on = ($0 == want)} on && /^\| / && !/^\| model/ && !/^\|---/' small.md; }
+check "one row per model and baseline (9 + 2)" test "$(rows "demo pendulum" | wc -l)" -eq 11
+for label in "full model (gated, recurrent)" "w/o switching (S=1)" "lags {1}" "Table 1 network (mlp)" \
+  "linear, recurrent (rSLDS-like)" "linear, non-recurrent (SLDS-like)" "linear, one state (LDS-like)" \
+  "persistence" "constant velocity"; do
+  check "a row for $label" bash -c "grep -qF '| $label' small.md"
+done
+# A row's first number (the corrected NRMSE, or the baseline's).
+first_number() { rows "demo pendulum" | grep -F "| $1" | head -1 | awk -F'|' '{print $3}' | awk '{print $1}'; }
+# What fit + infer give for the same data, seed and options, to the table's two decimals.
+cli_nrmse() {  # cli_nrmse KEY FIT_ARGS...
+  local key=$1; shift
+  "$bin" fit --data demo/pendulum_train.csv --seed 0 --model m.sdm --quiet "$@" >/dev/null 2>&1 &&
+    "$bin" infer --model m.sdm --data demo/pendulum_test.csv --out inf --seed 0 >/dev/null 2>&1 &&
+    grep -o "\"$key\": [0-9.]*" inf/metrics.json | head -1 | awk '{printf "%.2f", $2}'
+}
+check "the full model's row is fit + infer's" test "$(first_number 'full model (gated')" = "$(cli_nrmse prediction_nrmse)"
+check "the S = 1 row is fit --states 1's" test "$(first_number 'w/o switching')" = "$(cli_nrmse prediction_nrmse --states 1)"
+check "the LDS row is fit --states 1 --transition linear's" \
+  test "$(first_number 'linear, one state')" = "$(cli_nrmse prediction_nrmse --states 1 --transition linear)"
+check "persistence is infer's" test "$(first_number persistence)" = "$(cli_nrmse persistence_nrmse)"
+check "constant velocity is infer's" test "$(first_number 'constant velocity')" = "$(cli_nrmse constant_velocity_nrmse)"
+# The simulated block knows its states: a state-accuracy column with values in [0.5, 1].
+check "the simulated block reports state accuracy" bash -c "grep -q 'state accuracy' small.md"
+accuracy=$(rows "simulated pendulum" | grep -F "| full model (gated" | awk -F'|' '{print $7}' | awk '{print $1}')
+check "its accuracy is a share in [0.5, 1]" awk -v a="$accuracy" 'BEGIN { exit !(a >= 0.5 && a <= 1) }'
+check "--only runs one block" "$bin" experiment --config small.cfg --only "simulated pendulum" --out only.md --quiet
+check "--only's table has that block alone" bash -c "grep -q '^### simulated pendulum' only.md && ! grep -q '^### demo pendulum' only.md"
+echo "$passed passed, $failures failed"
+[ "$failures" -eq 0 ]
