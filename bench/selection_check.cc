@@ -135,7 +135,7 @@ int main(int argc, char** argv) {
     SelectionOptions options;
     options.fit.seed = static_cast<uint64_t>(seed);
     options.jobs = jobs;
-    options.restarts = restarts;
+    options.restarts.restarts = restarts;
     options.seeds = fits;
     options.fit.prefit = prefit;
     const SelectionResult r = run_selection(fold_splits({data.sequence}, 5, 6), grid, options);

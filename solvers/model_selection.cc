@@ -186,11 +186,8 @@ ReplicateScore fit_and_score(const DataSplit& split, const ModelConfig& config, 
   FitOptions fit_options = options.fit;
   fit_options.seed = seed;
   fit_options.on_round = nullptr;
-  RestartOptions restarts;
-  restarts.restarts = options.restarts;
-  restarts.criterion = options.restart_criterion;
-  const FitResult fit = options.restarts > 1 ? fit_with_restarts(split.train, config, fit_options, restarts)
-                                             : fit_model(split.train, config, fit_options);
+  const FitResult fit = options.restarts.restarts > 1 ? fit_with_restarts(split.train, config, fit_options, options.restarts)
+                                                      : fit_model(split.train, config, fit_options);
   ReplicateScore r;
   r.seed = seed;
   InferOptions infer = options.infer;

@@ -78,8 +78,7 @@ struct SelectionOptions {
   // one, which S wins on the pendulum moved with the seed (the true S = 2 in 3 of 5 seeds; with
   // 3 in 4 of 5, docs/model_selection.md).
   int seeds = 3;
-  int restarts = 1;      // fit_with_restarts per fit
-  RestartCriterion restart_criterion = RestartCriterion::kTrainingPrediction;
+  RestartOptions restarts;  // fit_with_restarts per fit (restarts.restarts > 1)
   int jobs = 1;          // fits run at once
   // After each fit (from the thread that ran it, one at a time): done so far, of total.
   std::function<void(int done, int total)> on_fit;

@@ -98,9 +98,7 @@ int run_fit(const std::vector<std::string>& args) {
     options.checkpoint_path = a.text("--checkpoint");
     check_output_file(options.checkpoint_path, "--checkpoint");
   }
-  RestartOptions restarts;
-  restarts.restarts = static_cast<int>(a.integer_or("--restarts", 1, 1, 1000));
-  restarts.criterion = parse_restart_criterion(a.text_or("--restart-criterion", "prediction"));
+  const RestartOptions restarts = restart_options_from(a);
   if (restarts.restarts > 1 && (a.has("--checkpoint") || a.has("--resume"))) {
     throw UsageError("--restarts cannot be combined with --checkpoint or --resume");
   }
@@ -122,7 +120,7 @@ int run_fit(const std::vector<std::string>& args) {
   RestartReport restart_report;
   try {
     result = restarts.restarts > 1 ? fit_with_restarts(sequences, config, options, restarts, &restart_report)
-                          : fit_model(sequences, config, options);
+                                   : fit_model(sequences, config, options);
   } catch (const FitInterrupted& e) {
     options.on_round = nullptr;
     std::fprintf(stderr, "switchdyn fit: %s by %s; checkpoint written to %s (continue with --resume %s)\n", e.what(),

@@ -58,6 +58,13 @@ FitOptions fit_options_from(const Arguments& a) {
   return o;
 }
 
+RestartOptions restart_options_from(const Arguments& a) {
+  RestartOptions o;
+  o.restarts = static_cast<int>(a.integer_or("--restarts", 1, 1, 1000));
+  o.criterion = parse_restart_criterion(a.text_or("--restart-criterion", "prediction"));
+  return o;
+}
+
 InferOptions infer_options_from(const Arguments& a) {
   InferOptions o;
   o.seed = static_cast<uint64_t>(a.integer_or("--seed", 0, 0, 1L << 62));

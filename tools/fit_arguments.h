@@ -7,6 +7,7 @@
 
 #include "ceres_model/model_config.h"
 #include "solvers/fit.h"
+#include "solvers/restarts.h"
 #include "tools/arguments.h"
 
 namespace switchdyn {
@@ -19,6 +20,9 @@ const std::set<std::string>& fit_tuning_flags();    // --sampled-reconstruction,
 ModelConfig model_config_from(const Arguments& a);
 // The tuning options above, --seed and --threads.
 FitOptions fit_options_from(const Arguments& a);
+
+// --restarts and --restart-criterion (fit and select).
+RestartOptions restart_options_from(const Arguments& a);
 
 // --seed and --threads of the commands that infer on a fitted model (infer, segment, forecast, ...).
 InferOptions infer_options_from(const Arguments& a);

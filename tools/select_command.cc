@@ -152,8 +152,8 @@ SelectionFigure selection_figure(const SelectionResult& result, Criterion decidi
 
 int run_select(const std::vector<std::string>& args) {
   std::set<std::string> options = fit_tuning_options();
-  options.insert({"--states", "--latent", "--lags", "--folds", "--holdout", "--seeds", "--seed", "--restarts", "--restart-criterion", "--threads",
-                  "--criterion", "--out", "--title"});
+  options.insert({"--states", "--latent", "--lags", "--folds", "--holdout", "--seeds", "--seed", "--restarts",
+                  "--restart-criterion", "--threads", "--criterion", "--out", "--title"});
   std::set<std::string> flags = fit_tuning_flags();
   flags.insert("--quiet");
   const Arguments a(args, with_data_options(options), with_data_flags(flags));
@@ -177,8 +177,7 @@ int run_select(const std::vector<std::string>& args) {
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   selection.jobs = static_cast<int>(a.integer_or("--threads", cores, 1, 256));
   selection.seeds = static_cast<int>(a.integer_or("--seeds", selection.seeds, 1, 1000));
-  selection.restarts = static_cast<int>(a.integer_or("--restarts", 1, 1, 1000));
-  selection.restart_criterion = parse_restart_criterion(a.text_or("--restart-criterion", "prediction"));
+  selection.restarts = restart_options_from(a);
   const double holdout = a.number_or("--holdout", 0.25, 0.01, 0.99);
   const int folds = static_cast<int>(a.integer_or("--folds", 5, 2, 1000));
 
