@@ -4,7 +4,8 @@
 //
 //   switchdyn_bench [--workloads salsa-sized,walking-sized,golf-sized,pendulum,cmu-walking,cmu-golf]
 //                   [--threads 1,2] [--reps 3] [--scaling] [--scaling-only] [--max-rounds N] [--verbose]
-//                   [--transition-frames N] [--min-state-weight W] [--prefit-rounds N] [--state-prior-sd SD]  (FitOptions fields;
+//                   [--transition-frames N] [--min-state-weight W] [--prefit-rounds N] [--state-prior-sd SD]
+//                   [--stop elbo|validation]  (FitOptions fields;
 //                   default: theirs)
 //                   [--seed N]  (of the fit and the test inference; default 0)
 
@@ -62,6 +63,7 @@ struct RunSpec {
   uint64_t seed = 0;              // of the fit and the inference
   int prefit_rounds = -1;         // < 0: the FitOptions default
   double state_prior_sd = -1;     // < 0: the FitOptions default
+  std::string stop;               // empty: the FitOptions default
 };
 
 Workload make_workload(const RunSpec& spec) {
@@ -85,6 +87,7 @@ Measurement run_once(const RunSpec& spec) {
   if (spec.transition_frames >= 0) fit.transition_frames = spec.transition_frames;
   if (spec.min_state_weight >= 0) fit.min_state_weight = spec.min_state_weight;
   if (spec.state_prior_sd >= 0) fit.state_prior_sd = spec.state_prior_sd;
+  if (!spec.stop.empty()) fit.stop = parse_stop_rule(spec.stop);
   if (spec.max_rounds > 0) fit.max_rounds = spec.max_rounds, fit.min_rounds = std::min(fit.min_rounds, spec.max_rounds);
   if (spec.verbose) {
     fit.on_round = [](int round, const ElboTerms& terms, double seconds) {
@@ -250,6 +253,14 @@ int main(int argc, char** argv) {
       settings.state_prior_sd = std::atof(value().c_str());
     } else if (a == "--prefit-rounds") {
       settings.prefit_rounds = std::atoi(value().c_str());
+    } else if (a == "--stop") {
+      settings.stop = value();
+      try {
+        switchdyn::parse_stop_rule(settings.stop);  // an unknown rule fails here, before any run
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "%s\n", e.what());
+        return 2;
+      }
     } else if (a == "--seed") {
       settings.seed = std::strtoull(value().c_str(), nullptr, 10);
     } else if (a == "--scaling") {
@@ -260,7 +271,7 @@ int main(int argc, char** argv) {
       settings.verbose = true;
     } else {
       std::fprintf(stderr, "usage: %s [--workloads a,b] [--threads 1,2] [--reps N] [--scaling|--scaling-only] "
-                   "[--max-rounds N] [--transition-frames N] [--min-state-weight W] [--prefit-rounds N] [--state-prior-sd SD] [--seed N] [--verbose]\nunknown argument '%s'\n",
+                   "[--max-rounds N] [--transition-frames N] [--min-state-weight W] [--prefit-rounds N] [--state-prior-sd SD] [--stop elbo|validation] [--seed N] [--verbose]\nunknown argument '%s'\n",
                    argv[0], a.c_str());
       return 2;
     }

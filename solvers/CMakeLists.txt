@@ -19,4 +19,5 @@ target_sources(switchdyn PRIVATE
   data_splits.cc
   model_selection.cc
   parallel.cc
-  state_posterior.cc)
+  state_posterior.cc
+  validated_rounds.cc)

@@ -18,6 +18,7 @@
 #include "solvers/parallel.h"
 #include "solvers/predict.h"
 #include "solvers/state_posterior.h"
+#include "solvers/validated_rounds.h"
 
 #ifndef SWITCHDYN_VERSION
 #define SWITCHDYN_VERSION "unknown"
@@ -45,6 +46,14 @@ Prefit parse_prefit(const std::string& text) {
   throw InputError("--prefit: expected none, one-state or linear, got '" + text + "'");
 }
 
+std::string to_string(StopRule rule) { return rule == StopRule::kValidation ? "validation" : "elbo"; }
+
+StopRule parse_stop_rule(const std::string& text) {
+  if (text == "elbo") return StopRule::kElbo;
+  if (text == "validation") return StopRule::kValidation;
+  throw InputError("--stop: expected elbo or validation, got '" + text + "'");
+}
+
 std::string to_string(SolveStrategy strategy) { return strategy == SolveStrategy::kJoint ? "joint" : "alternating"; }
 
 SolveStrategy parse_solve_strategy(const std::string& text) {
@@ -66,13 +75,22 @@ std::string FitOptions::describe() const {
       << " threads=" << num_threads << " seed=" << seed;
   if (initialization != InitializationMethod::kPca) out << " init=" << to_string(initialization);
   out << " prefit=" << to_string(prefit) << " prefit_rounds=" << prefit_rounds_used();
+  if (stop != StopRule::kElbo) out << " stop=" << to_string(stop);
   return out.str();
 }
 
 std::string FitReport::BriefReport() const {
   std::ostringstream out;
-  const char* ending = numerical_failure ? "stopped (non-finite ELBO)" : converged ? "converged" : "stopped at max rounds";
+  const char* ending = numerical_failure      ? "stopped (non-finite ELBO)"
+                       : !validation.empty() ? "stopped at the rounds chosen on held-out ends"
+                       : converged           ? "converged"
+                                             : "stopped at max rounds";
   out << ending << " after " << rounds << " rounds in " << seconds << " s; " << final_terms.brief();
+  if (!validation.empty()) {
+    out << "; fit proper's rounds chosen by held-out one-step NRMSE %:";
+    for (const ValidationCheck& c : validation) out << " " << c.rounds << ":" << c.nrmse;
+    out << " -> " << validated_rounds;
+  }
   return out.str();
 }
 
@@ -90,6 +108,7 @@ struct RoundSettings {
   int num_threads;
   double min_obs_sd;
   std::function<void(int, const ElboTerms&, double)> on_round;
+  std::function<void(int, const GenerativeParams&)> on_model = nullptr;  // FitOptions::on_model (own round numbers)
   int generative_iterations = 1;  // accepted Ceres steps of each transition/switching solve
   int state_warmup_rounds = 0;    // first rounds of a fit that keep the initial q(s)
   int transition_frames = 0;      // frames sampled per state for the transition solves (0: all)
@@ -552,6 +571,7 @@ FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vecto
     report.history.push_back({round, terms_now, params->obs_sd, seconds});
     report.rounds = round;
     if (settings.on_round) settings.on_round(round + settings.round_offset, terms_now, seconds + settings.seconds_offset);
+    if (settings.on_model) settings.on_model(round, *params);
     if (converged(report.history, settings)) {
       report.converged = true;
       break;
@@ -734,6 +754,7 @@ FitCheckpoint main_phase_of(const FitCheckpoint& cp, int prefit_rounds, FitRepor
 
 FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& config, const FitOptions& options) {
   validate_training_data(sequences, config);
+  if (options.stop == StopRule::kValidation) return fit_with_validated_rounds(sequences, config, options);
   FitResult result;
   Model& model = result.model;
   model.columns = sequences.front().columns;
@@ -772,6 +793,7 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
                                options.sampled_reconstruction, options.learn_initial_priors, true, options.strategy, options.num_threads,
                                options.min_obs_sd, options.on_round};
   settings.generative_iterations = options.generative_iterations;
+  settings.on_model = options.on_model;
   settings.state_warmup_rounds = options.state_warmup_rounds;
   settings.transition_frames = options.transition_frames;
   settings.min_state_weight = options.min_state_weight;
@@ -803,6 +825,7 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
     RoundSettings first = settings;
     first.max_rounds = first.min_rounds = prefit_rounds;
     first.save_checkpoint = nullptr;
+    first.on_model = nullptr;
     prefit_report = run_prefit(options.prefit, pointers(data), ranges, first, &rng, &model.params, &result.posteriors);
   }
   settings.round_offset = prefit_rounds;

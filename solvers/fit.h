@@ -52,6 +52,19 @@ Prefit parse_prefit(const std::string& text);  // "none" | "one-state" | "linear
 // less accurate on CMU walking and golf, 0.75 and 0.77% against 0.71 and 0.74%: docs/results.md).
 int default_prefit_rounds(Prefit prefit);
 
+// How the fit proper decides how many rounds to run (fit --stop).
+enum class StopRule {
+  kElbo,  // the convergence rule on the windowed ELBO (convergence_window, elbo_tolerance)
+  // The number of rounds whose model predicts held-out ends of the training sequences best
+  // (solvers/validated_rounds.h), then a fit on all of the data for that many rounds. The ELBO
+  // cannot see when the dynamics stop improving or start to overfit: on the pendulum it is flat
+  // from round 20 while the held-out error keeps falling to round 80+, on CMU walking it keeps
+  // rising while the held-out error rises from round 5.
+  kValidation,
+};
+std::string to_string(StopRule rule);
+StopRule parse_stop_rule(const std::string& text);  // "elbo" | "validation"
+
 struct FitOptions {
   int max_rounds = 150;
   int min_rounds = 12;
@@ -106,8 +119,13 @@ struct FitOptions {
   int num_threads = 1;
   uint64_t seed = 0;
   InitializationMethod initialization = InitializationMethod::kPca;  // fit --init
+  StopRule stop = StopRule::kElbo;
   // Called after each round (progress display); may be empty.
   std::function<void(int round, const ElboTerms& terms, double seconds)> on_round;
+  // Called after each good round of the fit proper (not the pre-fit) with its round number
+  // (1 = the fit proper's first) and the model's parameters then; may be empty. It may throw to
+  // end the fit (the exception propagates out of fit_model).
+  std::function<void(int round, const GenerativeParams& params)> on_model;
   // Checkpoints (fit --checkpoint): the full state is written atomically to checkpoint_path
   // every checkpoint_every rounds (0: never on a schedule) and when *interrupt becomes non-zero
   // (set by a SIGINT/SIGTERM handler, checked at the end of each round; the fit then throws
@@ -131,6 +149,13 @@ struct RoundRecord {
   double seconds = 0.0;  // since the fit started
 };
 
+// StopRule::kValidation: the held-out one-step NRMSE % of the model after `rounds` rounds of
+// the fit proper on the sequences' first parts (NaN where inference on the held-out ends failed).
+struct ValidationCheck {
+  int rounds = 0;
+  double nrmse = 0.0;
+};
+
 struct FitReport {
   int rounds = 0;
   bool converged = false;
@@ -139,6 +164,10 @@ struct FitReport {
   double seconds = 0.0;
   ElboTerms final_terms;
   std::vector<RoundRecord> history;
+  // Under StopRule::kValidation (else empty / 0): each check, and the rounds of the fit proper
+  // that the checks chose; `seconds` then counts the checks' fit too, `history` the final fit's.
+  std::vector<ValidationCheck> validation;
+  int validated_rounds = 0;
 
   std::string BriefReport() const;
 };

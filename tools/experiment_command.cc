@@ -154,6 +154,7 @@ struct Variant {
   double initial_state_confidence = FitOptions().initial_state_confidence;
   int state_warmup_rounds = FitOptions().state_warmup_rounds;
   Prefit prefit = FitOptions().prefit;
+  StopRule stop = FitOptions().stop;
 };
 
 std::vector<Variant> variants_for(const DatasetSpec& d) {
@@ -192,6 +193,12 @@ std::vector<Variant> variants_for(const DatasetSpec& d) {
   Variant lds{"linear, one state (LDS-like)", rslds.config};
   lds.config.num_states = 1;
   out.push_back(lds);
+  // The full model, S = 1 and the LDS with the rounds chosen on held-out ends (fit --stop validation).
+  for (Variant v : {out.front(), no_switch, lds}) {
+    v.name += ", --stop validation";
+    v.stop = StopRule::kValidation;
+    out.push_back(v);
+  }
   return out;
 }
 
@@ -232,6 +239,7 @@ std::string run_dataset(const DatasetSpec& d, const std::vector<uint64_t>& seeds
       options.state_warmup_rounds = v.state_warmup_rounds;
       options.state_posterior = family;
       options.prefit = v.prefit;
+      options.stop = v.stop;
       options.on_round = make_fit_progress(options.max_rounds, quiet, d.name + ": " + v.name + " seed " + std::to_string(seed));
       const auto start = std::chrono::steady_clock::now();
       const FitResult fit = fit_model(split.train, v.config, options);

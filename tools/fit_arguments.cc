@@ -8,10 +8,10 @@ namespace switchdyn {
 
 const std::set<std::string>& fit_tuning_options() {
   static const std::set<std::string> options = {"--transition", "--switching", "--kl-weight", "--max-rounds",
-                                                "--min-rounds", "--iterations", "--window", "--tolerance",
+                                                "--min-rounds", "--iterations", "--generative-iterations", "--window", "--tolerance",
                                                 "--min-obs-sd", "--strategy", "--normalize", "--state-warmup", "--prefit", "--prefit-rounds", "--init",
                                                 "--initial-state-confidence", "--transition-frames", "--min-state-weight", "--state-prior-sd",
-                                                "--state-posterior"};
+                                                "--state-posterior", "--stop"};
   return options;
 }
 
@@ -39,6 +39,8 @@ FitOptions fit_options_from(const Arguments& a) {
   o.max_rounds = static_cast<int>(a.integer_or("--max-rounds", o.max_rounds, 1, 1000000));
   o.min_rounds = static_cast<int>(a.integer_or("--min-rounds", std::min(o.min_rounds, o.max_rounds), 1, o.max_rounds));
   o.iterations_per_round = static_cast<int>(a.integer_or("--iterations", o.iterations_per_round, 1, 1000));
+  o.generative_iterations =
+      static_cast<int>(a.integer_or("--generative-iterations", o.generative_iterations, 1, 1000));
   o.convergence_window = static_cast<int>(a.integer_or("--window", o.convergence_window, 1, 1000));
   o.state_warmup_rounds = static_cast<int>(a.integer_or("--state-warmup", o.state_warmup_rounds, 0, 1000000));
   if (a.has("--prefit")) o.prefit = parse_prefit(a.text("--prefit"));
@@ -55,6 +57,7 @@ FitOptions fit_options_from(const Arguments& a) {
   if (a.has("--normalize")) o.normalization = parse_normalization_mode(a.text("--normalize"));
   if (a.has("--init")) o.initialization = parse_initialization_method(a.text("--init"));
   if (a.has("--state-posterior")) o.state_posterior = parse_state_posterior(a.text("--state-posterior"));
+  if (a.has("--stop")) o.stop = parse_stop_rule(a.text("--stop"));
   return o;
 }
 

@@ -186,6 +186,8 @@ plot: missing infer folder | 2 | nope: no such file or folder | plot all --model
 fit: restarts 0 | 2 | --restarts: expected an integer in 1..1000, got 0 | fit --data good.csv --restarts 0 --model bad.sdm
 fit: restarts with a checkpoint | 2 | --restarts cannot be combined with --checkpoint or --resume | fit --data good.csv --restarts 3 --checkpoint bad.csv --model bad.sdm
 fit: unknown restart criterion | 2 | --restart-criterion: expected prediction or elbo, got 'best' | fit --data good.csv --restarts 2 --restart-criterion best --model bad.sdm
+fit: unknown stop rule | 2 | --stop: expected elbo or validation, got 'never' | fit --data good.csv --stop never --model bad.sdm
+fit: too short to hold out an end | 2 | --stop validation: no training sequence is long enough to hold out its last 15% | fit --data three_frames.csv --stop validation --model bad.sdm
 fit: unknown initialisation | 2 | --init: expected pca or random, got 'foo' | fit --data good.csv --init foo --model bad.sdm
 fit: unknown state posterior | 2 | --state-posterior: expected chain or filtered, got 'smoothed' | fit --data good.csv --state-posterior smoothed --model bad.sdm
 infer: unknown state posterior | 2 | --state-posterior: expected chain or filtered, got 'x' | infer --model m.sdm --data good.csv --out bad_out --state-posterior x

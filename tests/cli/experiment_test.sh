@@ -30,7 +30,7 @@ check "experiment runs" "$bin" experiment --config small.cfg --out small.md --qu
 check "it wrote the table" test -s small.md
 # The rows of one dataset's table: "| label | ..." between its heading and the next.
 rows() { awk -v want="### $1" '/^### /{on = ($0 == want)} on && /^\| / && !/^\| model/ && !/^\|---/' small.md; }
-check "one row per model and baseline (9 + 2)" test "$(rows "demo pendulum" | wc -l)" -eq 11
+check "one row per model and baseline (9 + 3 with --stop validation + 2)" test "$(rows "demo pendulum" | wc -l)" -eq 14
 for label in "full model (gated, recurrent)" "w/o switching (S=1)" "lags {1}" "Table 1 network (mlp)" \
   "linear, recurrent (rSLDS-like)" "linear, non-recurrent (SLDS-like)" "linear, one state (LDS-like)" \
   "persistence" "constant velocity"; do
@@ -49,6 +49,8 @@ check "the full model's row is fit + infer's" test "$(first_number 'full model (
 check "the S = 1 row is fit --states 1's" test "$(first_number 'w/o switching')" = "$(cli_nrmse prediction_nrmse --states 1)"
 check "the LDS row is fit --states 1 --transition linear's" \
   test "$(first_number 'linear, one state')" = "$(cli_nrmse prediction_nrmse --states 1 --transition linear)"
+check "the validated full model's row is fit --stop validation's" \
+  test "$(first_number 'full model (gated, recurrent), --stop validation')" = "$(cli_nrmse prediction_nrmse --stop validation)"
 check "persistence is infer's" test "$(first_number persistence)" = "$(cli_nrmse persistence_nrmse)"
 check "constant velocity is infer's" test "$(first_number 'constant velocity')" = "$(cli_nrmse constant_velocity_nrmse)"
 # The simulated block knows its states: a state-accuracy column with values in [0.5, 1].

@@ -3,3 +3,4 @@ switchdyn_test(core_tests csv_test.cc cost_gradient_test.cc kl_terms_test.cc sta
 switchdyn_test(pendulum_regression_test pendulum_regression_test.cc)
 switchdyn_test(selection_tests selection_test.cc)
 switchdyn_test(walking_prediction_test walking_prediction_test.cc)
+switchdyn_test(validated_rounds_test validated_rounds_test.cc)

@@ -1,0 +1,41 @@
+#pragma once
+// StopRule::kValidation (fit --stop validation): the number of rounds of the fit proper chosen
+// by one-step prediction on held-out data, then a fit on all of the data for that many rounds.
+// The last held_out_share of each training sequence is held out; the first parts are fitted
+// with the options given, and after each round count in `checks` the model then is scored by
+// inference on the held-out ends (the same smoothed protocol and predictor as `infer`). The
+// count with the lowest error is chosen (the smaller on a tie); the checks stop once `patience`
+// in a row are worse than the best. Costs the first parts' fit up to the last check needed plus
+// the final fit: on the pendulum (which runs to 80) about six times an ELBO-stopped fit.
+
+#include <vector>
+
+#include "datasets/sequence.h"
+#include "solvers/fit.h"
+
+namespace switchdyn {
+
+struct ValidationSchedule {
+  std::vector<int> checks = {5, 10, 20, 40, 80};  // rounds of the fit proper, increasing
+  int patience = 3;
+  double held_out_share = 0.15;
+};
+
+// The sequences' held-out ends (empty where a sequence is too short to give one: fewer than
+// max lag + 3 frames held out, or fewer than max lag + 1 left) and first parts (whole where none
+// is held out). InputError when no sequence gives a held-out end.
+struct ValidationSplit {
+  std::vector<Sequence> first_parts, held_out;
+};
+ValidationSplit split_for_validation(const std::vector<Sequence>& sequences, const ModelConfig& config, double held_out_share);
+
+// The checks of the first parts' fit, in order; the chosen count is the lowest finite one's.
+std::vector<ValidationCheck> validation_checks(const std::vector<Sequence>& sequences, const ModelConfig& config,
+                                               const FitOptions& options, const ValidationSchedule& schedule = {});
+int chosen_rounds(const std::vector<ValidationCheck>& checks);  // runtime_error where none is finite
+
+// What fit_model does under StopRule::kValidation; the report carries the checks.
+FitResult fit_with_validated_rounds(const std::vector<Sequence>& sequences, const ModelConfig& config,
+                                    const FitOptions& options, const ValidationSchedule& schedule = {});
+
+}  // namespace switchdyn
