@@ -67,6 +67,8 @@ std::vector<ValidationCheck> validation_checks(const std::vector<Sequence>& sequ
   first.on_round = nullptr;  // progress is the final fit's
   first.checkpoint_path.clear();
   first.checkpoint_every = 0;
+  // No checkpoints of the checks: a resumed fit redoes them (they are deterministic) and resumes
+  // the final fit, so an interrupt is acted on at the end of the final fit's first round.
   first.interrupt = nullptr;
   first.resume_from = nullptr;
   size_t next = 0;
