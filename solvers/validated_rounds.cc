@@ -49,8 +49,18 @@ ValidationSplit split_for_validation(const std::vector<Sequence>& sequences, con
   return split;
 }
 
+std::vector<int> checked_rounds(const ValidationSchedule& schedule, int max_rounds) {
+  std::vector<int> rounds;
+  for (int r : schedule.checks) {
+    if (r <= max_rounds) rounds.push_back(r);
+  }
+  if (rounds.empty()) rounds.push_back(max_rounds);
+  return rounds;
+}
+
 std::vector<ValidationCheck> validation_checks(const std::vector<Sequence>& sequences, const ModelConfig& config,
                                                const FitOptions& options, const ValidationSchedule& schedule) {
+  const std::vector<int> rounds = checked_rounds(schedule, options.max_rounds);
   const ValidationSplit split = split_for_validation(sequences, config, schedule.held_out_share);
   std::vector<const RowMatrix*> raw;
   for (const Sequence& s : split.first_parts) raw.push_back(&s.values);
@@ -63,7 +73,7 @@ std::vector<ValidationCheck> validation_checks(const std::vector<Sequence>& sequ
   int worse_in_a_row = 0;
   FitOptions first = options;
   first.stop = StopRule::kElbo;
-  first.min_rounds = first.max_rounds = schedule.checks.back();
+  first.min_rounds = first.max_rounds = rounds.back();
   first.on_round = nullptr;  // progress is the final fit's
   first.checkpoint_path.clear();
   first.checkpoint_every = 0;
@@ -73,7 +83,7 @@ std::vector<ValidationCheck> validation_checks(const std::vector<Sequence>& sequ
   first.resume_from = nullptr;
   size_t next = 0;
   first.on_model = [&](int round, const GenerativeParams& params) {
-    if (next >= schedule.checks.size() || round != schedule.checks[next]) return;
+    if (next >= rounds.size() || round != rounds[next]) return;
     ++next;
     scored.params = params;
     double nrmse = std::nan("");

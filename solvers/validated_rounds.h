@@ -29,6 +29,10 @@ struct ValidationSplit {
 };
 ValidationSplit split_for_validation(const std::vector<Sequence>& sequences, const ModelConfig& config, double held_out_share);
 
+// The schedule's checks up to max_rounds (FitOptions::max_rounds caps them; min_rounds is the
+// ELBO rule's and does not apply), or max_rounds alone where every check is beyond it.
+std::vector<int> checked_rounds(const ValidationSchedule& schedule, int max_rounds);
+
 // The checks of the first parts' fit, in order; the chosen count is the lowest finite one's.
 std::vector<ValidationCheck> validation_checks(const std::vector<Sequence>& sequences, const ModelConfig& config,
                                                const FitOptions& options, const ValidationSchedule& schedule = {});

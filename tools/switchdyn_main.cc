@@ -37,7 +37,8 @@ usage:
                   --stop: when the fit proper ends: the ELBO's convergence rule (elbo, default),
                   or after the number of rounds (of 5, 10, 20, 40, 80) whose model best predicts
                   the held-out last 15% of each training sequence, refitted on all of it
-                  (validation: on the pendulum 0.17 -> 0.14% test NRMSE, ~6x the fit time)
+                  (validation: on the pendulum 0.17 -> 0.14% test NRMSE, ~6x the fit time;
+                  --max-rounds caps the checks)
                   --checkpoint: the full fit state every N rounds (default 10) and on
                   SIGINT/SIGTERM (exit 130/143); --resume continues it to the same model
                   --restarts: N fits from seeds seed + i*1000003, poor ones (by ELBO) stopped at

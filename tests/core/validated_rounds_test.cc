@@ -60,6 +60,13 @@ TEST(ValidatedRounds, ChoosesTheLowestFiniteCheckAndTheFewerRoundsOnATie) {
   EXPECT_THROW(chosen_rounds({{5, nan}, {10, nan}}), std::runtime_error);
 }
 
+TEST(ValidatedRounds, MaxRoundsCapsTheChecks) {
+  const ValidationSchedule schedule;  // 5, 10, 20, 40, 80
+  EXPECT_EQ(checked_rounds(schedule, 150), schedule.checks);
+  EXPECT_EQ(checked_rounds(schedule, 30), (std::vector<int>{5, 10, 20}));
+  EXPECT_EQ(checked_rounds(schedule, 3), (std::vector<int>{3}));
+}
+
 class PendulumValidation : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -113,6 +120,10 @@ TEST_F(PendulumValidation, PatienceEndsTheChecksAndTheFinalFitRunsTheChosenRound
 
   const FitResult fit = fit_with_validated_rounds({train_}, config, options, schedule);
   EXPECT_EQ(fit.report.validated_rounds, chosen_rounds(checks));
+  options.max_rounds = 3;
+  const std::vector<ValidationCheck> capped = validation_checks({train_}, config, options, schedule);
+  ASSERT_FALSE(capped.empty());
+  EXPECT_LE(capped.back().rounds, 3) << "--max-rounds caps the checks";
   EXPECT_EQ(fit.report.rounds, default_prefit_rounds(Prefit::kOneState) + fit.report.validated_rounds)
       << "the pre-fit, then exactly the chosen rounds";
   EXPECT_NE(fit.model.fit_options.find("stop=validation"), std::string::npos) << fit.model.fit_options;
