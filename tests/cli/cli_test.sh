@@ -2,13 +2,10 @@
 # End-to-end checks of the CLI contract: outputs, their shapes, exit codes and messages.
 # usage: cli_test.sh SWITCHDYN_BINARY SHARED_DATASETS WORK_DIR
 set -u
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 bin=$1; shared=$2; work=$3
 rm -rf "$work"; mkdir -p "$work"
-failures=0; passed=0
-check() {  # check NAME COMMAND... : the command must succeed
-  local name=$1; shift
-  if "$@" >"$work/last.log" 2>&1; then passed=$((passed + 1)); else echo "FAIL: $name"; cat "$work/last.log"; failures=$((failures + 1)); fi
-}
+source "$here/checks.sh"
 expect_error() {  # expect_error NAME CODE PATTERN COMMAND... : exit code CODE and stderr matching PATTERN
   local name=$1 code=$2 pattern=$3; shift 3
   "$@" >"$work/out.log" 2>"$work/err.log"; local rc=$?
@@ -101,5 +98,4 @@ expect_error "not a model" 2 "not a switchdyn model" "$bin" infer --model "$work
 head -c 300 "$work/m.sdm" > "$work/truncated.sdm"
 expect_error "truncated model" 2 "truncated" "$bin" infer --model "$work/truncated.sdm" --data "$test_csv" --out "$work/bad_out"
 
-echo "$passed passed, $failures failed"
-[ "$failures" -eq 0 ]
+report_checks

@@ -3,13 +3,10 @@
 # model and baseline, and its numbers are what `fit` + `infer` give for the same seed.
 # usage: experiment_test.sh SWITCHDYN_BINARY WORK_DIR
 set -u
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 bin=$1; work=$2
 rm -rf "$work"; mkdir -p "$work"; cd "$work" || exit 1
-failures=0; passed=0
-check() {  # check NAME COMMAND... : the command must succeed
-  local name=$1; shift
-  if "$@" >last.log 2>&1; then passed=$((passed + 1)); else echo "FAIL: $name"; cat last.log; failures=$((failures + 1)); fi
-}
+source "$here/checks.sh"
 "$bin" demo --out demo --frames 200 > demo.log 2>&1 || { echo "demo failed"; cat demo.log; exit 1; }
 cat > small.cfg <<'CFG'
 seeds 0
@@ -59,5 +56,4 @@ accuracy=$(rows "simulated pendulum" | grep -F "| full model (gated" | awk -F'|'
 check "its accuracy is a share in [0.5, 1]" awk -v a="$accuracy" 'BEGIN { exit !(a >= 0.5 && a <= 1) }'
 check "--only runs one block" "$bin" experiment --config small.cfg --only "simulated pendulum" --out only.md --quiet
 check "--only's table has that block alone" bash -c "grep -q '^### simulated pendulum' only.md && ! grep -q '^### demo pendulum' only.md"
-echo "$passed passed, $failures failed"
-[ "$failures" -eq 0 ]
+report_checks

@@ -3,13 +3,10 @@
 # they say, and their outputs agree with each other.
 # usage: selection_test.sh SWITCHDYN_BINARY WORK_DIR
 set -u
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 bin=$1; work=$2
 rm -rf "$work"; mkdir -p "$work"; cd "$work" || exit 1
-failures=0; passed=0
-check() {  # check NAME COMMAND... : the command must succeed
-  local name=$1; shift
-  if "$@" >last.log 2>&1; then passed=$((passed + 1)); else echo "FAIL: $name"; cat last.log; failures=$((failures + 1)); fi
-}
+source "$here/checks.sh"
 "$bin" demo --out demo --frames 200 > demo.log 2>&1 || { echo "demo failed"; cat demo.log; exit 1; }
 train=demo/pendulum_train.csv; test_csv=demo/pendulum_test.csv
 quick="--max-rounds 15 --min-rounds 5"
@@ -56,5 +53,4 @@ check "compare-states infer folders" "$bin" compare-states --infer inf_a inf_b
 cp last.log folders.log
 check "folders: one sequence compared" grep -q "compare-states: 1 sequences" folders.log
 
-echo "$passed passed, $failures failed"
-[ "$failures" -eq 0 ]
+report_checks

@@ -22,12 +22,18 @@ std::vector<Sequence> load(const std::vector<std::string>& names) {
   return out;
 }
 
-TEST(WalkingPrediction, CorrectedPredictorBeatsResidualCarryAndTheBaselinesOnHeldOutTrials) {
-  if (!std::filesystem::exists(kCmu + "/35_01.bvh")) GTEST_SKIP() << "reference data not found at " << kCmu;
-  const std::vector<Sequence> train = load({"35_01", "35_17"}), test = load({"35_02", "35_23"});
+// The paper's CMU walking settings (S = 2, K = 5, lags {1, 2}).
+ModelConfig walking_config() {
   ModelConfig config;
   config.num_states = 2;
   config.latent_dim = 5;
+  return config;
+}
+
+TEST(WalkingPrediction, CorrectedPredictorBeatsResidualCarryAndTheBaselinesOnHeldOutTrials) {
+  if (!std::filesystem::exists(kCmu + "/35_01.bvh")) GTEST_SKIP() << "reference data not found at " << kCmu;
+  const std::vector<Sequence> train = load({"35_01", "35_17"}), test = load({"35_02", "35_23"});
+  const ModelConfig config = walking_config();
   for (uint64_t seed : {0, 1}) {
     FitOptions options;
     options.seed = seed;
@@ -58,9 +64,7 @@ TEST(WalkingPrediction, CorrectedPredictorBeatsResidualCarryAndTheBaselinesOnHel
 TEST(WalkingPrediction, InferenceRollsBackARoundWhoseElboCollapses) {
   if (!std::filesystem::exists(kCmu + "/35_01.bvh")) GTEST_SKIP() << "reference data not found at " << kCmu;
   const std::vector<Sequence> train = load({"35_01", "35_17"}), test = load({"35_02", "35_23"});
-  ModelConfig config;
-  config.num_states = 2;
-  config.latent_dim = 5;
+  ModelConfig config = walking_config();
   FitOptions options;
   options.seed = 3000013;  // restart 3 of seed 4 (restart_seed)
   const FitResult fit = fit_model(train, config, options);
