@@ -8,6 +8,7 @@
 //                   [--stop elbo|validation]  (FitOptions fields;
 //                   default: theirs)
 //                   [--seed N]  (of the fit and the test inference; default 0)
+//                   [--breakdown]  (also a table of where each fit's time went inside Ceres)
 
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -39,6 +40,7 @@ struct Measurement {
   double rounds = 0, elbo = 0, elbo_per_entry = 0, nrmse_latent = 0, nrmse_carry = 0;
   double peak_rss_mb = 0;
   double frames = 0;
+  switchdyn::SolverTimes fit_times;  // trivially copyable: the child writes it down a pipe
   bool ok = false;
 };
 
@@ -99,6 +101,7 @@ Measurement run_once(const RunSpec& spec) {
   m.fit_wall = wall_seconds() - wall;
   m.fit_cpu = cpu_seconds() - cpu;
   m.rounds = result.report.rounds;
+  m.fit_times = result.report.solver_times;
   m.elbo = result.report.final_terms.elbo();
   m.elbo_per_entry = result.report.final_terms.elbo_per_entry();
   InferOptions infer;
@@ -192,6 +195,31 @@ void print_row(const std::string& name, int threads, const Measurement& m, const
   std::fflush(stdout);
 }
 
+void print_breakdown_header() {
+  std::printf("| workload | threads | fit CPU s | variational solves | LM iterations | linear solver s | Jacobians s | "
+              "residuals s | rest of the solves s | generative solves | LM iterations | linear solver s | Jacobians s | "
+              "residuals s | rest of the solves s | outside the solves s |\n");
+  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+}
+
+void print_solve_columns(const switchdyn::SolveTimes& t) {
+  const double rest = t.total - t.linear_solver - t.jacobian_evaluation - t.residual_evaluation;
+  std::printf(" %d | %d | %.2f | %.2f | %.2f | %.2f |", t.solves, t.iterations, t.linear_solver, t.jacobian_evaluation,
+              t.residual_evaluation, rest);
+}
+
+// Thread-seconds inside ceres::Solve by kind (the joint strategy's solves, not used by the
+// defaults, count as generative), and the fit's CPU time outside them.
+void print_breakdown_row(const std::string& name, int threads, const Measurement& m) {
+  switchdyn::SolveTimes generative = m.fit_times.generative;
+  generative += m.fit_times.joint;
+  std::printf("| %s | %d | %.2f |", name.c_str(), threads, m.fit_cpu);
+  print_solve_columns(m.fit_times.variational);
+  print_solve_columns(generative);
+  std::printf(" %.2f |\n", m.fit_cpu - m.fit_times.variational.total - generative.total);
+  std::fflush(stdout);
+}
+
 std::string display_name(const std::string& workload) {
   if (workload == "cmu-walking") return "CMU 35 walk+run (real)";
   if (workload == "cmu-golf") return "CMU 64_29 golf (real)";
@@ -226,7 +254,7 @@ int main(int argc, char** argv) {
   std::vector<int> threads = {1, 2};
   int reps = 3;
   RunSpec settings;  // the options every run shares; workload, repeat and threads set per run
-  bool scaling = false, table = true;
+  bool scaling = false, table = true, breakdown = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -269,9 +297,11 @@ int main(int argc, char** argv) {
       scaling = true, table = false;
     } else if (a == "--verbose") {
       settings.verbose = true;
+    } else if (a == "--breakdown") {
+      breakdown = true;
     } else {
       std::fprintf(stderr, "usage: %s [--workloads a,b] [--threads 1,2] [--reps N] [--scaling|--scaling-only] "
-                   "[--max-rounds N] [--transition-frames N] [--min-state-weight W] [--prefit-rounds N] [--state-prior-sd SD] [--stop elbo|validation] [--seed N] [--verbose]\nunknown argument '%s'\n",
+                   "[--max-rounds N] [--transition-frames N] [--min-state-weight W] [--prefit-rounds N] [--state-prior-sd SD] [--stop elbo|validation] [--seed N] [--verbose] [--breakdown]\nunknown argument '%s'\n",
                    argv[0], a.c_str());
       return 2;
     }
@@ -282,11 +312,21 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(settings.seed));
   if (table) {
     print_header(false);
+    std::vector<std::pair<std::string, int>> names;
+    std::vector<Measurement> rows;
     for (const std::string& name : workloads) {
       for (int t : threads) {
         const std::vector<Measurement> runs = successful_runs(with_shape(settings, name, 1, t), reps);
-        if (!runs.empty()) print_row(display_name(name), t, median_of(runs), nullptr);
+        if (runs.empty()) continue;
+        rows.push_back(median_of(runs));
+        names.emplace_back(display_name(name), t);
+        print_row(names.back().first, t, rows.back(), nullptr);
       }
+    }
+    if (breakdown) {
+      std::printf("\nWhere the fit's time went (the median-time run's; thread-seconds from Ceres' solve summaries)\n\n");
+      print_breakdown_header();
+      for (size_t i = 0; i < rows.size(); ++i) print_breakdown_row(names[i].first, names[i].second, rows[i]);
     }
   }
   if (scaling) {

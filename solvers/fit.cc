@@ -79,6 +79,23 @@ std::string FitOptions::describe() const {
   return out.str();
 }
 
+SolveTimes& SolveTimes::operator+=(const SolveTimes& other) {
+  solves += other.solves;
+  iterations += other.iterations;
+  total += other.total;
+  linear_solver += other.linear_solver;
+  jacobian_evaluation += other.jacobian_evaluation;
+  residual_evaluation += other.residual_evaluation;
+  return *this;
+}
+
+SolverTimes& SolverTimes::operator+=(const SolverTimes& other) {
+  variational += other.variational;
+  generative += other.generative;
+  joint += other.joint;
+  return *this;
+}
+
 std::string FitReport::BriefReport() const {
   std::ostringstream out;
   const char* ending = numerical_failure      ? "stopped (non-finite ELBO)"
@@ -235,10 +252,20 @@ ceres::SparseLinearAlgebraLibraryType banded_sparse_library() {
   return ceres::SUITE_SPARSE;
 }
 
+void add_summary(const ceres::Solver::Summary& summary, SolveTimes* times) {
+  ++times->solves;
+  times->iterations += summary.num_successful_steps + summary.num_unsuccessful_steps;
+  times->total += summary.total_time_in_seconds;
+  times->linear_solver += summary.linear_solver_time_in_seconds;
+  times->jacobian_evaluation += summary.jacobian_evaluation_time_in_seconds;
+  times->residual_evaluation += summary.residual_evaluation_time_in_seconds;
+}
+
 // Sparse normal Cholesky by default: the variational problems are banded (frames couple only
-// through the lags). `generative`: the linear solver of configure_generative_solver.
+// through the lags). `generative`: the linear solver of configure_generative_solver. The
+// solve's times are added to *times.
 void solve_part(ceres::Problem* problem, int iterations, int num_threads, TrustRegionMemory* memory,
-                bool generative = false) {
+                SolveTimes* times, bool generative = false) {
   ceres::Solver::Options options;
   options.minimizer_type = ceres::TRUST_REGION;
   options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
@@ -261,10 +288,11 @@ void solve_part(ceres::Problem* problem, int iterations, int num_threads, TrustR
   options.callbacks.push_back(&stop);
   ceres::Solver::Summary summary;
   ceres::Solve(options, problem, &summary);
+  add_summary(summary, times);
 }
 
-void solve_part(ceres::Problem* problem, const RoundSettings& settings, TrustRegionMemory* memory) {
-  solve_part(problem, settings.iterations, settings.num_threads, memory);
+void solve_part(ceres::Problem* problem, const RoundSettings& settings, TrustRegionMemory* memory, SolveTimes* times) {
+  solve_part(problem, settings.iterations, settings.num_threads, memory, times);
 }
 
 // The problem options a round's settings ask for (every field named: the struct grows).
@@ -297,9 +325,11 @@ class SplitSolver {
     }
     variational_order_ = biggest_first(frames);
     variational_memory_.resize(variational_.size());
+    variational_times_.resize(variational_.size());
     if (settings.train) {
       generative_ = std::make_unique<GenerativeProblems>(params, terms, options);
       generative_memory_.resize(generative_->size());
+      generative_times_.resize(generative_->size());
     }
   }
 
@@ -308,8 +338,16 @@ class SplitSolver {
       const int n = variational_order_[i];
       variational_[n]->refresh_emission();
       variational_[n]->prepare_round();
-      solve_part(&variational_[n]->problem(), settings_.iterations, 1, &variational_memory_[n]);
+      solve_part(&variational_[n]->problem(), settings_.iterations, 1, &variational_memory_[n], &variational_times_[n]);
     });
+  }
+
+  // Every solve's times so far (each sub-problem keeps its own: they are solved in parallel).
+  SolverTimes times() const {
+    SolverTimes out;
+    for (const SolveTimes& t : variational_times_) out.variational += t;
+    for (const SolveTimes& t : generative_times_) out.generative += t;
+    return out;
   }
 
   // The trust-region radii of every sub-problem, for checkpoints.
@@ -336,7 +374,8 @@ class SplitSolver {
     parallel_for(generative_->size(), settings_.num_threads, [&](int i) {
       const int n = order[i];
       if (generative_->num_residual_blocks(n) == 0) return;  // a sampled state that holds no frame yet
-      solve_part(&generative_->problem(n), settings_.generative_iterations, 1, &generative_memory_[n], true);
+      solve_part(&generative_->problem(n), settings_.generative_iterations, 1, &generative_memory_[n],
+                 &generative_times_[n], true);
     });
   }
 
@@ -348,6 +387,7 @@ class SplitSolver {
   std::unique_ptr<GenerativeProblems> generative_;
   std::vector<int> variational_order_;
   std::vector<TrustRegionMemory> variational_memory_, generative_memory_;
+  std::vector<SolveTimes> variational_times_, generative_times_;
 };
 
 // Stops when the mean ELBO per entry of the last `window` rounds is no better than that of
@@ -420,6 +460,8 @@ FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vecto
   const int num_sequences = static_cast<int>(data.size());
 
   std::normal_distribution<double> normal(0.0, 1.0);
+  SolverTimes joint_times;  // of the joint problem's solves (the split solver keeps its own)
+  auto solver_times = [&]() { return split ? split->times() : joint_times; };
   auto update_states = [&](bool at_means, bool update_q = true) {
     // The noise is drawn in sequence order, so a fit does not depend on the thread count.
     for (size_t n = 0; n < data.size(); ++n) {
@@ -453,7 +495,7 @@ FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vecto
       return;
     }
     elbo->hold_generative(true);
-    solve_part(&elbo->problem(), settings, &memory->variational);
+    solve_part(&elbo->problem(), settings, &memory->variational, &joint_times.variational);
     elbo->hold_generative(false);
   };
   auto solve = [&](SolveMemory* memory) {
@@ -462,7 +504,7 @@ FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vecto
       if (settings.train) split->solve_generative(rng);
       return;
     }
-    solve_part(&elbo->problem(), settings, &memory->variational);
+    solve_part(&elbo->problem(), settings, &memory->variational, &joint_times.joint);
   };
 
   FitReport report;
@@ -581,6 +623,7 @@ FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vecto
   if (report.numerical_failure) {
     report.final_terms = report.history.empty() ? ElboTerms{} : report.history.back().terms;
     report.seconds = seconds_before + std::chrono::duration<double>(Clock::now() - start).count();
+    report.solver_times = solver_times();
     return report;  // the polish below would start from the same unstable point
   }
   // Polish at the posterior means: one more variational solve with the noise at zero, so the
@@ -590,6 +633,7 @@ FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vecto
   update_states(true);
   report.final_terms = evaluate();
   report.seconds = seconds_before + std::chrono::duration<double>(Clock::now() - start).count();
+  report.solver_times = solver_times();
   return report;
 }
 
@@ -722,6 +766,7 @@ FitReport after_prefit(const FitReport& prefit, int prefit_rounds, FitReport mai
   main.history = after_prefit(prefit, prefit_rounds, std::move(main.history));
   main.rounds += prefit_rounds;
   main.seconds += prefit.seconds;
+  main.solver_times += prefit.solver_times;
   return main;
 }
 

@@ -156,6 +156,26 @@ struct ValidationCheck {
   double nrmse = 0.0;
 };
 
+// Time spent inside ceres::Solve by one kind of solve, from its Solver::Summary, summed over
+// the solves (sub-problems solved in parallel add up: thread-seconds, not wall time). Where a
+// fit's time goes, for the benchmark's --breakdown.
+struct SolveTimes {
+  int solves = 0;
+  int iterations = 0;                // Levenberg-Marquardt iterations, accepted and rejected
+  double total = 0.0;                // Summary::total_time_in_seconds
+  double linear_solver = 0.0;        // forming and solving the normal equations
+  double jacobian_evaluation = 0.0;  // residuals and Jacobians at accepted points
+  double residual_evaluation = 0.0;  // residuals only, at candidate points
+  SolveTimes& operator+=(const SolveTimes& other);
+};
+
+struct SolverTimes {
+  SolveTimes variational;  // q(z) with the generative blocks held (split, inference, polish)
+  SolveTimes generative;   // transition, switching and initial-prior weights with q(z) held
+  SolveTimes joint;        // SolveStrategy::kJoint: everything in one problem
+  SolverTimes& operator+=(const SolverTimes& other);
+};
+
 struct FitReport {
   int rounds = 0;
   bool converged = false;
@@ -168,6 +188,9 @@ struct FitReport {
   // that the checks chose; `seconds` then counts the checks' fit too, `history` the final fit's.
   std::vector<ValidationCheck> validation;
   int validated_rounds = 0;
+  // Of this run's rounds and polish, the pre-fit's included (not a resumed checkpoint's earlier
+  // rounds; under kValidation the final fit's, not the checks').
+  SolverTimes solver_times;
 
   std::string BriefReport() const;
 };

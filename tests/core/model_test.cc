@@ -518,6 +518,27 @@ TEST(Fit, EachPrefitRunsItsOwnDefaultNumberOfRounds) {
   }
 }
 
+// The report's solver times count every solve of both phases: each round and each phase's
+// final polish solve every sequence's q(z) once; the generative solves run once per round.
+TEST(Fit, SolverTimesCountEverySolveOfBothPhases) {
+  const Sequence a = short_pendulum(60, 1), b = short_pendulum(50, 2);
+  FitOptions o = quick_fit();
+  o.prefit_rounds = 2;
+  o.max_rounds = o.min_rounds = 3;
+  const FitReport report = fit_model({a, b}, ModelConfig(), o).report;
+  ASSERT_EQ(report.rounds, 2 + 3);
+  const SolverTimes& times = report.solver_times;
+  EXPECT_EQ(times.variational.solves, 2 * ((2 + 1) + (3 + 1)));
+  EXPECT_GE(times.generative.solves, report.rounds);
+  EXPECT_EQ(times.joint.solves, 0);
+  for (const SolveTimes* t : {&times.variational, &times.generative}) {
+    EXPECT_GE(t->iterations, t->solves);
+    EXPECT_GT(t->total, 0.0);
+    EXPECT_GT(t->linear_solver, 0.0);
+    EXPECT_LE(t->linear_solver + t->jacobian_evaluation + t->residual_evaluation, t->total);
+  }
+}
+
 // The one-state pre-fit's model: the regression of every frame's latent on its lags (so its
 // one-step squared error over all frames is no larger than any state's own regression's), the
 // posteriors' q(s) that one state; and the way back copies it into every state.
