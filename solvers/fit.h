@@ -207,14 +207,18 @@ struct FitCheckpoint {
   std::vector<double> transition_prior_centre;  // FitOptions::state_prior_sd's centre; empty: none
 };
 
-// Thrown by fit_model when options.interrupt was set; the checkpoint has been written.
+// Thrown by fit_model when options.interrupt was set; the checkpoint has been written, except
+// where checkpoint_written() says not (StopRule::kValidation's checks write none).
 class FitInterrupted : public std::runtime_error {
  public:
-  FitInterrupted(const std::string& message, int round) : std::runtime_error(message), round_(round) {}
+  FitInterrupted(const std::string& message, int round, bool checkpoint_written = true)
+      : std::runtime_error(message), round_(round), checkpoint_written_(checkpoint_written) {}
   int round() const { return round_; }
+  bool checkpoint_written() const { return checkpoint_written_; }
 
  private:
   int round_;
+  bool checkpoint_written_;
 };
 
 struct FitResult {

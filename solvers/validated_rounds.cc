@@ -58,6 +58,12 @@ std::vector<int> checked_rounds(const ValidationSchedule& schedule, int max_roun
   return rounds;
 }
 
+bool check_due(const std::vector<int>& rounds, int round, size_t* next) {
+  if (*next >= rounds.size() || round < rounds[*next]) return false;
+  while (*next < rounds.size() && rounds[*next] <= round) ++*next;
+  return true;
+}
+
 std::vector<ValidationCheck> validation_checks(const std::vector<Sequence>& sequences, const ModelConfig& config,
                                                const FitOptions& options, const ValidationSchedule& schedule) {
   const std::vector<int> rounds = checked_rounds(schedule, options.max_rounds);
@@ -74,17 +80,24 @@ std::vector<ValidationCheck> validation_checks(const std::vector<Sequence>& sequ
   FitOptions first = options;
   first.stop = StopRule::kElbo;
   first.min_rounds = first.max_rounds = rounds.back();
-  first.on_round = nullptr;  // progress is the final fit's
   first.checkpoint_path.clear();
   first.checkpoint_every = 0;
   // No checkpoints of the checks: a resumed fit redoes them (they are deterministic) and resumes
-  // the final fit, so an interrupt is acted on at the end of the final fit's first round.
+  // the final fit. An interrupt during them ends the fit at the end of the round, pre-fit
+  // included, with nothing written: there is no final fit yet to resume.
   first.interrupt = nullptr;
   first.resume_from = nullptr;
+  const volatile std::sig_atomic_t* interrupt = options.interrupt;
+  first.on_round = [interrupt](int round, const ElboTerms&, double) {  // progress is the final fit's
+    if (interrupt && *interrupt) {
+      throw FitInterrupted("interrupted during the validation checks (round " + std::to_string(round) +
+                               " of their fit), before the final fit",
+                           round, false);
+    }
+  };
   size_t next = 0;
   first.on_model = [&](int round, const GenerativeParams& params) {
-    if (next >= rounds.size() || round != rounds[next]) return;
-    ++next;
+    if (!check_due(rounds, round, &next)) return;
     scored.params = params;
     double nrmse = std::nan("");
     try {

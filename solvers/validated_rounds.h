@@ -33,6 +33,12 @@ ValidationSplit split_for_validation(const std::vector<Sequence>& sequences, con
 // ELBO rule's and does not apply), or max_rounds alone where every check is beyond it.
 std::vector<int> checked_rounds(const ValidationSchedule& schedule, int max_rounds);
 
+// Whether the model after `round` rounds of the fit proper is due a check: at the first round
+// at or after the next count of `rounds` (ascending) not yet checked. A round rolled back (its
+// ELBO collapsed) never reaches the hook, so a count it held is checked at the next round that
+// got through, once, and *next then moves past every count up to `round`.
+bool check_due(const std::vector<int>& rounds, int round, size_t* next);
+
 // The checks of the first parts' fit, in order; the chosen count is the lowest finite one's.
 std::vector<ValidationCheck> validation_checks(const std::vector<Sequence>& sequences, const ModelConfig& config,
                                                const FitOptions& options, const ValidationSchedule& schedule = {});

@@ -123,8 +123,14 @@ int run_fit(const std::vector<std::string>& args) {
                                    : fit_model(sequences, config, options);
   } catch (const FitInterrupted& e) {
     options.on_round = nullptr;
-    std::fprintf(stderr, "switchdyn fit: %s by %s; checkpoint written to %s (continue with --resume %s)\n", e.what(),
-                 g_stop_signal == SIGINT ? "SIGINT" : "SIGTERM", options.checkpoint_path.c_str(), options.checkpoint_path.c_str());
+    const char* signal_name = g_stop_signal == SIGINT ? "SIGINT" : "SIGTERM";
+    if (e.checkpoint_written()) {
+      std::fprintf(stderr, "switchdyn fit: %s by %s; checkpoint written to %s (continue with --resume %s)\n", e.what(),
+                   signal_name, options.checkpoint_path.c_str(), options.checkpoint_path.c_str());
+    } else {
+      std::fprintf(stderr, "switchdyn fit: %s, by %s; no checkpoint written (the checks write none; any earlier %s is as it was)\n", e.what(),
+                   signal_name, options.checkpoint_path.c_str());
+    }
     return 128 + static_cast<int>(g_stop_signal);
   }
   options.on_round = nullptr;  // ends the progress line before the summary

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Kill-and-resume: a fit killed (SIGTERM) after a checkpoint exists and resumed from it writes a
 # model byte-identical to an uninterrupted fit with the same seed and one thread; so does a fit
-# resumed from a scheduled checkpoint; and bad checkpoints are refused clearly.
+# resumed from a scheduled checkpoint; a validated fit interrupted in its checks says that it wrote
+# nothing; and bad checkpoints are refused clearly.
 # usage: resume_test.sh SWITCHDYN_BINARY WORK_DIR
 set -u
 bin=$1; work=$2
@@ -51,7 +52,23 @@ else fail "two fits with --threads 2 and one seed differ, or the model lacks its
 "$bin" infer --model straight.sdm --data walk.csv --out infer_b --seed 3 --quiet > /dev/null 2>&1
 if [ -s infer_a/walk/prediction.csv ] && diff -r -x metrics.json infer_a infer_b > /dev/null; then ok; else fail "two infer runs differ"; fi
 
-# 4. Bad checkpoints and mismatched resumes: exit 2 and a clear message.
+# 4. --stop validation: its checks write no checkpoint, so SIGTERM during them ends the fit at
+# the end of the round with nothing written and says so. (Uninterrupted, the same fit completes:
+# on this data with seed 7 rounds 5 and 6 of the checks' fit are rolled back, which once made it
+# skip every check.)
+"$bin" fit "${opts[@]}" --stop validation --model validated.sdm > validated.log 2>&1
+if [ -s validated.sdm ] && grep -q "rounds chosen by held-out one-step NRMSE" validated.log; then ok;
+else fail "validated fit: $(cat validated.log)"; fi
+"$bin" fit "${opts[@]}" --stop validation --model stopped.sdm --checkpoint vck.txt > stopped.log 2>&1 &
+pid=$!
+sleep 1
+kill -TERM "$pid" 2>/dev/null
+wait "$pid"; rc=$?
+if [ "$rc" -eq 143 ] && grep -q "interrupted during the validation checks" stopped.log && grep -q "no checkpoint written" stopped.log &&
+   [ ! -e stopped.sdm ] && [ ! -e vck.txt ]; then ok;
+else fail "SIGTERM during the validation checks: exit $rc (want 143), log: $(cat stopped.log)"; fi
+
+# 5. Bad checkpoints and mismatched resumes: exit 2 and a clear message.
 expect() {  # expect NAME FRAGMENT ARGS...
   local name=$1 fragment=$2; shift 2
   "$bin" fit "$@" > out.log 2> err.log; local rc=$?

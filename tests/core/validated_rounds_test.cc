@@ -67,6 +67,28 @@ TEST(ValidatedRounds, MaxRoundsCapsTheChecks) {
   EXPECT_EQ(checked_rounds(schedule, 3), (std::vector<int>{3}));
 }
 
+// The hook sees only the rounds that were not rolled back: a count that fell on a rolled-back
+// round is checked at the next round that got through, and the later counts still are (a fit
+// whose rounds 5 and 6 collapsed once made no check at all, the error "inference on the held-out
+// ends failed after every checked round").
+TEST(ValidatedRounds, ACheckOnARolledBackRoundIsMadeAtTheNextRound) {
+  const std::vector<int> rounds = {5, 10, 20};
+  size_t next = 0;
+  std::vector<int> checked;
+  for (int round : {1, 2, 3, 4, 7, 8, 9, 10, 11, 18, 23, 24}) {
+    if (check_due(rounds, round, &next)) checked.push_back(round);
+  }
+  EXPECT_EQ(checked, (std::vector<int>{7, 10, 23}));
+  EXPECT_EQ(next, rounds.size());
+  // Rolled back across two counts: one check, at the first round after both.
+  next = 0;
+  checked.clear();
+  for (int round : {4, 11, 12, 20}) {
+    if (check_due(rounds, round, &next)) checked.push_back(round);
+  }
+  EXPECT_EQ(checked, (std::vector<int>{11, 20}));
+}
+
 class PendulumValidation : public ::testing::Test {
  protected:
   void SetUp() override {
