@@ -17,6 +17,7 @@ target_sources(switchdyn PRIVATE
   segment.cc
   state_matching.cc
   data_splits.cc
+  forecast_combination.cc
   model_selection.cc
   parallel.cc
   state_posterior.cc

@@ -8,6 +8,7 @@
 
 #include "datasets/csv.h"
 #include "solvers/elbo.h"
+#include "solvers/forecast_combination.h"
 #include "solvers/gap_filling.h"
 
 namespace switchdyn {
@@ -67,20 +68,31 @@ InferenceRun run_inference(const Model& model, const std::vector<Sequence>& sequ
     RowMatrix corrected_sd = carry_sd;
     const RowMatrix corrected = norm.invert(
         correct_prediction_errors(carried_normalised, data[n], model.error_autocorrelation, lag, &corrected_sd));
-    const RowMatrix& chosen = predictor == Predictor::kLatent ? latent : predictor == Predictor::kCorrected ? corrected : carried;
-    out.prediction = {chosen, norm.invert_sd(predictor == Predictor::kCorrected ? corrected_sd : carry_sd), {}};
-    out.reconstruction = {norm.invert(recon.mean), norm.invert_sd(recon.sd), {}};
     const RowMatrix& truth = sequences[n].values;
+    const RowMatrix persistence = persistence_forecast(truth), velocity = constant_velocity_forecast(truth);
+    const RowMatrix corrected_sd_data = norm.invert_sd(corrected_sd);
+    const CombinedForecast combined =
+        combine_forecasts(truth, {&corrected, &persistence, &velocity}, {&corrected_sd_data, nullptr, nullptr}, lag);
+    out.combined_weights = combined.mean_weights();
+    switch (predictor) {
+      case Predictor::kLatent: out.prediction = {latent, norm.invert_sd(carry_sd), {}}; break;
+      case Predictor::kResidualCarry: out.prediction = {carried, norm.invert_sd(carry_sd), {}}; break;
+      case Predictor::kCorrected: out.prediction = {corrected, corrected_sd_data, {}}; break;
+      case Predictor::kCombined: out.prediction = {combined.mean, combined.sd, {}}; break;
+    }
+    out.reconstruction = {norm.invert(recon.mean), norm.invert_sd(recon.sd), {}};
     out.prediction_error = error_sums(truth, out.prediction.mean, lag);
     out.latent_prediction_error = error_sums(truth, latent, lag);
     out.carry_prediction_error = error_sums(truth, carried, lag);
     out.corrected_prediction_error = error_sums(truth, corrected, lag);
+    out.combined_prediction_error = error_sums(truth, combined.mean, lag);
+    run.combined_prediction_error += out.combined_prediction_error;
     run.latent_prediction_error += out.latent_prediction_error;
     run.carry_prediction_error += out.carry_prediction_error;
     run.corrected_prediction_error += out.corrected_prediction_error;
     out.reconstruction_error = error_sums(truth, out.reconstruction.mean, 0);
-    out.persistence_error = error_sums(truth, persistence_forecast(truth), lag);
-    out.velocity_error = error_sums(truth, constant_velocity_forecast(truth), lag);
+    out.persistence_error = error_sums(truth, persistence, lag);
+    out.velocity_error = error_sums(truth, velocity, lag);
     out.prediction_calibration = calibration_sums(truth, out.prediction.mean, out.prediction.sd, lag);
     run.prediction_calibration += out.prediction_calibration;
     run.prediction_error += out.prediction_error;
@@ -204,6 +216,9 @@ std::string metrics_json(const InferenceRun& run) {
   out << "  \"error_autocorrelation\": " << json_number(run.error_autocorrelation)
       << ",\n  \"error_autocorrelation_definition\": \"rho of the corrected predictor: lag-1 regression of residual-carry's "
          "one-step errors on the training fit\",\n";
+  out << "  \"combined_definition\": \"the corrected, persistence and constant-velocity forecasts averaged with weights "
+         "inversely proportional to each one's discounted (0.9 per frame) mean squared error over the frames before, "
+         "equal before any; combined_weights = each one's mean weight over the sequence's predicted frames\",\n";
   out << "  \"nrmse_definition\": \"100*sqrt(mean((x-xhat)^2))/sqrt(mean(x^2)) over observed entries, data units; "
          "prediction, persistence (x^_t = x_{t-1}) and constant velocity (x^_t = 2 x_{t-1} - x_{t-2}) over frames >= max lag\",\n";
   out << "  \"calibration_definition\": \"of the predictor's sd over the same entries: coverage_95 = share with "
@@ -215,6 +230,7 @@ std::string metrics_json(const InferenceRun& run) {
       << ", \"latent_prediction_nrmse\": " << json_number(run.latent_prediction_error.nrmse_percent())
       << ", \"residual_carry_prediction_nrmse\": " << json_number(run.carry_prediction_error.nrmse_percent())
       << ", \"corrected_prediction_nrmse\": " << json_number(run.corrected_prediction_error.nrmse_percent())
+      << ", \"combined_prediction_nrmse\": " << json_number(run.combined_prediction_error.nrmse_percent())
       << ", \"reconstruction_nrmse\": " << json_number(run.reconstruction_error.nrmse_percent())
       << ", \"persistence_nrmse\": " << json_number(run.persistence_error.nrmse_percent())
       << ", \"constant_velocity_nrmse\": " << json_number(run.velocity_error.nrmse_percent())
@@ -238,6 +254,10 @@ std::string metrics_json(const InferenceRun& run) {
         << ", \"latent_prediction_nrmse\": " << json_number(s.latent_prediction_error.nrmse_percent())
         << ", \"residual_carry_prediction_nrmse\": " << json_number(s.carry_prediction_error.nrmse_percent())
         << ", \"corrected_prediction_nrmse\": " << json_number(s.corrected_prediction_error.nrmse_percent())
+        << ", \"combined_prediction_nrmse\": " << json_number(s.combined_prediction_error.nrmse_percent())
+        << ", \"combined_weights\": {\"corrected\": " << json_number(s.combined_weights(0))
+        << ", \"persistence\": " << json_number(s.combined_weights(1))
+        << ", \"constant_velocity\": " << json_number(s.combined_weights(2)) << "}"
         << ", \"reconstruction_nrmse\": " << json_number(s.reconstruction_error.nrmse_percent())
         << ", \"persistence_nrmse\": " << json_number(s.persistence_error.nrmse_percent())
         << ", \"constant_velocity_nrmse\": " << json_number(s.velocity_error.nrmse_percent())

@@ -23,6 +23,9 @@ struct SequenceInference {
   ErrorSums latent_prediction_error;  // the paper's x^ = W z^ + b, same rows
   ErrorSums carry_prediction_error;   // residual-carry, same rows
   ErrorSums corrected_prediction_error;  // corrected (residual-carry + rho e_{t-1}), same rows
+  ErrorSums combined_prediction_error;   // corrected, persistence and constant velocity combined, same rows
+  // Mean weight of corrected, persistence and constant velocity in the combined predictor.
+  Eigen::Vector3d combined_weights = Eigen::Vector3d::Zero();
   ErrorSums reconstruction_error;  // all rows
   ErrorSums persistence_error;     // x^_t = x_{t-1}, same rows as prediction_error
   ErrorSums velocity_error;        // x^_t = 2 x_{t-1} - x_{t-2} (constant_velocity_forecast), same rows
@@ -42,7 +45,8 @@ struct InferenceRun {
   Predictor predictor = Predictor::kCorrected;
   double error_autocorrelation = 0.0;  // the model's rho, what kCorrected applied
   std::vector<SequenceInference> sequences;
-  ErrorSums prediction_error, latent_prediction_error, carry_prediction_error, corrected_prediction_error, reconstruction_error,
+  ErrorSums prediction_error, latent_prediction_error, carry_prediction_error, corrected_prediction_error,
+      combined_prediction_error, reconstruction_error,
       persistence_error,
       velocity_error, imputation_error, corrected_imputation_error,
       spline_imputation_error;

@@ -26,6 +26,7 @@ std::string to_string(Predictor predictor) {
   switch (predictor) {
     case Predictor::kLatent: return "latent";
     case Predictor::kCorrected: return "corrected";
+    case Predictor::kCombined: return "combined";
     case Predictor::kResidualCarry: break;
   }
   return "residual-carry";
@@ -35,7 +36,8 @@ Predictor parse_predictor(const std::string& text) {
   if (text == "latent") return Predictor::kLatent;
   if (text == "residual-carry") return Predictor::kResidualCarry;
   if (text == "corrected") return Predictor::kCorrected;
-  throw InputError("--predictor: expected corrected, residual-carry or latent, got '" + text + "'");
+  if (text == "combined") return Predictor::kCombined;
+  throw InputError("--predictor: expected corrected, combined, residual-carry or latent, got '" + text + "'");
 }
 
 RowMatrix carry_residual(const RowMatrix& latent, const RowMatrix& reconstruction, const RowMatrix& data, int first_row) {

@@ -28,6 +28,11 @@ enum class Predictor {
   // walking: lag-1 correlation 0.6-0.7, on the training fit and on held-out trials alike), so
   // x^_t = carry_t + rho e_{t-1}, rho that of the training fit (Model::error_autocorrelation).
   kCorrected,
+  // kCorrected combined online with persistence and constant velocity, each frame weighted by
+  // the inverse of each one's discounted error over the frames before it (forecast_combination.h):
+  // on a recording unlike the training data, where the model's forecast can be worse than
+  // repeating the last frame, it follows the better of those instead.
+  kCombined,
 };
 std::string to_string(Predictor predictor);
 Predictor parse_predictor(const std::string& text);

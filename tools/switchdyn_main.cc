@@ -56,7 +56,7 @@ usage:
                   --state-prior-sd: after the one-state pre-fit, each state's transition weights
                   get the prior N(shared weights, SD^2) (default 1; 0 = none)
   switchdyn infer --model MODEL --data PATH [PATH...] --out DIR [--protocol smoothed|filtered]
-                  [--predictor corrected|residual-carry|latent] [--state-posterior chain|filtered]
+                  [--predictor corrected|combined|residual-carry|latent] [--state-posterior chain|filtered]
                   [--seed N] [--threads N] [--quiet]
                   --protocol filtered also writes each frame's one-step predictive log density
                   (NAME/log_density.csv)
