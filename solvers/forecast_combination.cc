@@ -18,12 +18,15 @@ Eigen::VectorXd CombinedForecast::mean_weights() const {
 
 namespace {
 
-// Weights inversely proportional to the discounted errors; equal before any error is measured;
-// all of it to the forecasters whose error is exactly 0.
+// Weights inversely proportional to the discounted errors; all of it to the first forecaster
+// before any error is measured, and to the forecasters whose error is exactly 0.
 Eigen::VectorXd inverse_error_weights(const Eigen::VectorXd& errors, double measured) {
   const long n = errors.size();
-  if (measured == 0.0) return Eigen::VectorXd::Constant(n, 1.0 / static_cast<double>(n));
-  Eigen::VectorXd w(n);
+  Eigen::VectorXd w = Eigen::VectorXd::Zero(n);
+  if (measured == 0.0) {
+    w(0) = 1.0;
+    return w;
+  }
   const long zeros = (errors.array() == 0.0).count();
   for (long f = 0; f < n; ++f) w(f) = zeros ? (errors(f) == 0.0 ? 1.0 : 0.0) : 1.0 / errors(f);
   return w / w.sum();

@@ -32,9 +32,10 @@ struct CombinedForecast {
 // null: that forecaster's sd is then its own discounted rms error per channel (the first
 // forecaster's sd until the channel has an error to measure). A frame's error of a forecaster
 // is its mean squared error over the entries of the frame that are observed and that every
-// forecaster predicts (finite); frames without one leave the errors as they are. With no error
-// measured yet the forecasters weigh the same; one whose discounted error is 0 takes all the
-// weight (shared with any other at 0). An entry that some forecaster leaves NaN is combined from
+// forecaster predicts (finite); frames without one leave the errors as they are. Before any
+// error is measured the combination is the first forecaster (equal weights cost a short
+// sequence dearly: one frame of persistence's error on the pendulum, 20%, tripled the test
+// NRMSE); one whose discounted error is 0 takes all the weight (shared with any other at 0). An entry that some forecaster leaves NaN is combined from
 // the others, reweighted. The sd is that of the weighted mixture of N(forecast_f, sd_f^2):
 // sqrt(sum_f w_f (sd_f^2 + (forecast_f - mean)^2)).
 CombinedForecast combine_forecasts(const RowMatrix& data, const std::vector<const RowMatrix*>& forecasts,

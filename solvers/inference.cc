@@ -218,7 +218,7 @@ std::string metrics_json(const InferenceRun& run) {
          "one-step errors on the training fit\",\n";
   out << "  \"combined_definition\": \"the corrected, persistence and constant-velocity forecasts averaged with weights "
          "inversely proportional to each one's discounted (0.9 per frame) mean squared error over the frames before, "
-         "equal before any; combined_weights = each one's mean weight over the sequence's predicted frames\",\n";
+         "the corrected one alone before any; combined_weights = each one's mean weight over the sequence's predicted frames\",\n";
   out << "  \"nrmse_definition\": \"100*sqrt(mean((x-xhat)^2))/sqrt(mean(x^2)) over observed entries, data units; "
          "prediction, persistence (x^_t = x_{t-1}) and constant velocity (x^_t = 2 x_{t-1} - x_{t-2}) over frames >= max lag\",\n";
   out << "  \"calibration_definition\": \"of the predictor's sd over the same entries: coverage_95 = share with "

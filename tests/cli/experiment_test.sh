@@ -35,6 +35,8 @@ for label in "full model (gated, recurrent)" "w/o switching (S=1)" "lags {1}" "T
 done
 # A row's first number (the corrected NRMSE, or the baseline's).
 first_number() { rows "demo pendulum" | grep -F "| $1" | head -1 | awk -F'|' '{print $3}' | awk '{print $1}'; }
+# The second (the combined predictor's).
+second_number() { rows "demo pendulum" | grep -F "| $1" | head -1 | awk -F'|' '{print $4}' | awk '{print $1}'; }
 # What fit + infer give for the same data, seed and options, to the table's two decimals.
 cli_nrmse() {  # cli_nrmse KEY FIT_ARGS...
   local key=$1; shift
@@ -43,6 +45,8 @@ cli_nrmse() {  # cli_nrmse KEY FIT_ARGS...
     grep -o "\"$key\": [0-9.]*" inf/metrics.json | head -1 | awk '{printf "%.2f", $2}'
 }
 check "the full model's row is fit + infer's" test "$(first_number 'full model (gated')" = "$(cli_nrmse prediction_nrmse)"
+check "the full model's combined column is infer's" \
+  test "$(second_number 'full model (gated')" = "$(cli_nrmse combined_prediction_nrmse)"
 check "the S = 1 row is fit --states 1's" test "$(first_number 'w/o switching')" = "$(cli_nrmse prediction_nrmse --states 1)"
 check "the LDS row is fit --states 1 --transition linear's" \
   test "$(first_number 'linear, one state')" = "$(cli_nrmse prediction_nrmse --states 1 --transition linear)"
@@ -52,7 +56,7 @@ check "persistence is infer's" test "$(first_number persistence)" = "$(cli_nrmse
 check "constant velocity is infer's" test "$(first_number 'constant velocity')" = "$(cli_nrmse constant_velocity_nrmse)"
 # The simulated block knows its states: a state-accuracy column with values in [0.5, 1].
 check "the simulated block reports state accuracy" bash -c "grep -q 'state accuracy' small.md"
-accuracy=$(rows "simulated pendulum" | grep -F "| full model (gated" | awk -F'|' '{print $7}' | awk '{print $1}')
+accuracy=$(rows "simulated pendulum" | grep -F "| full model (gated" | awk -F'|' '{print $8}' | awk '{print $1}')
 check "its accuracy is a share in [0.5, 1]" awk -v a="$accuracy" 'BEGIN { exit !(a >= 0.5 && a <= 1) }'
 check "--only runs one block" "$bin" experiment --config small.cfg --only "simulated pendulum" --out only.md --quiet
 check "--only's table has that block alone" bash -c "grep -q '^### simulated pendulum' only.md && ! grep -q '^### demo pendulum' only.md"

@@ -18,14 +18,16 @@ RowMatrix sine(int frames, int channels, double phase = 0.0) {
 }
 
 // Errors of +1 and +2 on every entry: mean squared errors 1 and 4, so weights 4/5 and 1/5 from
-// the second predicted frame on (equal on the first, before any error), and the mixture sd.
+// the second predicted frame on (the first forecaster's alone on the first, before any error),
+// and the mixture sd.
 TEST(ForecastCombination, WeightsAreInverselyProportionalToTheDiscountedErrors) {
   const RowMatrix data = sine(20, 3);
   const RowMatrix a = data.array() + 1.0, b = data.array() + 2.0;
   const RowMatrix sd = RowMatrix::Constant(20, 3, 0.5);
   const CombinedForecast out = combine_forecasts(data, {&a, &b}, {&sd, nullptr}, 2);
-  EXPECT_DOUBLE_EQ(out.weights(2, 0), 0.5);
-  EXPECT_NEAR(out.mean(2, 1), data(2, 1) + 1.5, 1e-12);
+  EXPECT_DOUBLE_EQ(out.weights(2, 0), 1.0);
+  EXPECT_NEAR(out.mean(2, 1), data(2, 1) + 1.0, 1e-12);
+  EXPECT_NEAR(out.sd(2, 1), 0.5, 1e-12);
   for (int t = 3; t < 20; ++t) {
     EXPECT_NEAR(out.weights(t, 0), 0.8, 1e-12) << t;
     EXPECT_NEAR(out.mean(t, 2), data(t, 2) + 0.8 * 1.0 + 0.2 * 2.0, 1e-12) << t;
@@ -34,7 +36,7 @@ TEST(ForecastCombination, WeightsAreInverselyProportionalToTheDiscountedErrors) 
   }
   EXPECT_EQ(out.weights.row(1).sum(), 0.0);  // before first_row: the first forecaster's
   EXPECT_EQ(out.mean.row(1), a.row(1));
-  EXPECT_NEAR(out.mean_weights()(0), (0.5 + 17 * 0.8) / 18, 1e-12);
+  EXPECT_NEAR(out.mean_weights()(0), (1.0 + 17 * 0.8) / 18, 1e-12);
 }
 
 // A forecaster that is exact takes all the weight once it has been seen to be.
