@@ -20,7 +20,7 @@ namespace {
 
 // Weights inversely proportional to the discounted errors; all of it to the first forecaster
 // before any error is measured, and to the forecasters whose error is exactly 0.
-Eigen::VectorXd inverse_error_weights(const Eigen::VectorXd& errors, double measured) {
+Eigen::VectorXd inverse_error_weights(const Eigen::VectorXd& errors, double measured, double exponent) {
   const long n = errors.size();
   Eigen::VectorXd w = Eigen::VectorXd::Zero(n);
   if (measured == 0.0) {
@@ -28,7 +28,7 @@ Eigen::VectorXd inverse_error_weights(const Eigen::VectorXd& errors, double meas
     return w;
   }
   const long zeros = (errors.array() == 0.0).count();
-  for (long f = 0; f < n; ++f) w(f) = zeros ? (errors(f) == 0.0 ? 1.0 : 0.0) : 1.0 / errors(f);
+  for (long f = 0; f < n; ++f) w(f) = zeros ? (errors(f) == 0.0 ? 1.0 : 0.0) : std::pow(errors(f), -exponent);
   return w / w.sum();
 }
 
@@ -56,7 +56,7 @@ CombinedForecast combine_forecasts(const RowMatrix& data, const std::vector<cons
   // Per forecaster and channel, the discounted squared error and count: the sd of those without one.
   Eigen::MatrixXd channel_error = Eigen::MatrixXd::Zero(F, D), channel_count = Eigen::MatrixXd::Zero(F, D);
   for (long t = std::max(first_row, 0); t < T; ++t) {
-    const Eigen::VectorXd w = inverse_error_weights(errors, measured);
+    const Eigen::VectorXd w = inverse_error_weights(errors, measured, options.exponent);
     out.weights.row(t) = w.transpose();
     for (long c = 0; c < D; ++c) {
       double total = 0.0, mean = 0.0;

@@ -1,7 +1,7 @@
 #pragma once
-// Online combination of one-step forecasts of the same sequence (Bates & Granger, 1969): at
-// frame t each forecaster's weight is inversely proportional to its discounted mean squared
-// error over the frames before t, so the combination follows whichever forecaster has
+// Online combination of one-step forecasts of the same sequence (after Bates & Granger, 1969):
+// at frame t each forecaster's weight is inversely proportional to the square of its discounted
+// mean squared error over the frames before t, so the combination follows whichever forecaster has
 // predicted this sequence best lately, and uses nothing from frame t on (a causal one-step
 // forecast, like its inputs). What it is for: a model's forecast of a recording unlike its
 // training data (poses its emission cannot represent, latents far outside the range it learnt
@@ -18,6 +18,11 @@ namespace switchdyn {
 struct CombinationOptions {
   // Weight of a frame's error one frame later: 0.9 remembers about the last ten frames.
   double discount = 0.9;
+  // Weights proportional to the discounted error to the power -exponent. 1 is Bates and
+  // Granger's; it gives a forecaster 2.5 times worse than the best about 14% of the weight,
+  // which cost 11% on the synthetic oscillator (4.80 -> 5.32%) where 2 costs 2% (4.89%), and 2
+  // was as good or better on every other dataset of docs/results.md (measured both, chose 2).
+  double exponent = 2.0;
 };
 
 struct CombinedForecast {

@@ -217,7 +217,7 @@ std::string metrics_json(const InferenceRun& run) {
       << ",\n  \"error_autocorrelation_definition\": \"rho of the corrected predictor: lag-1 regression of residual-carry's "
          "one-step errors on the training fit\",\n";
   out << "  \"combined_definition\": \"the corrected, persistence and constant-velocity forecasts averaged with weights "
-         "inversely proportional to each one's discounted (0.9 per frame) mean squared error over the frames before, "
+         "inversely proportional to the square of each one's discounted (0.9 per frame) mean squared error over the frames before, "
          "the corrected one alone before any; combined_weights = each one's mean weight over the sequence's predicted frames\",\n";
   out << "  \"nrmse_definition\": \"100*sqrt(mean((x-xhat)^2))/sqrt(mean(x^2)) over observed entries, data units; "
          "prediction, persistence (x^_t = x_{t-1}) and constant velocity (x^_t = 2 x_{t-1} - x_{t-2}) over frames >= max lag\",\n";

@@ -29,7 +29,7 @@ enum class Predictor {
   // x^_t = carry_t + rho e_{t-1}, rho that of the training fit (Model::error_autocorrelation).
   kCorrected,
   // kCorrected combined online with persistence and constant velocity, each frame weighted by
-  // the inverse of each one's discounted error over the frames before it (forecast_combination.h):
+  // the inverse square of each one's discounted error over the frames before it (forecast_combination.h):
   // on a recording unlike the training data, where the model's forecast can be worse than
   // repeating the last frame, it follows the better of those instead.
   kCombined,

@@ -17,26 +17,35 @@ RowMatrix sine(int frames, int channels, double phase = 0.0) {
   return x;
 }
 
-// Errors of +1 and +2 on every entry: mean squared errors 1 and 4, so weights 4/5 and 1/5 from
-// the second predicted frame on (the first forecaster's alone on the first, before any error),
-// and the mixture sd.
-TEST(ForecastCombination, WeightsAreInverselyProportionalToTheDiscountedErrors) {
+// Errors of +1 and +2 on every entry: mean squared errors 1 and 4, so weights 1 : 4^-p from the
+// second predicted frame on (4/5 and 1/5 for Bates-Granger's p = 1, 16/17 and 1/17 for the
+// default p = 2; the first forecaster's alone on the first frame, before any error), and the
+// mixture sd.
+TEST(ForecastCombination, WeightsAreTheDiscountedErrorsToTheMinusExponent) {
   const RowMatrix data = sine(20, 3);
   const RowMatrix a = data.array() + 1.0, b = data.array() + 2.0;
   const RowMatrix sd = RowMatrix::Constant(20, 3, 0.5);
-  const CombinedForecast out = combine_forecasts(data, {&a, &b}, {&sd, nullptr}, 2);
-  EXPECT_DOUBLE_EQ(out.weights(2, 0), 1.0);
-  EXPECT_NEAR(out.mean(2, 1), data(2, 1) + 1.0, 1e-12);
-  EXPECT_NEAR(out.sd(2, 1), 0.5, 1e-12);
-  for (int t = 3; t < 20; ++t) {
-    EXPECT_NEAR(out.weights(t, 0), 0.8, 1e-12) << t;
-    EXPECT_NEAR(out.mean(t, 2), data(t, 2) + 0.8 * 1.0 + 0.2 * 2.0, 1e-12) << t;
-    // b's sd is its own rms error, 2; the mixture's: 0.8 (0.5^2 + 0.2^2) + 0.2 (2^2 + 0.8^2).
-    EXPECT_NEAR(out.sd(t, 0), std::sqrt(0.8 * (0.25 + 0.04) + 0.2 * (4.0 + 0.64)), 1e-12) << t;
+  for (double exponent : {1.0, 2.0}) {
+    SCOPED_TRACE(exponent);
+    CombinationOptions options;
+    options.exponent = exponent;
+    const CombinedForecast out = combine_forecasts(data, {&a, &b}, {&sd, nullptr}, 2, options);
+    EXPECT_DOUBLE_EQ(out.weights(2, 0), 1.0);
+    EXPECT_NEAR(out.mean(2, 1), data(2, 1) + 1.0, 1e-12);
+    EXPECT_NEAR(out.sd(2, 1), 0.5, 1e-12);
+    const double w = 1.0 / (1.0 + std::pow(4.0, -exponent)), shift = w * 1.0 + (1 - w) * 2.0;
+    for (int t = 3; t < 20; ++t) {
+      EXPECT_NEAR(out.weights(t, 0), w, 1e-12) << t;
+      EXPECT_NEAR(out.mean(t, 2), data(t, 2) + shift, 1e-12) << t;
+      // b's sd is its own rms error, 2; the mixture's: w (0.5^2 + (1 - shift)^2) + (1 - w) (2^2 + (2 - shift)^2).
+      EXPECT_NEAR(out.sd(t, 0), std::sqrt(w * (0.25 + (1 - shift) * (1 - shift)) + (1 - w) * (4.0 + (2 - shift) * (2 - shift))),
+                  1e-12)
+          << t;
+    }
+    EXPECT_EQ(out.weights.row(1).sum(), 0.0);  // before first_row: the first forecaster's
+    EXPECT_EQ(out.mean.row(1), a.row(1));
+    EXPECT_NEAR(out.mean_weights()(0), (1.0 + 17 * w) / 18, 1e-12);
   }
-  EXPECT_EQ(out.weights.row(1).sum(), 0.0);  // before first_row: the first forecaster's
-  EXPECT_EQ(out.mean.row(1), a.row(1));
-  EXPECT_NEAR(out.mean_weights()(0), (1.0 + 17 * 0.8) / 18, 1e-12);
 }
 
 // A forecaster that is exact takes all the weight once it has been seen to be.
@@ -69,7 +78,7 @@ TEST(ForecastCombination, MissingForecastsAndDataAreLeftOut) {
   const RowMatrix sd = RowMatrix::Constant(10, 2, 1.0);
   const CombinedForecast out = combine_forecasts(data, {&a, &b}, {&sd, nullptr}, 2);
   EXPECT_NEAR(out.mean(5, 1), a(5, 1), 1e-12);
-  EXPECT_NEAR(out.weights(5, 0), 0.9, 1e-12);  // errors 1 and 9
+  EXPECT_NEAR(out.weights(5, 0), 81.0 / 82.0, 1e-12);  // errors 1 and 9, squared
   EXPECT_TRUE(std::isfinite(out.mean(5, 0)));
   EXPECT_THROW(combine_forecasts(data, {&a}, {nullptr}, 2), std::invalid_argument);
 }
