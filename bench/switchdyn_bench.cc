@@ -312,21 +312,24 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(settings.seed));
   if (table) {
     print_header(false);
-    std::vector<std::pair<std::string, int>> names;
-    std::vector<Measurement> rows;
+    struct Row {
+      std::string name;
+      int threads;
+      Measurement m;
+    };
+    std::vector<Row> rows;
     for (const std::string& name : workloads) {
       for (int t : threads) {
         const std::vector<Measurement> runs = successful_runs(with_shape(settings, name, 1, t), reps);
         if (runs.empty()) continue;
-        rows.push_back(median_of(runs));
-        names.emplace_back(display_name(name), t);
-        print_row(names.back().first, t, rows.back(), nullptr);
+        rows.push_back({display_name(name), t, median_of(runs)});
+        print_row(rows.back().name, t, rows.back().m, nullptr);
       }
     }
     if (breakdown) {
       std::printf("\nWhere the fit's time went (the median-time run's; thread-seconds from Ceres' solve summaries)\n\n");
       print_breakdown_header();
-      for (size_t i = 0; i < rows.size(); ++i) print_breakdown_row(names[i].first, names[i].second, rows[i]);
+      for (const Row& row : rows) print_breakdown_row(row.name, row.threads, row.m);
     }
   }
   if (scaling) {

@@ -20,10 +20,10 @@ namespace {
 
 // Weights inversely proportional to the discounted errors; all of it to the first forecaster
 // before any error is measured, and to the forecasters whose error is exactly 0.
-Eigen::VectorXd inverse_error_weights(const Eigen::VectorXd& errors, double measured, double exponent) {
+Eigen::VectorXd inverse_error_weights(const Eigen::VectorXd& errors, bool measured, double exponent) {
   const long n = errors.size();
   Eigen::VectorXd w = Eigen::VectorXd::Zero(n);
-  if (measured == 0.0) {
+  if (!measured) {
     w(0) = 1.0;
     return w;
   }
@@ -52,7 +52,7 @@ CombinedForecast combine_forecasts(const RowMatrix& data, const std::vector<cons
   out.sd = *sds[0];
   out.weights = Eigen::MatrixXd::Zero(T, F);
   Eigen::VectorXd frame_error(F), errors = Eigen::VectorXd::Zero(F);
-  double measured = 0.0;  // discounted count of the frames with an error
+  bool measured = false;  // has any frame had an error to measure
   // Per forecaster and channel, the discounted squared error and count: the sd of those without one.
   Eigen::MatrixXd channel_error = Eigen::MatrixXd::Zero(F, D), channel_count = Eigen::MatrixXd::Zero(F, D);
   for (long t = std::max(first_row, 0); t < T; ++t) {
@@ -98,7 +98,7 @@ CombinedForecast combine_forecasts(const RowMatrix& data, const std::vector<cons
     }
     if (entries == 0) continue;
     errors = lambda * errors + frame_error / static_cast<double>(entries);
-    measured = lambda * measured + 1.0;
+    measured = true;
   }
   return out;
 }

@@ -13,13 +13,6 @@ namespace switchdyn {
 
 namespace {
 
-Sequence rows_of(const Sequence& s, int begin, int count, const std::string& suffix) {
-  Sequence part = s;
-  part.values = s.values.middleRows(begin, count);
-  part.name = s.name + suffix;
-  return part;
-}
-
 // Thrown from the round callback once the checks have stopped improving.
 struct ChecksDone {};
 
@@ -37,8 +30,8 @@ ValidationSplit split_for_validation(const std::vector<Sequence>& sequences, con
       split.first_parts.push_back(s);
       continue;
     }
-    split.first_parts.push_back(rows_of(s, 0, kept, ""));
-    split.held_out.push_back(rows_of(s, kept, held, "_held_out"));
+    split.first_parts.push_back(frames_of(s, 0, kept, ""));
+    split.held_out.push_back(frames_of(s, kept, kept + held, "_held_out"));
   }
   if (split.held_out.empty()) {
     throw InputError("--stop validation: no training sequence is long enough to hold out its last " +

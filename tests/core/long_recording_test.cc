@@ -9,6 +9,7 @@
 #include <filesystem>
 
 #include "datasets/motion_file.h"
+#include "solvers/data_splits.h"
 #include "solvers/inference.h"
 
 namespace switchdyn {
@@ -16,25 +17,19 @@ namespace {
 
 const std::string kHdm = std::string(SWITCHDYN_SHARED_DATASETS) + "/c3d/HDM_bd_05-01_01_120.c3d";
 
-Sequence rows_of(const Sequence& s, long begin, long count) {
-  Sequence part = s;
-  part.values = s.values.middleRows(begin, count);
-  return part;
-}
-
 TEST(LongRecording, CombinedPredictorFollowsTheBaselinesWhereTheModelCannot) {
   if (!std::filesystem::exists(kHdm)) GTEST_SKIP() << "reference data not found at " << kHdm;
   const Sequence all = load_motion_file(kHdm, LoadOptions());
   ASSERT_EQ(all.num_frames(), 1480);  // 5,920 frames at 120 fps, every fourth
-  const long fitted = all.num_frames() * 7 / 10;
+  const DataSplit split = holdout_split({all}, 0.3, 10);  // the experiment's `holdout 0.3`
+  ASSERT_EQ(split.train.front().num_frames(), 1036);
   ModelConfig config;
   config.num_states = 2;
   config.latent_dim = 8;
   FitOptions options;
-  const FitResult fit = fit_model({rows_of(all, 0, fitted)}, config, options);
+  const FitResult fit = fit_model(split.train, config, options);
   InferOptions infer;
-  const InferenceRun run = run_inference(fit.model, {rows_of(all, fitted, all.num_frames() - fitted)},
-                                         PredictionProtocol::kSmoothed, infer, Predictor::kCombined);
+  const InferenceRun run = run_inference(fit.model, split.test, PredictionProtocol::kSmoothed, infer, Predictor::kCombined);
   const double combined = run.prediction_error.nrmse_percent();
   EXPECT_EQ(combined, run.combined_prediction_error.nrmse_percent());
   // Measured (seed 0): combined 0.658%, constant velocity 0.717%, persistence 1.554%, the
