@@ -4,6 +4,7 @@ target_sources(switchdyn PRIVATE
   switching_oscillator.cc
   switching_linear.cc
   text_scan.cc
+  frame_labels.cc
   bvh.cc
   asf_amc.cc
   c3d.cc

@@ -15,6 +15,7 @@ target_sources(switchdyn PRIVATE
   predict.cc
   restarts.cc
   segment.cc
+  label_scoring.cc
   state_matching.cc
   data_splits.cc
   forecast_combination.cc

@@ -1,5 +1,6 @@
 #include "solvers/segment.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -78,19 +79,34 @@ std::vector<int> enforce_min_duration(std::vector<int> states, const RowMatrix& 
   }
 }
 
+namespace {
+double median(std::vector<int> values) {
+  if (values.empty()) return 0.0;
+  const size_t half = values.size() / 2;
+  std::nth_element(values.begin(), values.begin() + half, values.end());
+  if (values.size() % 2) return values[half];
+  const int upper = values[half];
+  return 0.5 * (upper + *std::max_element(values.begin(), values.begin() + half));
+}
+}  // namespace
+
 std::vector<StateSummary> summarize_segments(const std::vector<std::vector<Segment>>& segments, int num_states) {
   std::vector<StateSummary> out(num_states);
+  std::vector<std::vector<int>> durations(num_states);
   long total = 0;
   for (int s = 0; s < num_states; ++s) out[s].state = s;
   for (const auto& sequence : segments) {
     for (const Segment& seg : sequence) {
       out[seg.state].share += seg.duration();
       out[seg.state].visits += 1;
+      durations[seg.state].push_back(seg.duration());
       total += seg.duration();
     }
   }
-  for (StateSummary& summary : out) {
+  for (int s = 0; s < num_states; ++s) {
+    StateSummary& summary = out[s];
     summary.mean_duration = summary.visits ? summary.share / summary.visits : 0.0;
+    summary.median_duration = median(durations[s]);
     summary.share = total ? summary.share / total : 0.0;
   }
   return out;

@@ -24,8 +24,9 @@ struct Segment {
 struct StateSummary {
   int state = 0;
   double share = 0.0;          // fraction of frames
-  double mean_duration = 0.0;  // frames per segment
-  int visits = 0;              // number of segments
+  double mean_duration = 0.0;    // frames per segment
+  double median_duration = 0.0;  // frames; robust to the one long segment that skews the mean
+  int visits = 0;                // number of segments; 0 for a state that no frame is in
 };
 
 // Most likely state sequence under the model, given q(z): each frame's evidence is the expected

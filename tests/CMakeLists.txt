@@ -61,3 +61,9 @@ add_test(NAME cli_many_sequences
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/many_sequences_test.sh $<TARGET_FILE:switchdyn_cli>
                  ${CMAKE_CURRENT_BINARY_DIR}/many_sequences)
 set_tests_properties(cli_many_sequences PROPERTIES TIMEOUT 600)
+
+# segment --labels: scores against known labels and against the segmentation's own states.
+add_test(NAME cli_segment_labels
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/labels_test.sh $<TARGET_FILE:switchdyn_cli>
+                 ${CMAKE_CURRENT_BINARY_DIR}/segment_labels)
+set_tests_properties(cli_segment_labels PROPERTIES TIMEOUT 600)

@@ -8,5 +8,5 @@ target_compile_options(switchdyn_cli PRIVATE -Wall -Wextra)
 target_sources(switchdyn_cli PRIVATE plot_command.cc view_command.cc progress.cc)
 
 # Model selection (its figure is cairo too) and state alignment.
-target_sources(switchdyn_cli PRIVATE fit_arguments.cc select_command.cc compare_states_command.cc)
+target_sources(switchdyn_cli PRIVATE fit_arguments.cc select_command.cc compare_states_command.cc label_report.cc)
 target_link_libraries(switchdyn_cli PRIVATE switchdyn_plots)

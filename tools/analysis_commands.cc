@@ -19,6 +19,7 @@
 #include "tools/arguments.h"
 #include "tools/data_options.h"
 #include "tools/fit_arguments.h"
+#include "tools/label_report.h"
 
 namespace switchdyn {
 namespace fs = std::filesystem;
@@ -40,14 +41,31 @@ struct ModelAndData {
   std::vector<VariationalParams> posteriors;
 };
 
-ModelAndData load_and_infer(const Arguments& a) {
+// The model and the data at its frame rate, normalised; no posteriors yet.
+ModelAndData load_for_model(const Arguments& a) {
   ModelAndData m;
   m.model = load_model(a.text("--model"));
   m.data = load_data(a, m.model.frame_rate);
   require_distinct_names(m.data);
   m.normalised = normalise_for_model(m.model, m.data.sequences);
+  return m;
+}
+
+ModelAndData load_and_infer(const Arguments& a) {
+  ModelAndData m = load_for_model(a);
   m.posteriors = infer_posteriors(m.model, m.normalised, infer_options_from(a));
   return m;
+}
+
+// Frames per second of the data as the model sees it: the model's, else the sequences' when
+// they all agree; 0 when unknown (a CSV has no frame rate).
+double data_frame_rate(const ModelAndData& m) {
+  if (m.model.frame_rate > 0) return m.model.frame_rate;
+  const double first = m.data.sequences.front().frame_rate;
+  for (const Sequence& s : m.data.sequences) {
+    if (s.frame_rate != first) return 0.0;
+  }
+  return first > 0 ? first : 0.0;
 }
 
 std::string sequence_folder(const std::string& out, const std::string& name) {
@@ -65,12 +83,36 @@ void write_segments(const std::string& path, const std::vector<Segment>& segment
   write_csv(path, {"start", "end", "state", "mean_posterior", "duration"}, table);
 }
 
-void write_summary(const std::string& path, const std::vector<StateSummary>& summary) {
-  RowMatrix table(static_cast<long>(summary.size()), 4);
+// frame_rate 0 (unknown) leaves the seconds column empty. New columns go last: readers of the
+// older four-column file keep working.
+void write_summary(const std::string& path, const std::vector<StateSummary>& summary, double frame_rate) {
+  RowMatrix table(static_cast<long>(summary.size()), 6);
+  const double seconds_per_frame = frame_rate > 0 ? 1.0 / frame_rate : std::nan("");
   for (size_t i = 0; i < summary.size(); ++i) {
-    table.row(static_cast<long>(i)) << summary[i].state, summary[i].share, summary[i].mean_duration, summary[i].visits;
+    const StateSummary& s = summary[i];
+    table.row(static_cast<long>(i)) << s.state, s.share, s.mean_duration, s.visits, s.median_duration,
+        s.median_duration * seconds_per_frame;
   }
-  write_csv(path, {"state", "share", "mean_duration", "visits"}, table);
+  write_csv(path, {"state", "share", "mean_duration", "visits", "median_duration", "median_duration_s"}, table);
+}
+
+// Every state has a row, used or not; an unused one is also named on a line of its own so that
+// a state the fit never uses cannot be missed.
+void print_state_summary(const std::vector<StateSummary>& summary, double frame_rate) {
+  std::printf("%-6s %8s %14s %14s %10s %7s\n", "state", "share", "mean duration", "median frames", "median s", "visits");
+  for (const StateSummary& s : summary) {
+    if (s.visits == 0) {
+      std::printf("%-6d %8.3f %14s %14s %10s %7d\n", s.state, s.share, "-", "-", "-", s.visits);
+    } else if (frame_rate > 0) {
+      std::printf("%-6d %8.3f %14.1f %14.1f %10.3f %7d\n", s.state, s.share, s.mean_duration, s.median_duration,
+                  s.median_duration / frame_rate, s.visits);
+    } else {
+      std::printf("%-6d %8.3f %14.1f %14.1f %10s %7d\n", s.state, s.share, s.mean_duration, s.median_duration, "-", s.visits);
+    }
+  }
+  for (const StateSummary& s : summary) {
+    if (s.visits == 0) std::printf("state %d: no frames\n", s.state);
+  }
 }
 
 void write_state_table(const std::string& path, const std::vector<int>& states, const RowMatrix& state_prob) {
@@ -93,31 +135,57 @@ std::string path_stem(const std::string& path) {
 }  // namespace
 
 int run_segment(const std::vector<std::string>& args) {
-  const Arguments a(args, valued({"--out", "--method", "--min-duration"}), flags({}));
+  const Arguments a(args, valued({"--out", "--method", "--min-duration", "--labels", "--boundary-tolerance",
+                                  "--boundary-tolerance-frames"}),
+                    flags({}));
   const std::string out = a.text("--out");
   const std::string method = a.text_or("--method", "marginal");
   if (method != "marginal" && method != "viterbi") throw UsageError("--method: expected marginal or viterbi, got '" + method + "'");
   const int min_duration = static_cast<int>(a.integer_or("--min-duration", 1, 1, 1000000));
+  if (!a.has("--labels") && (a.has("--boundary-tolerance") || a.has("--boundary-tolerance-frames"))) {
+    throw UsageError("--boundary-tolerance scores state changes against labels: give --labels FILE|DIR");
+  }
   StagedFolder staged(out, "--out");  // before the inference: an unwritable --out fails at once
-  const ModelAndData m = load_and_infer(a);
+  ModelAndData m = load_for_model(a);
+  const double frame_rate = data_frame_rate(m);
+  // Labels are read and checked against the data before the inference, so that a bad file
+  // fails at once and nothing is written.
+  SequenceLabels labels;
+  int tolerance_frames = 0;
+  if (a.has("--labels")) {
+    labels = read_labels_option(a, m.data.sequences);
+    tolerance_frames = boundary_tolerance_frames(a, frame_rate);
+  }
+  m.posteriors = infer_posteriors(m.model, m.normalised, infer_options_from(a));
+  const int num_states = m.model.config().num_states;
   std::vector<std::vector<Segment>> all;
+  std::vector<std::vector<int>> all_states;
+  std::vector<std::string> names;
   for (size_t n = 0; n < m.posteriors.size(); ++n) {
     const VariationalParams& q = m.posteriors[n];
     std::vector<int> states = method == "viterbi" ? viterbi_states(m.model.params, q) : most_likely_states(q.state_prob);
     states = enforce_min_duration(states, q.state_prob, min_duration);
     const std::vector<Segment> segments = segments_from_states(states, q.state_prob);
-    const std::string folder = sequence_folder(staged.path(), m.data.sequences[n].name);
+    const std::string& name = m.data.sequences[n].name;
+    const std::string folder = sequence_folder(staged.path(), name);
     write_state_table(folder + "/states.csv", states, q.state_prob);
     write_segments(folder + "/segments.csv", segments);
-    write_summary(folder + "/state_summary.csv", summarize_segments({segments}, m.model.config().num_states));
-    std::printf("%s: %zu segments over %d frames\n", m.data.sequences[n].name.c_str(), segments.size(), q.num_frames());
+    write_summary(folder + "/state_summary.csv", summarize_segments({segments}, num_states), frame_rate);
+    std::printf("%s: %zu segments over %d frames\n", name.c_str(), segments.size(), q.num_frames());
     all.push_back(segments);
+    all_states.push_back(std::move(states));
+    names.push_back(name);
   }
-  const std::vector<StateSummary> summary = summarize_segments(all, m.model.config().num_states);
-  write_summary((fs::path(staged.path()) / "state_summary.csv").string(), summary);
+  const std::vector<StateSummary> summary = summarize_segments(all, num_states);
+  write_summary((fs::path(staged.path()) / "state_summary.csv").string(), summary, frame_rate);
+  LabelReport report;
+  if (a.has("--labels")) {
+    report = score_label_report(all_states, labels, names, num_states, tolerance_frames, frame_rate);
+    write_label_report(staged.path(), report);
+  }
   staged.commit();
-  std::printf("%-6s %8s %14s %7s\n", "state", "share", "mean duration", "visits");
-  for (const StateSummary& s : summary) std::printf("%-6d %8.3f %14.1f %7d\n", s.state, s.share, s.mean_duration, s.visits);
+  print_state_summary(summary, frame_rate);
+  if (a.has("--labels")) print_label_report(report);
   std::printf("outputs written to %s (%s states, minimum duration %d)\n", out.c_str(), method.c_str(), min_duration);
   return 0;
 }

@@ -61,7 +61,16 @@ usage:
                   --protocol filtered also writes each frame's one-step predictive log density
                   (NAME/log_density.csv)
   switchdyn segment  --model M --data PATH... --out DIR [--method marginal|viterbi] [--min-duration N]
-                  per-frame states, segments table and per-state summaries
+                  [--labels FILE|DIR [--boundary-tolerance S | --boundary-tolerance-frames N]]
+                  per-frame states, segments table and per-state summaries (share, mean and
+                  median segment length)
+                  --labels: score the states against per-frame labels, a CSV with a header row
+                  and one label (integer or name; empty = unlabelled) per frame of the data as
+                  the model sees it (after resampling to its frame rate); FILE for one
+                  sequence, DIR/NAME.csv for each sequence NAME; writes label_scores.json
+                  (matched accuracy, NMI, boundary precision/recall/F1) and confusion.csv
+                  --boundary-tolerance: a state change within S seconds of a label change is
+                  a hit (default 0.2)
   switchdyn generate --model M --data SEED --out FILE.csv [--state S] [--steps H] [--samples N]
                   roll the learned dynamics from the first max(lags) frames of SEED
   switchdyn forecast --model M --data PATH... --out DIR [--steps H] [--samples N] [--holdout H]

@@ -50,6 +50,12 @@ sed '1s/ [0-9]*$/ 99/' m.sdm > future.sdm
 awk 'NR == 20 { sub(/[0-9]/, "7") } { print }' m.sdm > corrupted.sdm
 cmp -s m.sdm corrupted.sdm && { echo "fixture: corrupted.sdm is not corrupted"; exit 1; }
 printf 'a file, not a folder\n' > plain_file
+awk 'BEGIN { print "label"; for (t = 0; t < 80; t++) print (t < 40 ? "walk" : "run") }' > good_labels.csv
+head -80 good_labels.csv > short_labels.csv
+awk 'NR == 5 { print "walk,run"; next } { print }' good_labels.csv > two_column_labels.csv
+awk 'NR == 1 { print; next } { print "" }' good_labels.csv > unlabelled_labels.csv
+awk 'BEGIN { for (t = 0; t < 80; t++) print 3 }' > no_header_labels.csv
+mkdir -p labels_dir && cp good_labels.csv labels_dir/good.csv
 "$bin" fit --data good.csv --max-rounds 3 --min-rounds 3 --quiet --model m2.sdm --checkpoint ck.txt --checkpoint-every 2 > fixtures.log 2>&1 ||
   { echo "cannot write the fixture checkpoint"; cat fixtures.log; exit 1; }
 head -c 1500 ck.txt > truncated_ck.txt
@@ -168,6 +174,15 @@ infer: missing data file | 2 | nope.csv: no such file or folder | infer --model 
 segment: unknown method | 2 | --method: expected marginal or viterbi, got 'foo' | segment --model m.sdm --data good.csv --out bad_out --method foo
 segment: minimum duration 0 | 2 | --min-duration: expected an integer in 1..1000000, got 0 | segment --model m.sdm --data good.csv --out bad_out --min-duration 0
 segment: --out inside a file | 2 | --out: cannot create the folder plain_file/x | segment --model m.sdm --data good.csv --out plain_file/x
+segment: missing labels file | 2 | nope_labels.csv: no such file | segment --model m.sdm --data good.csv --out bad_out --labels nope_labels.csv
+segment: labels one short | 2 | short_labels.csv: 79 labels, but sequence good has 80 frames | segment --model m.sdm --data good.csv --out bad_out --labels short_labels.csv
+segment: labels row of two columns | 2 | two_column_labels.csv:5: row: expected one column (a label per frame), found 2 | segment --model m.sdm --data good.csv --out bad_out --labels two_column_labels.csv
+segment: labels without a header | 2 | no_header_labels.csv:1: header: expected a column name such as 'label', found the number '3' | segment --model m.sdm --data good.csv --out bad_out --labels no_header_labels.csv
+segment: no labelled frame | 2 | --labels: unlabelled_labels.csv: no frame is labelled | segment --model m.sdm --data good.csv --out bad_out --labels unlabelled_labels.csv
+segment: labels FILE for two sequences | 2 | --labels good_labels.csv is one file, but --data gives 2 sequences | segment --model m.sdm --data good.csv forty.csv --out bad_out --labels good_labels.csv
+segment: labels DIR without a sequence's file | 2 | --labels: labels_dir has no forty.csv for sequence forty | segment --model m.sdm --data good.csv forty.csv --out bad_out --labels labels_dir
+segment: tolerance in seconds without a frame rate | 2 | the model has no frame rate, so --boundary-tolerance (seconds) cannot be used | segment --model m.sdm --data good.csv --out bad_out --labels good_labels.csv --boundary-tolerance 0.5
+segment: tolerance without labels | 2 | --boundary-tolerance scores state changes against labels: give --labels FILE|DIR | segment --model m.sdm --data good.csv --out bad_out --boundary-tolerance-frames 3
 generate: state out of range | 2 | --state: expected an integer in -1..1, got 5 | generate --model m.sdm --data good.csv --out bad.csv --state 5
 generate: zero steps | 2 | --steps: expected an integer in 1..10000000, got 0 | generate --model m.sdm --data good.csv --out bad.csv --steps 0
 generate: two seed sequences | 2 | --data must name one seed sequence, got 2 | generate --model m.sdm --data good.csv forty.csv --out bad.csv

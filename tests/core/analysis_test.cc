@@ -172,6 +172,13 @@ TEST(Segments, AgreeWithPerFrameStatesAndMinDurationRemovesFlickers) {
   EXPECT_NEAR(summary[2].share, 4.0 / 15, 1e-12);
   EXPECT_EQ(summary[1].visits, 2);
   EXPECT_NEAR(summary[1].mean_duration, 2.5, 1e-12);
+  EXPECT_DOUBLE_EQ(summary[1].median_duration, 2.5);  // runs of 1 and 4 frames
+  EXPECT_DOUBLE_EQ(summary[0].median_duration, 2.0);  // runs of 3, 2 and 1 frames
+  const auto with_unused = summarize_segments({segments}, 4);
+  ASSERT_EQ(with_unused.size(), 4u) << "a state without frames keeps its row";
+  EXPECT_EQ(with_unused[3].visits, 0);
+  EXPECT_EQ(with_unused[3].share, 0.0);
+  EXPECT_EQ(with_unused[3].median_duration, 0.0);
 }
 
 TEST(Segments, NormalizedMutualInformationAndMatchedAccuracyIgnoreLabelNames) {
