@@ -21,7 +21,7 @@ check "matched accuracy in [0, 1]" awk -v a="$(accuracy_of seg/label_scores.json
 check "confusion.csv: a header and one row per state, a column per label" bash -c \
   "test \"\$(head -1 seg/confusion.csv)\" = 'state,slow,fast' && test \$(wc -l < seg/confusion.csv) -eq 3 &&
    awk -F, 'NR > 1 && NF != 3 { exit 1 }' seg/confusion.csv"
-check "confusion counts every frame once" test "$(awk -F, 'NR > 1 { s += \$2 + \$3 } END { print s }' seg/confusion.csv)" -eq 240
+check "confusion counts every frame once" test "$(awk -F, 'NR > 1 { s += $2 + $3 } END { print s }' seg/confusion.csv)" -eq 240
 check "printed scores and the confusion table" grep -q '^labels (2) on 240 frames: matched accuracy [0-9.]*, NMI [0-9.]*, boundary F1' seg.log
 check "state table with median lengths" grep -q 'median frames' seg.log
 check "state_summary.csv has the median columns" grep -q '^state,share,mean_duration,visits,median_duration,median_duration_s$' seg/state_summary.csv

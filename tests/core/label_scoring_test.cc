@@ -68,6 +68,10 @@ TEST(LabelScoring, BoundaryToleranceIsInclusiveAndOneToOne) {
   // where taking 5-4 first would leave 3 unmatched.
   const BoundaryScore closest = score_boundaries({0, 0, 0, 1, 1, 0, 0, 0, 0}, {0, 0, 0, 0, 1, 1, 1, 0, 0}, 2);
   EXPECT_EQ(closest.hits, 2);
+  // State changes 3, 6 and label changes 5, 8 (tolerance 2): 6-5 (1 frame) is taken first,
+  // leaving 3 and 8 unmatched; greedy by distance, not the largest matching.
+  const BoundaryScore by_distance = score_boundaries({0, 0, 0, 1, 1, 1, 0, 0, 0, 0}, {0, 0, 0, 0, 0, 1, 1, 1, 0, 0}, 2);
+  EXPECT_EQ(by_distance.hits, 1);
   // No change on either side is a perfect score; changes on one side only score F1 0.
   EXPECT_DOUBLE_EQ(score_boundaries({1, 1, 1}, {0, 0, 0}, 0).f1, 1.0);
   EXPECT_DOUBLE_EQ(score_boundaries({1, 1, 1}, {0, 1, 1}, 5).f1, 0.0);
