@@ -59,7 +59,7 @@ int LabelSet::id_of(const std::string& name) {
   return size() - 1;
 }
 
-std::vector<int> read_frame_labels(const std::string& path, LabelSet* labels) {
+std::vector<int> read_label_column(const std::string& path, LabelSet* labels) {
   const std::string text = read_file_bytes(path);
   if (text.find('\0') != std::string::npos) throw InputError(located(path, 0, "holds a NUL byte: expected a text CSV file"));
   const std::vector<TextLine> lines = split_text_lines(text);

@@ -4,6 +4,7 @@
 // mapped to ids 0, 1, ... in the order they are first seen, across every file read with the same
 // LabelSet, so "walk" is one id in every sequence; an integer label is named by its value
 // ("07" and "7" are the same label, named "7").
+// (plot --labels reads other layouts, frame/segment tables, with plots/labels.h.)
 
 #include <string>
 #include <vector>
@@ -25,7 +26,7 @@ struct LabelSet {
 // One file's labels, one id per frame (kUnlabelled for an empty row), adding new names to
 // `labels`. InputError naming the file (and line) when it cannot be read, has no header row or
 // has a row of more than one column.
-std::vector<int> read_frame_labels(const std::string& path, LabelSet* labels);
+std::vector<int> read_label_column(const std::string& path, LabelSet* labels);
 
 // InputError "PATH: N labels, but sequence NAME has M frames" when the counts differ.
 void check_label_count(const std::string& path, const std::vector<int>& frame_labels,

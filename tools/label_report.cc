@@ -82,7 +82,7 @@ SequenceLabels read_labels_option(const Arguments& args, const std::vector<Seque
   SequenceLabels labels;
   for (const Sequence& sequence : sequences) {
     const std::string path = labels_path_for(option, sequence, sequences.size());
-    labels.per_sequence.push_back(read_frame_labels(path, &labels.names));
+    labels.per_sequence.push_back(read_label_column(path, &labels.names));
     check_label_count(path, labels.per_sequence.back(), sequence.name, sequence.num_frames());
   }
   long labelled = 0;

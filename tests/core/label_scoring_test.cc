@@ -132,8 +132,8 @@ std::string write_text(const std::string& name, const std::string& text) {
 
 TEST(FrameLabels, NamesMapToTheSameIdsAcrossFiles) {
   LabelSet set;
-  const std::vector<int> first = read_frame_labels(write_text("walk.csv", "label\nwalk\nrun\r\nwalk\n"), &set);
-  const std::vector<int> second = read_frame_labels(write_text("run.csv", "behaviour\nrun\n\n\"sit\"\n"), &set);
+  const std::vector<int> first = read_label_column(write_text("walk.csv", "label\nwalk\nrun\r\nwalk\n"), &set);
+  const std::vector<int> second = read_label_column(write_text("run.csv", "behaviour\nrun\n\n\"sit\"\n"), &set);
   EXPECT_EQ(first, (std::vector<int>{0, 1, 0}));
   EXPECT_EQ(second, (std::vector<int>{1, U, 2}));
   EXPECT_EQ(set.names, (std::vector<std::string>{"walk", "run", "sit"}));
@@ -141,7 +141,7 @@ TEST(FrameLabels, NamesMapToTheSameIdsAcrossFiles) {
 
 TEST(FrameLabels, IntegerLabelsAreNamedByTheirValue) {
   LabelSet set;
-  const std::vector<int> ids = read_frame_labels(write_text("ints.csv", "label\n3\n07\n+7\n 3 \n"), &set);
+  const std::vector<int> ids = read_label_column(write_text("ints.csv", "label\n3\n07\n+7\n 3 \n"), &set);
   EXPECT_EQ(ids, (std::vector<int>{0, 1, 1, 0}));
   EXPECT_EQ(set.names, (std::vector<std::string>{"3", "7"}));
 }
@@ -149,7 +149,7 @@ TEST(FrameLabels, IntegerLabelsAreNamedByTheirValue) {
 void expect_input_error(const std::string& path, const std::string& fragment) {
   LabelSet set;
   try {
-    read_frame_labels(path, &set);
+    read_label_column(path, &set);
     FAIL() << path << ": no error, expected '" << fragment << "'";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
