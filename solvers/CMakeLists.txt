@@ -1,5 +1,6 @@
 target_sources(switchdyn PRIVATE
   allocator.cc
+  baseline_segmenters.cc
   elbo.cc
   elbo_problem.cc
   fit.cc
@@ -18,6 +19,9 @@ target_sources(switchdyn PRIVATE
   state_matching.cc
   data_splits.cc
   forecast_combination.cc
+  frame_features.cc
+  hmm_chain.cc
+  kmeans.cc
   model_selection.cc
   parallel.cc
   state_posterior.cc
