@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <cmath>
 #include <limits>
+#include <random>
 #include <string>
 
 #include "datasets/errors.h"
@@ -17,6 +18,8 @@ constexpr double kLog2Pi = 1.8378770664093453;
 // Ridge on the AR regression's normal equations, relative to the state's weight: keeps them
 // solvable when a state's frames do not span every direction.
 constexpr double kRegressionRidge = 1e-6;
+// Mean run length, in frames, of the random starts of the AR-HMM when no duration is expected.
+constexpr double kDefaultRunForStarts = 20.0;
 
 void validate(const std::vector<const RowMatrix*>& sequences, const BaselineOptions& o) {
   if (o.num_states < 1) throw InputError("baseline segmenter: num_states must be >= 1, got " + std::to_string(o.num_states));
@@ -91,12 +94,12 @@ Eigen::VectorXd state_weights(const RowMatrix& state_prob, int s, double least) 
 // One Gaussian N(mu_s, Sigma_s) per state over the stacked feature rows.
 class GaussianEmission {
  public:
-  GaussianEmission(const StackedFrames& features, double ridge) : features_(features), ridge_(ridge) {}
+  GaussianEmission(const StackedFrames& features, double ridge) : features_(&features), ridge_(ridge) {}
 
   void fit(const RowMatrix& state_prob) {
     mean_.clear();
     covariance_.clear();
-    const RowMatrix& x = features_.values;
+    const RowMatrix& x = features_->values;
     for (int s = 0; s < state_prob.cols(); ++s) {
       const Eigen::VectorXd w = state_weights(state_prob, s, x.cols() + 1.0);
       mean_.push_back((x.transpose() * w / w.sum()).transpose());
@@ -105,7 +108,7 @@ class GaussianEmission {
   }
 
   RowMatrix log_evidence(int sequence) const {
-    const RowMatrix x = features_.rows_of(sequence);
+    const RowMatrix x = features_->rows_of(sequence);
     RowMatrix out(x.rows(), mean_.size());
     for (size_t s = 0; s < mean_.size(); ++s) {
       out.col(s) = gaussian_log_density(x.rowwise() - mean_[s], covariance_[s]);
@@ -114,7 +117,7 @@ class GaussianEmission {
   }
 
  private:
-  const StackedFrames& features_;
+  const StackedFrames* features_;
   double ridge_;
   std::vector<Eigen::RowVectorXd> mean_;
   std::vector<Eigen::LLT<Eigen::MatrixXd>> covariance_;
@@ -125,7 +128,7 @@ class GaussianEmission {
 // the same evidence (0) under every state.
 class AutoregressiveEmission {
  public:
-  AutoregressiveEmission(const StackedFrames& features, double ridge) : features_(features), ridge_(ridge) {
+  AutoregressiveEmission(const StackedFrames& features, double ridge) : features_(&features), ridge_(ridge) {
     build_pairs();
   }
 
@@ -144,7 +147,7 @@ class AutoregressiveEmission {
 
   RowMatrix log_evidence(int sequence) const {
     const long first = pair_begin_[sequence], count = pair_begin_[sequence + 1] - first;
-    RowMatrix out = RowMatrix::Zero(features_.length(sequence), weights_.size());
+    RowMatrix out = RowMatrix::Zero(features_->length(sequence), weights_.size());
     for (size_t s = 0; s < weights_.size() && count > 0; ++s) {
       const RowMatrix residual = next_.middleRows(first, count) - lagged_.middleRows(first, count) * weights_[s];
       out.col(s).tail(count) = gaussian_log_density(residual, noise_[s]);
@@ -155,10 +158,10 @@ class AutoregressiveEmission {
  private:
   // lagged_ rows [z_{t-1}, 1], next_ rows z_t, target_frame_ the stacked index of t.
   void build_pairs() {
-    const RowMatrix& z = features_.values;
+    const RowMatrix& z = features_->values;
     pair_begin_.assign(1, 0);
-    for (int i = 0; i < features_.num_sequences(); ++i) {
-      for (long t = features_.begin[i] + 1; t < features_.begin[i + 1]; ++t) target_frame_.push_back(t);
+    for (int i = 0; i < features_->num_sequences(); ++i) {
+      for (long t = features_->begin[i] + 1; t < features_->begin[i + 1]; ++t) target_frame_.push_back(t);
       pair_begin_.push_back(static_cast<long>(target_frame_.size()));
     }
     const long pairs = static_cast<long>(target_frame_.size());
@@ -176,7 +179,7 @@ class AutoregressiveEmission {
     return out;
   }
 
-  const StackedFrames& features_;
+  const StackedFrames* features_;
   double ridge_;
   RowMatrix lagged_, next_;
   std::vector<long> target_frame_, pair_begin_;
@@ -255,28 +258,60 @@ Expectations expectations(const StackedFrames& frames, const Emission& emission,
   return e;
 }
 
-// EM from a hard partition: M-step (emission and chain), E-step (forward-backward), until the
-// log likelihood gains less than tolerance per frame; then the Viterbi path of every sequence
-// under the last parameters.
+// log p(P) of the transition rows under the prior, up to a constant: the MAP objective's other term.
+double log_prior(const MarkovChain& chain, const TransitionPrior& prior) {
+  return prior.alpha * chain.log_transition.sum() + prior.kappa * chain.log_transition.diagonal().sum();
+}
+
 template <typename Emission>
-StatePaths baum_welch_viterbi(const StackedFrames& frames, Emission* emission, const std::vector<int>& start,
-                              const TransitionPrior& prior, const BaselineOptions& o) {
-  Expectations e = from_labels(start, frames, o.num_states);
+struct FittedHmm {
+  Emission emission;
   MarkovChain chain;
+  double log_posterior = -std::numeric_limits<double>::infinity();
+};
+
+// EM from a hard partition: M-step (emission and chain), E-step (forward-backward), until the
+// log likelihood gains less than tolerance per frame.
+template <typename Emission>
+FittedHmm<Emission> baum_welch(const StackedFrames& frames, Emission emission, const std::vector<int>& start,
+                               const TransitionPrior& prior, const BaselineOptions& o) {
+  Expectations e = from_labels(start, frames, o.num_states);
+  FittedHmm<Emission> fit{emission, MarkovChain{}};
   double previous = -std::numeric_limits<double>::infinity();
   const double least_gain = o.tolerance * static_cast<double>(frames.values.rows());
   for (int it = 0; it < o.iterations; ++it) {
-    emission->fit(e.state_prob);
-    chain = map_chain(e, prior);
-    e = expectations(frames, *emission, chain);
+    fit.emission.fit(e.state_prob);
+    fit.chain = map_chain(e, prior);
+    e = expectations(frames, fit.emission, fit.chain);
     if (e.log_likelihood - previous < least_gain) break;
     previous = e.log_likelihood;
   }
+  fit.log_posterior = e.log_likelihood + log_prior(fit.chain, prior);
+  return fit;
+}
+
+// The Viterbi path of every sequence under a fit.
+template <typename Emission>
+StatePaths viterbi_paths(const StackedFrames& frames, const FittedHmm<Emission>& fit) {
   StatePaths paths;
   for (int i = 0; i < frames.num_sequences(); ++i) {
-    paths.push_back(frames.length(i) == 0 ? std::vector<int>{} : viterbi_path(chain, emission->log_evidence(i)));
+    paths.push_back(frames.length(i) == 0 ? std::vector<int>{} : viterbi_path(fit.chain, fit.emission.log_evidence(i)));
   }
   return paths;
+}
+
+// Runs of geometric length (mean `mean_run` frames), each in a uniformly drawn state: a start
+// that, unlike any partition of single frames, gives each state whole stretches of dynamics.
+std::vector<int> random_runs(long frames, int states, double mean_run, std::mt19937_64& rng) {
+  std::uniform_int_distribution<int> state(0, states - 1);
+  std::bernoulli_distribution run_ends(1.0 / mean_run);
+  std::vector<int> labels(frames);
+  int current = state(rng);
+  for (long t = 0; t < frames; ++t) {
+    if (run_ends(rng)) current = state(rng);
+    labels[t] = current;
+  }
+  return labels;
 }
 
 // Every frame in state 0: what is left to say when no channel varies.
@@ -284,21 +319,35 @@ StatePaths single_state(const StackedFrames& frames) {
   return split_paths(std::vector<int>(frames.values.rows(), 0), frames);
 }
 
+// A block of columns scaled to unit mean variance: the block weighs as a whole, its columns keep
+// their relative sizes (scaling each trailing, noise-only component up to unit variance would let
+// the noise decide the partition).
+void standardize_block(RowMatrix* block_owner, long first_column, long columns) {
+  auto block = block_owner->middleCols(first_column, columns);
+  block.rowwise() -= block.colwise().mean();
+  const double mean_variance = block.squaredNorm() / std::max<double>(block.size(), 1.0);
+  if (mean_variance > 0.0) block /= std::sqrt(mean_variance);
+}
+
 // [z_t, z_t - z_{t-1}] per frame (the first frame of a sequence takes its successor's
-// velocity, or 0 alone), each column standardised: position and velocity weigh alike.
+// velocity, or 0 alone), positions and velocities each standardised as a block, so that the
+// two weigh alike in the k-means start.
 RowMatrix positions_and_velocities(const StackedFrames& z) {
-  RowMatrix out(z.values.rows(), 2 * z.values.cols());
+  const long p = z.values.cols();
+  RowMatrix out(z.values.rows(), 2 * p);
   for (int i = 0; i < z.num_sequences(); ++i) {
     const long b = z.begin[i], n = z.length(i);
     if (n == 0) continue;
-    out.block(b, 0, n, z.values.cols()) = z.rows_of(i);
-    auto velocity = out.block(b, z.values.cols(), n, z.values.cols());
+    out.block(b, 0, n, p) = z.rows_of(i);
+    auto velocity = out.block(b, p, n, p);
     velocity.setZero();
     if (n < 2) continue;
     velocity.bottomRows(n - 1) = z.values.middleRows(b + 1, n - 1) - z.values.middleRows(b, n - 1);
     velocity.row(0) = velocity.row(1);
   }
-  return standardized_columns(out);
+  standardize_block(&out, 0, p);
+  standardize_block(&out, p, p);
+  return out;
 }
 
 }  // namespace
@@ -315,18 +364,30 @@ StatePaths gaussian_hmm(const std::vector<const RowMatrix*>& sequences, const Ba
   const StackedFrames frames = standardized_frames(sequences);
   if (frames.values.cols() == 0) return single_state(frames);
   const StackedFrames z = principal_features(frames, options.principal_components);
-  GaussianEmission emission(z, absolute_ridge(z.values, options.covariance_ridge));
-  return baum_welch_viterbi(z, &emission, cluster(z.values, options).labels, TransitionPrior{}, options);
+  const GaussianEmission emission(z, absolute_ridge(z.values, options.covariance_ridge));
+  return viterbi_paths(z, baum_welch(z, emission, cluster(z.values, options).labels, TransitionPrior{}, options));
 }
 
+// EM from the k-means partition of [z_t, z_t - z_{t-1}] and from restarts - 1 random runs; the
+// fit with the highest log posterior wins. The extra starts are there because k-means can only
+// split positions and velocities into regions: two rotations of one radius make concentric
+// rings of velocities, which k-means cuts by phase, and the affine AR (its intercept fits a
+// half-plane) is content to stay in that partition.
 StatePaths sticky_ar_hmm(const std::vector<const RowMatrix*>& sequences, const BaselineOptions& options) {
   validate(sequences, options);
   const StackedFrames frames = standardized_frames(sequences);
   if (frames.values.cols() == 0) return single_state(frames);
   const StackedFrames z = principal_features(frames, options.principal_components);
-  AutoregressiveEmission emission(z, absolute_ridge(z.values, options.covariance_ridge));
+  const AutoregressiveEmission emission(z, absolute_ridge(z.values, options.covariance_ridge));
   const TransitionPrior prior = sticky_prior(options.expected_duration, z.values.rows(), options.num_states);
-  return baum_welch_viterbi(z, &emission, cluster(positions_and_velocities(z), options).labels, prior, options);
+  auto best = baum_welch(z, emission, cluster(positions_and_velocities(z), options).labels, prior, options);
+  std::mt19937_64 rng(options.seed);
+  const double mean_run = options.expected_duration > 0.0 ? options.expected_duration : kDefaultRunForStarts;
+  for (int r = 1; r < options.restarts; ++r) {
+    auto fit = baum_welch(z, emission, random_runs(z.values.rows(), options.num_states, mean_run, rng), prior, options);
+    if (fit.log_posterior > best.log_posterior) best = std::move(fit);
+  }
+  return viterbi_paths(z, best);
 }
 
 }  // namespace switchdyn

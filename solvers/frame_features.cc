@@ -77,13 +77,4 @@ RowMatrix principal_component_scores(const RowMatrix& centred, int count) {
   return centred * axes;
 }
 
-RowMatrix standardized_columns(const RowMatrix& values) {
-  RowMatrix out = values.rowwise() - values.colwise().mean();
-  for (long c = 0; c < out.cols(); ++c) {
-    const double sd = std::sqrt(out.col(c).squaredNorm() / std::max<double>(out.rows(), 1.0));
-    out.col(c) = sd > 0.0 ? Eigen::VectorXd(out.col(c) / sd) : Eigen::VectorXd::Zero(out.rows());
-  }
-  return out;
-}
-
 }  // namespace switchdyn

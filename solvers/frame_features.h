@@ -30,7 +30,4 @@ StackedFrames standardized_frames(const std::vector<const RowMatrix*>& sequences
 // the eigenvectors of the covariance with the largest eigenvalues, largest first.
 RowMatrix principal_component_scores(const RowMatrix& centred, int count);
 
-// Each column shifted and scaled to mean 0 and sd 1 (a column without spread to 0).
-RowMatrix standardized_columns(const RowMatrix& values);
-
 }  // namespace switchdyn

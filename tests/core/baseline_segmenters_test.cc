@@ -171,14 +171,16 @@ TEST(StickyArHmm, RecoversSwitchingRotations) {
   EXPECT_EQ(sticky_ar_hmm(data, two_state_ar()), paths);
 }
 
-// The switching linear model's noisy spirals (overlapping in space), where frame-by-frame
-// evidence flips often: the sticky prior must hold runs together.
+// The switching linear model's spirals (overlapping in space) under heavy noise (0.2 per channel):
+// without the sticky prior EM settles on states that flicker frame by frame (measured: 1684
+// switches, accuracy 0.51); with it the runs hold together (26 switches, 0.61; truth 41). On
+// cleaner data the two agree: the counts then carry the stickiness themselves.
 TEST(StickyArHmm, StickinessSuppressesSpuriousSwitches) {
   SwitchingLinearOptions s;
   s.num_frames = 2000;
-  s.angular_speeds = {0.1, 0.5};
+  s.angular_speeds = {0.1, 0.3};
   s.decays = {0.98, 0.98};
-  s.noise_sd = 0.1;
+  s.noise_sd = 0.2;
   s.seed = 4;
   const LabelledSequence sim = simulate_switching_linear(s);
   const std::vector<const RowMatrix*> data = {&sim.sequence.values};
@@ -188,7 +190,8 @@ TEST(StickyArHmm, StickinessSuppressesSpuriousSwitches) {
   std::printf("switches: truth %d, sticky %d (accuracy %.4f), not sticky %d (accuracy %.4f)\n", switches({sim.labels}),
               switches(with), matched_accuracy(sim.labels, with[0], 2), switches(without),
               matched_accuracy(sim.labels, without[0], 2));
-  EXPECT_LT(2 * switches(with), switches(without));
+  EXPECT_LT(10 * switches(with), switches(without));
+  EXPECT_LT(switches(with), 2 * switches({sim.labels}));
   EXPECT_GE(matched_accuracy(sim.labels, with[0], 2), matched_accuracy(sim.labels, without[0], 2));
 }
 
