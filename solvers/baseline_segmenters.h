@@ -24,7 +24,7 @@ struct BaselineOptions {
   uint64_t seed = 0;
   int restarts = 5;              // k-means seedings (k-means++); the lowest inertia is kept
   int iterations = 100;          // at most, for Lloyd's iterations and for EM
-  double tolerance = 1e-6;       // EM stops when the log likelihood gains less than this per frame
+  double tolerance = 1e-4;       // EM stops when the log likelihood gains less than this per frame
   double covariance_ridge = 1e-4;  // added to every covariance, in units of the features' mean variance
   // sticky_ar_hmm only: the run length, in frames, the transition prior expects (its self-
   // transition 1 - 1/d, a geometric duration of mean d), with a weight equal to a typical state's

@@ -14,6 +14,7 @@
 #include "datasets/switching_linear.h"
 #include "datasets/switching_oscillator.h"
 #include "solvers/baseline_segmenters.h"
+#include "solvers/hmm_chain.h"
 
 namespace switchdyn {
 namespace {
@@ -55,6 +56,45 @@ void expect_valid(const StatePaths& paths, const std::vector<const RowMatrix*>& 
       EXPECT_LT(s, states);
     }
   }
+}
+
+// forward_backward and viterbi_path against the sum and the maximum over all 3^5 state paths of
+// a small chain, with evidence far apart in scale (the scaling must not lose it).
+TEST(HmmChain, MatchesEnumerationOfAllPaths) {
+  const int states = 3, frames = 5;
+  std::mt19937_64 rng(1);
+  std::uniform_real_distribution<double> uniform(0.1, 1.0);
+  MarkovChain chain;
+  Eigen::MatrixXd p(states, states);
+  for (int i = 0; i < p.size(); ++i) p.data()[i] = uniform(rng);
+  const Eigen::Vector3d initial(0.2, 0.5, 0.3);
+  chain.log_initial = initial.array().log();
+  chain.log_transition = (p.array().colwise() / p.rowwise().sum().array()).log();
+  RowMatrix log_evidence(frames, states);
+  for (int i = 0; i < log_evidence.size(); ++i) log_evidence.data()[i] = -300.0 * (i % 4) + 5.0 * uniform(rng);
+  double total = 0.0, best = -1e300;
+  RowMatrix marginal = RowMatrix::Zero(frames, states);
+  Eigen::MatrixXd pairs = Eigen::MatrixXd::Zero(states, states);
+  std::vector<int> path(frames, 0), best_path;
+  const double offset = log_evidence.rowwise().maxCoeff().sum();  // keeps exp() in range
+  for (int code = 0; code < 243; ++code) {
+    for (int t = 0, c = code; t < frames; ++t, c /= states) path[t] = c % states;
+    double log_p = chain.log_initial(path[0]) + log_evidence(0, path[0]);
+    for (int t = 1; t < frames; ++t) log_p += chain.log_transition(path[t - 1], path[t]) + log_evidence(t, path[t]);
+    const double weight = std::exp(log_p - offset);
+    total += weight;
+    for (int t = 0; t < frames; ++t) marginal(t, path[t]) += weight;
+    for (int t = 1; t < frames; ++t) pairs(path[t - 1], path[t]) += weight;
+    if (log_p > best) {
+      best = log_p;
+      best_path = path;
+    }
+  }
+  const ChainExpectations e = forward_backward(chain, log_evidence);
+  EXPECT_NEAR(e.log_likelihood, std::log(total) + offset, 1e-9);
+  EXPECT_LT((e.state_prob - marginal / total).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((e.transition_counts - pairs / total).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_EQ(viterbi_path(chain, log_evidence), best_path);
 }
 
 // Two sequences of three well-separated blobs in 4 channels, blob sizes unequal.
@@ -172,8 +212,8 @@ TEST(StickyArHmm, RecoversSwitchingRotations) {
 }
 
 // The switching linear model's spirals (overlapping in space) under heavy noise (0.2 per channel):
-// without the sticky prior EM settles on states that flicker frame by frame (measured: 1684
-// switches, accuracy 0.51); with it the runs hold together (26 switches, 0.61; truth 41). On
+// without the sticky prior EM settles on states that flicker frame by frame (measured: 1686
+// switches, accuracy 0.51); with it the runs hold together (24 switches, 0.63; truth 41). On
 // cleaner data the two agree: the counts then carry the stickiness themselves.
 TEST(StickyArHmm, StickinessSuppressesSpuriousSwitches) {
   SwitchingLinearOptions s;
