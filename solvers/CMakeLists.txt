@@ -1,5 +1,7 @@
 target_sources(switchdyn PRIVATE
   allocator.cc
+  ar_hmm.cc
+  baseline_segmenters.cc
   elbo.cc
   elbo_problem.cc
   fit.cc
@@ -19,6 +21,9 @@ target_sources(switchdyn PRIVATE
   state_matching.cc
   data_splits.cc
   forecast_combination.cc
+  frame_features.cc
+  hmm_chain.cc
+  kmeans.cc
   model_selection.cc
   parallel.cc
   state_posterior.cc

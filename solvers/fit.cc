@@ -62,6 +62,14 @@ SolveStrategy parse_solve_strategy(const std::string& text) {
   throw InputError("--strategy: expected alternating or joint, got '" + text + "'");
 }
 
+std::string to_string(StateSource source) { return source == StateSource::kData ? "data" : "dynamics"; }
+
+StateSource parse_state_source(const std::string& text) {
+  if (text == "data") return StateSource::kData;
+  if (text == "dynamics") return StateSource::kDynamics;
+  throw InputError("--states-from: expected data or dynamics, got '" + text + "'");
+}
+
 std::string FitOptions::describe() const {
   std::ostringstream out;
   out << "max_rounds=" << max_rounds << " min_rounds=" << min_rounds << " iterations_per_round=" << iterations_per_round
@@ -76,6 +84,7 @@ std::string FitOptions::describe() const {
   if (initialization != InitializationMethod::kPca) out << " init=" << to_string(initialization);
   out << " prefit=" << to_string(prefit) << " prefit_rounds=" << prefit_rounds_used();
   if (stop != StopRule::kElbo) out << " stop=" << to_string(stop);
+  if (states_from != StateSource::kData) out << " states_from=" << to_string(states_from);
   return out.str();
 }
 
@@ -832,6 +841,17 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
     init.method = options.initialization;
     initialize_model(pointers(data), init, &rng, &model.params, &result.posteriors);
   }
+  if (options.states_from == StateSource::kData && config.num_states > 1) {
+    // Its own generator: the layer is refitted identically on --resume, and the fit's stream
+    // stays what it would be without it.
+    ArHmmOptions layer_options;
+    layer_options.states = config.num_states;
+    layer_options.seed = options.seed;
+    const ArHmmFit layer = fit_ar_hmm(pointers(data), layer_options);
+    model.state_layer = layer.model;
+    for (size_t n = 0; n < data.size(); ++n) result.posteriors[n].state_evidence = ar_hmm_log_evidence(layer.model, data[n]);
+    if (!options.resume_from) initialize_from_states(layer.state_prob, options.initial_state_confidence, &model.params, &result.posteriors);
+  }
 
   RoundSettings settings{options.max_rounds, options.min_rounds, options.iterations_per_round,
                                options.convergence_window, options.elbo_tolerance, options.kl_weight,
@@ -919,13 +939,19 @@ std::vector<RowMatrix> normalise_for_model(const Model& model, const std::vector
   return out;
 }
 
+VariationalParams initial_model_posterior(const Model& model, const RowMatrix& normalised, bool causal) {
+  VariationalParams q = initial_posterior(model.params, normalised, causal);
+  if (!model.state_layer.empty()) q.state_evidence = ar_hmm_log_evidence(model.state_layer, normalised);
+  return q;
+}
+
 std::vector<VariationalParams> infer_posteriors(const Model& model, const std::vector<RowMatrix>& normalised,
                                                 const InferOptions& options, FitReport* report) {
   GenerativeParams params = model.params;  // held constant; a copy keeps the model untouched
   std::vector<VariationalParams> posteriors;
   std::vector<RangeOfFrames> ranges;
   for (const RowMatrix& x : normalised) {
-    posteriors.push_back(initial_posterior(params, x));
+    posteriors.push_back(initial_model_posterior(model, x));
     const RowMatrix z = posteriors.back().mean;
     update_state_posteriors(options.state_posterior, params, z, &posteriors.back());
     ranges.push_back({0, static_cast<int>(x.rows())});

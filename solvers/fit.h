@@ -65,6 +65,17 @@ enum class StopRule {
 std::string to_string(StopRule rule);
 StopRule parse_stop_rule(const std::string& text);  // "elbo" | "validation"
 
+// Where the motion states' frame evidence comes from (fit --states-from).
+enum class StateSource {
+  // The state layer (solvers/ar_hmm.h): an AR-HMM on the data's principal coordinates, fitted
+  // first; q(s) weighs its evidence, the deep prior is fitted to its states.
+  kData,
+  // The paper's: q(s) weighs each state's deep transition density (eq. 7).
+  kDynamics,
+};
+std::string to_string(StateSource source);
+StateSource parse_state_source(const std::string& text);  // "data" | "dynamics"
+
 struct FitOptions {
   int max_rounds = 150;
   int min_rounds = 12;
@@ -102,6 +113,7 @@ struct FitOptions {
   // (docs/model_selection.md). 0: no prior.
   double state_prior_sd = 1.0;
   StatePosterior state_posterior = kDefaultStatePosterior;  // fit --state-posterior
+  StateSource states_from = StateSource::kData;              // fit --states-from
   // q(s) of the assigned state in the initial assignment. At the default the first rounds fit
   // every state's network to all frames a little, and with lags {1,2} the states then split
   // arbitrarily; near 1 (0.999, with state_warmup_rounds 20) the states keep regimes that the
@@ -250,6 +262,10 @@ struct InferOptions {
 void validate_training_data(const std::vector<Sequence>& sequences, const ModelConfig& config);
 
 FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& config, const FitOptions& options);
+
+// Where inference on a normalised sequence starts (initial_posterior), with the model's state
+// layer's evidence attached when it has one.
+VariationalParams initial_model_posterior(const Model& model, const RowMatrix& normalised, bool causal = false);
 
 // Posterior of each (normalised) sequence under the fixed model.
 std::vector<VariationalParams> infer_posteriors(const Model& model, const std::vector<RowMatrix>& normalised,

@@ -388,6 +388,17 @@ std::vector<double> replant_linear_part(const TransitionLayout& from, const std:
   return out;
 }
 
+// Each state's transition: the linear autoregression of its frames (by q(s)), planted.
+void plant_state_transitions(const std::vector<VariationalParams>& posteriors, GenerativeParams* params) {
+  const TransitionLayout layout = params->layout();
+  for (int s = 0; s < params->config.num_states; ++s) {
+    Eigen::MatrixXd coefficients;
+    Eigen::VectorXd sd;
+    fit_state_autoregression(params->config, posteriors, s, &coefficients, &sd);
+    plant_transition(layout, coefficients, sd, params->transition[s].data());
+  }
+}
+
 void initialize_switching(const std::vector<VariationalParams>& posteriors, GenerativeParams* params) {
   const int s = params->config.num_states;
   Eigen::MatrixXd counts = Eigen::MatrixXd::Ones(s, s);  // add-one smoothing
@@ -474,6 +485,20 @@ VariationalParams initial_posterior(const GenerativeParams& params, const RowMat
   return project_onto_emission(params, causal ? fill_hold_last(data) : fill_linear(data));
 }
 
+void initialize_from_states(const std::vector<RowMatrix>& state_prob, double confidence, GenerativeParams* params,
+                            std::vector<VariationalParams>* posteriors) {
+  const int s = params->config.num_states;
+  const double floor = (1.0 - confidence) / std::max(s - 1, 1);
+  for (size_t n = 0; n < posteriors->size(); ++n) {
+    RowMatrix q = state_prob[n].cwiseMax(floor);
+    q = q.array().colwise() / q.rowwise().sum().array();
+    (*posteriors)[n].state_prob = q;
+    (*posteriors)[n].state_transition.resize(0, 0);
+  }
+  plant_state_transitions(*posteriors, params);
+  initialize_switching(*posteriors, params);
+}
+
 void initialize_model(const std::vector<const RowMatrix*>& data, const InitializationOptions& options, std::mt19937_64* rng,
                       GenerativeParams* params, std::vector<VariationalParams>* posteriors) {
   const bool random = options.method == InitializationMethod::kRandom;
@@ -493,13 +518,7 @@ void initialize_model(const std::vector<const RowMatrix*>& data, const Initializ
   } else {
     assign_initial_states(*params, options, rng, posteriors);
   }
-  const TransitionLayout layout = params->layout();
-  for (int s = 0; s < params->config.num_states; ++s) {
-    Eigen::MatrixXd coefficients;
-    Eigen::VectorXd sd;
-    fit_state_autoregression(params->config, *posteriors, s, &coefficients, &sd);
-    plant_transition(layout, coefficients, sd, params->transition[s].data());
-  }
+  plant_state_transitions(*posteriors, params);
   initialize_switching(*posteriors, params);
   initialize_latent_prior(*posteriors, params);
 }

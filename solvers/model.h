@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "ceres_model/parameters.h"
+#include "solvers/ar_hmm.h"
 #include "solvers/normalization.h"
 
 namespace switchdyn {
@@ -29,6 +30,10 @@ struct Model {
   // (carried_error_autocorrelation): the corrected predictor's rho. 0 in models of format
   // versions 1 and 2, whose corrected predictions are then residual-carry's.
   double error_autocorrelation = 0.0;
+  // Where q(s) takes its frame evidence from (FitOptions::states_from): the state layer, or,
+  // when empty (StateSource::kDynamics, one state, or model format versions 1-3), the deep
+  // prior's transition densities.
+  ArHmm state_layer;
 
   const ModelConfig& config() const { return params.config; }
 };

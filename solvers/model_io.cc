@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <sstream>
 
 #include "datasets/csv.h"
@@ -82,6 +83,68 @@ class ModelReader {
   std::vector<std::string> lines_;
 };
 
+std::vector<double> flattened(const Eigen::MatrixXd& m) {
+  std::vector<double> out;
+  for (long r = 0; r < m.rows(); ++r) {
+    for (long c = 0; c < m.cols(); ++c) out.push_back(m(r, c));
+  }
+  return out;
+}
+
+Eigen::MatrixXd unflattened(const std::vector<double>& v, long rows, long cols) {
+  Eigen::MatrixXd m(rows, cols);
+  for (long r = 0; r < rows; ++r) {
+    for (long c = 0; c < cols; ++c) m(r, c) = v[static_cast<size_t>(r * cols + c)];
+  }
+  return m;
+}
+
+void write_state_layer(std::ostringstream& out, const ArHmm& layer) {
+  if (layer.empty()) return;
+  out << "state_layer_dims " << layer.dims() << '\n';
+  write_block(out, "state_layer_centre", 0, std::vector<double>(layer.centre.data(), layer.centre.data() + layer.centre.size()));
+  write_block(out, "state_layer_scale", 0, std::vector<double>(layer.scale.data(), layer.scale.data() + layer.scale.size()));
+  for (int i = 0; i < layer.dims(); ++i) write_block(out, "state_layer_basis", i, flattened(layer.basis.row(i)));
+  for (int s = 0; s < layer.num_states(); ++s) write_block(out, "state_layer_dynamics", s, flattened(layer.dynamics[s]));
+  for (int s = 0; s < layer.num_states(); ++s) write_block(out, "state_layer_noise", s, flattened(layer.noise_factor[s]));
+  for (int s = 0; s < layer.num_states(); ++s) write_block(out, "state_layer_transition", s, flattened(layer.transition.row(s)));
+  write_block(out, "state_layer_initial", 0, flattened(layer.initial.transpose()));
+}
+
+// The state layer's blocks, each flattened row-major, sized from its dimension P.
+struct StateLayerBlocks {
+  std::vector<std::vector<double>> centre, scale, basis, dynamics, noise, transition, initial;
+  StateLayerBlocks(int p, int d, int s)
+      : centre(1, std::vector<double>(d)), scale(1, std::vector<double>(d)), basis(p, std::vector<double>(d)), dynamics(s, std::vector<double>(p * (p + 1))),
+        noise(s, std::vector<double>(p * p)), transition(s, std::vector<double>(s)), initial(1, std::vector<double>(s)) {}
+  std::vector<std::vector<double>>* of(const std::string& key) {
+    if (key == "state_layer_centre") return &centre;
+    if (key == "state_layer_scale") return &scale;
+    if (key == "state_layer_basis") return &basis;
+    if (key == "state_layer_dynamics") return &dynamics;
+    if (key == "state_layer_noise") return &noise;
+    if (key == "state_layer_transition") return &transition;
+    if (key == "state_layer_initial") return &initial;
+    return nullptr;
+  }
+  ArHmm layer() const {
+    const long p = static_cast<long>(basis.size()), d = static_cast<long>(centre[0].size()), s = static_cast<long>(initial[0].size());
+    ArHmm out;
+    out.centre = Eigen::Map<const Eigen::VectorXd>(centre[0].data(), d);
+    out.scale = Eigen::Map<const Eigen::VectorXd>(scale[0].data(), d);
+    out.basis.resize(p, d);
+    for (long i = 0; i < p; ++i) out.basis.row(i) = Eigen::Map<const Eigen::RowVectorXd>(basis[i].data(), d);
+    for (long k = 0; k < s; ++k) {
+      out.dynamics.push_back(unflattened(dynamics[k], p, p + 1));
+      out.noise_factor.push_back(unflattened(noise[k], p, p));
+    }
+    out.transition.resize(s, s);
+    for (long k = 0; k < s; ++k) out.transition.row(k) = Eigen::Map<const Eigen::RowVectorXd>(transition[k].data(), s);
+    out.initial = Eigen::Map<const Eigen::VectorXd>(initial[0].data(), s);
+    return out;
+  }
+};
+
 }  // namespace
 
 std::string serialize_model(const Model& model) {
@@ -113,6 +176,7 @@ std::string serialize_model(const Model& model) {
   for (int s = 0; s < c.num_states; ++s) write_block(out, "switch_bias", s, p.switch_bias[s]);
   write_block(out, "initial_state_logits", 0, p.initial_state_logits);
   for (int t = 0; t < c.max_lag(); ++t) write_block(out, "initial_latent", t, p.initial_latent[t]);
+  write_state_layer(out, model.state_layer);
   std::string body = out.str();
   char checksum[64];
   std::snprintf(checksum, sizeof checksum, "checksum %016" PRIx64 "\n", fnv1a64(body));
@@ -212,6 +276,12 @@ Model deserialize_model(const std::string& text, const std::string& source) {
     target[index] = reader.numbers(w, 3, line);
   };
   std::vector<std::vector<double>> initial_state{p.initial_state_logits};
+  std::unique_ptr<StateLayerBlocks> layer;
+  if (scalars.count("state_layer_dims")) {
+    const long dims = integer("state_layer_dims");
+    if (dims < 1 || dims > channels) reader.fail(scalar("state_layer_dims").second, "state_layer_dims must lie in 1.." + std::to_string(channels));
+    layer = std::make_unique<StateLayerBlocks>(static_cast<int>(dims), channels, c.num_states);
+  }
   std::map<std::string, int> seen;
   for (const auto& [w, line] : blocks) {
     const std::string& key = w[0];
@@ -222,6 +292,7 @@ Model deserialize_model(const std::string& text, const std::string& source) {
     else if (key == "switch_bias") assign(w, line, p.switch_bias);
     else if (key == "initial_state_logits") assign(w, line, initial_state);
     else if (key == "initial_latent") assign(w, line, p.initial_latent);
+    else if (layer && layer->of(key)) assign(w, line, *layer->of(key));
     else if (key == "normalization_offset" || key == "normalization_scale" || (key == "carry_sd" && version >= 2)) {
       const long size = reader.integer(w[1], line);
       if (size != channels || static_cast<long>(w.size()) != 2 + size) reader.fail(line, key + " should hold " + std::to_string(channels) + " values");
@@ -245,6 +316,18 @@ Model deserialize_model(const std::string& text, const std::string& source) {
   if (!(p.obs_sd > 0) || (model.normalization.scale.array() <= 0).any()) reader.fail(0, "obs_sd and normalization_scale must be positive");
   if (seen["carry_sd"] > 1) reader.fail(0, "expected at most one 'carry_sd' line, found " + std::to_string(seen["carry_sd"]));
   if (!(model.carry_sd.array() >= 0).all()) reader.fail(0, "carry_sd must be non-negative");
+  if (layer) {
+    for (const std::string key : {"state_layer_centre", "state_layer_scale", "state_layer_basis", "state_layer_dynamics", "state_layer_noise",
+                                  "state_layer_transition", "state_layer_initial"}) {
+      const int count = static_cast<int>(layer->of(key)->size());
+      if (seen[key] != count) reader.fail(0, "expected " + std::to_string(count) + " '" + key + "' lines, found " + std::to_string(seen[key]));
+    }
+    model.state_layer = layer->layer();
+    for (const Eigen::MatrixXd& l : model.state_layer.noise_factor) {
+      if (!(l.diagonal().array() > 0).all()) reader.fail(0, "state_layer_noise must have a positive diagonal");
+    }
+    if (!(model.state_layer.scale.array() > 0).all()) reader.fail(0, "state_layer_scale must be positive");
+  }
   return model;
 }
 

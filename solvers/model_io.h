@@ -9,7 +9,7 @@
 
 namespace switchdyn {
 
-constexpr int kModelFormatVersion = 3;  // 2: carry_sd; 3: error_autocorrelation
+constexpr int kModelFormatVersion = 4;  // 2: carry_sd; 3: error_autocorrelation; 4: the state layer
 
 std::string serialize_model(const Model& model);
 Model deserialize_model(const std::string& text, const std::string& source_name);

@@ -250,7 +250,7 @@ Prediction predict_filtered(const Model& model, const RowMatrix& x, const Filter
   const int window = options.window > 0 ? options.window : 2 * lag + 8;
   const int frames = static_cast<int>(x.rows());
   // Warm starts: every frame begins at its projection onto the emission.
-  VariationalParams q = initial_posterior(params, x, /*causal=*/true);
+  VariationalParams q = initial_model_posterior(model, x, /*causal=*/true);
   refine_posterior_range(model, x, 0, lag, options.infer, &q);
   Prediction out = reconstruct(params, q);
   out.latent_variance = RowMatrix::Zero(out.mean.rows(), out.mean.cols());

@@ -16,7 +16,9 @@ std::vector<int> viterbi_states(const GenerativeParams& params, const Variationa
   // score(t, s): best log probability of a path ending in state s at t; from(t, s): its argmax.
   Eigen::MatrixXd score(frames, s);
   Eigen::MatrixXi from(frames, s);
+  const bool layered = q.state_evidence.cols() == s && q.state_evidence.rows() == frames;
   auto evidence = [&](int t, int state) {
+    if (layered) return q.state_evidence(t, state);
     if (t < params.config.max_lag()) return 0.0;
     for (size_t j = 0; j < lags.size(); ++j) lagged[j] = q.mean.row(t - lags[j]).data();
     return expected_transition_log_density(params, state, q.mean.row(t).data(), q.log_sd.row(t).data(), lagged.data());

@@ -51,6 +51,7 @@ namespace {
 // log phi_t(s): the latent factor of frame t (0 before the lags reach back).
 Eigen::VectorXd log_latent_factor(const GenerativeParams& params, const RowMatrix& z, const VariationalParams& q, int t) {
   const int s = params.config.num_states;
+  if (q.state_evidence.cols() == s && q.state_evidence.rows() == q.num_frames()) return q.state_evidence.row(t).transpose();
   Eigen::VectorXd out = Eigen::VectorXd::Zero(s);
   if (t < params.config.max_lag()) return out;
   std::vector<const double*> lagged;

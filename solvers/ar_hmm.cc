@@ -1,0 +1,244 @@
+#include "solvers/ar_hmm.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <cstdio>
+#include <cstdlib>
+
+#include "datasets/errors.h"
+#include "solvers/gap_filling.h"
+#include "solvers/hmm_chain.h"
+#include "solvers/kmeans.h"
+
+namespace switchdyn {
+namespace {
+
+constexpr double kRidge = 1e-3;  // of the regressions and noise covariances, in units of the coordinates' variance
+
+// Principal directions of the standardised frames (gaps filled channel by channel; a channel
+// never observed, or constant, has scale 1 and counts as its centre).
+void fit_principal_directions(const std::vector<const RowMatrix*>& data, const ArHmmOptions& options, ArHmm* layer) {
+  const long d = data.front()->cols();
+  std::vector<RowMatrix> filled;
+  long frames = 0;
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(d);
+  for (const RowMatrix* x : data) {
+    filled.push_back(fill_linear(*x).unaryExpr([](double v) { return std::isfinite(v) ? v : 0.0; }));
+    sum += filled.back().colwise().sum().transpose();
+    frames += x->rows();
+  }
+  layer->centre = sum / static_cast<double>(frames);
+  Eigen::VectorXd squares = Eigen::VectorXd::Zero(d);
+  for (const RowMatrix& x : filled) squares += (x.rowwise() - layer->centre.transpose()).colwise().squaredNorm().transpose();
+  layer->scale = (squares / static_cast<double>(frames)).cwiseSqrt();
+  for (long c = 0; c < d; ++c) {
+    if (!(layer->scale(c) > 1e-12 * std::max(1.0, std::abs(layer->centre(c))))) layer->scale(c) = 1.0;
+  }
+  Eigen::MatrixXd covariance = Eigen::MatrixXd::Zero(d, d);
+  for (const RowMatrix& x : filled) {
+    const Eigen::MatrixXd standard = (x.rowwise() - layer->centre.transpose()).array().rowwise() / layer->scale.transpose().array();
+    covariance += standard.transpose() * standard;
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(covariance / static_cast<double>(frames));
+  const Eigen::VectorXd values = eigen.eigenvalues().reverse().cwiseMax(0.0);
+  const double total = std::max(values.sum(), std::numeric_limits<double>::min());
+  int p = 1;
+  for (double explained = values(0); p < std::min<long>(options.max_dims, d) && explained < options.variance_share * total; ++p) {
+    explained += values(p);
+  }
+  layer->basis = eigen.eigenvectors().rowwise().reverse().leftCols(p).transpose();
+}
+
+// Weighted least squares of u_t on [u_{t-1} 1] for one state, and the residual covariance.
+void fit_state(const std::vector<RowMatrix>& coords, const std::vector<RowMatrix>& weights, int state, double scale,
+               Eigen::MatrixXd* dynamics, Eigen::MatrixXd* noise_factor) {
+  const long p = coords.front().cols();
+  Eigen::MatrixXd xtx = Eigen::MatrixXd::Zero(p + 1, p + 1), xty = Eigen::MatrixXd::Zero(p + 1, p);
+  double total = 0.0;
+  for (size_t n = 0; n < coords.size(); ++n) {
+    for (long t = 1; t < coords[n].rows(); ++t) {
+      const double w = weights[n](t, state);
+      Eigen::VectorXd x(p + 1);
+      x << coords[n].row(t - 1).transpose(), 1.0;
+      xtx += w * x * x.transpose();
+      xty += w * x * coords[n].row(t);
+      total += w;
+    }
+  }
+  // The ridge pulls A towards the identity (no motion model: stay put), not towards zero.
+  Eigen::MatrixXd prior = Eigen::MatrixXd::Zero(p + 1, p);
+  prior.topRows(p).setIdentity();
+  const Eigen::MatrixXd ridge = kRidge * (1.0 + total) * Eigen::MatrixXd::Identity(p + 1, p + 1);
+  const Eigen::MatrixXd coefficients = (xtx + ridge).ldlt().solve(xty + ridge * prior);  // (P + 1) x P
+  *dynamics = coefficients.transpose();
+  Eigen::MatrixXd covariance = Eigen::MatrixXd::Zero(p, p);
+  for (size_t n = 0; n < coords.size(); ++n) {
+    for (long t = 1; t < coords[n].rows(); ++t) {
+      Eigen::VectorXd x(p + 1);
+      x << coords[n].row(t - 1).transpose(), 1.0;
+      const Eigen::VectorXd r = coords[n].row(t).transpose() - *dynamics * x;
+      covariance += weights[n](t, state) * r * r.transpose();
+    }
+  }
+  covariance = (covariance + kRidge * scale * Eigen::MatrixXd::Identity(p, p)) / (total + kRidge);
+  *noise_factor = covariance.llt().matrixL();
+}
+
+RowMatrix log_evidence_of(const ArHmm& layer, const RowMatrix& u) {
+  const int s = layer.num_states(), p = layer.dims();
+  RowMatrix out = RowMatrix::Zero(u.rows(), s);
+  for (int state = 0; state < s; ++state) {
+    const Eigen::MatrixXd& l = layer.noise_factor[state];
+    const double log_det = l.diagonal().array().log().sum();
+    for (long t = 1; t < u.rows(); ++t) {
+      const Eigen::VectorXd mean = layer.dynamics[state].leftCols(p) * u.row(t - 1).transpose() + layer.dynamics[state].col(p);
+      const Eigen::VectorXd white = l.triangularView<Eigen::Lower>().solve(u.row(t).transpose() - mean);
+      out(t, state) = -0.5 * white.squaredNorm() - log_det - 0.5 * p * std::log(2 * M_PI);
+    }
+  }
+  return out;
+}
+
+// A start: each sequence cut into blocks of `length` frames from a random offset, the blocks
+// clustered by the mean, spread and speed of their coordinates; a frame's state is its block's.
+std::vector<RowMatrix> block_start(const std::vector<RowMatrix>& coords, int states, int length, std::mt19937_64* rng) {
+  struct Block { size_t sequence; long begin, end; };
+  std::vector<Block> blocks;
+  std::uniform_int_distribution<int> offset(0, length - 1);
+  for (size_t n = 0; n < coords.size(); ++n) {
+    const long frames = coords[n].rows();
+    long begin = 0;
+    for (long end = std::min<long>(offset(*rng) + 1, frames); begin < frames; begin = end, end = std::min(end + length, frames)) {
+      blocks.push_back({n, begin, end});
+    }
+  }
+  const long p = coords.front().cols();
+  RowMatrix features(static_cast<long>(blocks.size()), 3 * p);
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    const RowMatrix part = coords[blocks[b].sequence].middleRows(blocks[b].begin, blocks[b].end - blocks[b].begin);
+    const Eigen::RowVectorXd mean = part.colwise().mean();
+    const Eigen::RowVectorXd spread = (part.rowwise() - mean).array().square().colwise().mean().sqrt();
+    Eigen::RowVectorXd speed = Eigen::RowVectorXd::Zero(p);
+    if (part.rows() > 1) {
+      speed = (part.bottomRows(part.rows() - 1) - part.topRows(part.rows() - 1)).array().square().colwise().mean().sqrt();
+    }
+    features.row(static_cast<long>(b)) << mean, spread, speed;
+  }
+  const Eigen::RowVectorXd mean = features.colwise().mean();
+  const Eigen::RowVectorXd sd = (features.rowwise() - mean).array().square().colwise().mean().sqrt().max(1e-12);
+  features = ((features.rowwise() - mean).array().rowwise() / sd.array()).matrix();
+  const int clusters = std::min<int>(states, static_cast<int>(blocks.size()));
+  KMeansOptions options;
+  options.clusters = clusters;
+  options.restarts = 3;
+  options.seed = (*rng)();
+  const std::vector<int> label = kmeans(features, options).labels;
+  std::vector<RowMatrix> weights;
+  for (const RowMatrix& u : coords) weights.push_back(RowMatrix::Constant(u.rows(), states, 0.1 / states));
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    for (long t = blocks[b].begin; t < blocks[b].end; ++t) weights[blocks[b].sequence](t, label[b]) += 0.9;
+  }
+  return weights;
+}
+
+// EM from the given state weights; returns the final log-likelihood.
+double expectation_maximisation(const std::vector<RowMatrix>& coords, int iterations, double scale, ArHmm* layer,
+                                std::vector<RowMatrix>* weights) {
+  const int s = static_cast<int>(weights->front().cols());
+  layer->dynamics.assign(s, Eigen::MatrixXd());
+  layer->noise_factor.assign(s, Eigen::MatrixXd());
+  layer->transition = Eigen::MatrixXd::Constant(s, s, 1.0 / s);
+  layer->initial = Eigen::VectorXd::Constant(s, 1.0 / s);
+  double log_likelihood = -std::numeric_limits<double>::infinity();
+  for (int iteration = 0; iteration < iterations; ++iteration) {
+    for (int state = 0; state < s; ++state) fit_state(coords, *weights, state, scale, &layer->dynamics[state], &layer->noise_factor[state]);
+    Eigen::MatrixXd counts = Eigen::MatrixXd::Ones(s, s);  // a flat Dirichlet prior: no transition impossible
+    Eigen::VectorXd first = Eigen::VectorXd::Ones(s);
+    log_likelihood = 0.0;
+    const MarkovChain chain{layer->initial.array().log(), layer->transition.array().log()};
+    for (size_t n = 0; n < coords.size(); ++n) {
+      ChainExpectations e = forward_backward(chain, log_evidence_of(*layer, coords[n]));
+      log_likelihood += e.log_likelihood;
+      counts += e.transition_counts;
+      first += e.state_prob.row(0).transpose();
+      (*weights)[n] = std::move(e.state_prob);
+    }
+    layer->transition = counts.array().colwise() / counts.rowwise().sum().array();
+    layer->initial = first / first.sum();
+  }
+  return log_likelihood;
+}
+
+}  // namespace
+
+RowMatrix principal_coordinates(const ArHmm& layer, const RowMatrix& x) {
+  const long p = layer.dims(), d = x.cols();
+  RowMatrix u = RowMatrix::Zero(x.rows(), p);
+  for (long t = 0; t < x.rows(); ++t) {
+    Eigen::MatrixXd gram = kRidge * Eigen::MatrixXd::Identity(p, p);
+    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(p);
+    long observed = 0;
+    for (long c = 0; c < d; ++c) {
+      if (!std::isfinite(x(t, c))) continue;
+      gram += layer.basis.col(c) * layer.basis.col(c).transpose();
+      rhs += layer.basis.col(c) * ((x(t, c) - layer.centre(c)) / layer.scale(c));
+      ++observed;
+    }
+    if (observed == 0) {
+      if (t > 0) u.row(t) = u.row(t - 1);
+      continue;
+    }
+    u.row(t) = gram.ldlt().solve(rhs).transpose();
+  }
+  return u;
+}
+
+RowMatrix ar_hmm_log_evidence(const ArHmm& layer, const RowMatrix& normalised) {
+  return log_evidence_of(layer, principal_coordinates(layer, normalised));
+}
+
+ArHmmFit fit_ar_hmm(const std::vector<const RowMatrix*>& normalised, const ArHmmOptions& options) {
+  long frames = 0;
+  for (const RowMatrix* x : normalised) frames += x->rows();
+  if (normalised.empty() || frames < options.states) {
+    throw InputError("the state layer needs at least as many frames as states (" + std::to_string(options.states) + "), found " +
+                     std::to_string(frames));
+  }
+  ArHmm layer;
+  fit_principal_directions(normalised, options, &layer);
+  std::vector<RowMatrix> coords;
+  double variance = 0.0;
+  for (const RowMatrix* x : normalised) {
+    coords.push_back(principal_coordinates(layer, *x));
+    variance += coords.back().squaredNorm();
+  }
+  const double scale = std::max(variance / (static_cast<double>(frames) * layer.dims()), 1e-12);
+  ArHmmFit best;
+  best.log_likelihood = -std::numeric_limits<double>::infinity();
+  std::mt19937_64 rng(options.seed);
+  long longest = 0;
+  for (const RowMatrix& u : coords) longest = std::max(longest, u.rows());
+  for (int length : options.block_lengths) {
+    // A block length that leaves fewer blocks than states cannot start every state.
+    if (length > 1 && frames / length < options.states && length != options.block_lengths.front()) continue;
+    for (int start = 0; start < options.starts_per_length; ++start) {
+      ArHmm candidate = layer;
+      std::vector<RowMatrix> weights = block_start(coords, options.states, std::max(1, length), &rng);
+      const double log_likelihood = expectation_maximisation(coords, options.iterations, scale, &candidate, &weights);
+      if (std::isfinite(log_likelihood) && log_likelihood > best.log_likelihood) {
+        best.log_likelihood = log_likelihood;
+        best.model = candidate;
+        best.state_prob = weights;
+      }
+    }
+  }
+  if (getenv("SWITCHDYN_DEBUG")) fprintf(stderr, "layer P=%d LL=%.1f\n", layer.dims(), best.log_likelihood);
+  if (best.model.empty()) throw std::runtime_error("the state layer's fit found no finite likelihood");
+  return best;
+}
+
+}  // namespace switchdyn

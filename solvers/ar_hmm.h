@@ -1,0 +1,74 @@
+#pragma once
+// The state layer: an autoregressive HMM on the data's principal coordinates, whose states are
+// the model's motion states.
+//
+// Why a layer of its own: the deep prior's transition densities do not tell behaviours apart
+// frame by frame. Fitted with q(s) held at the true labels of real recordings (walking, running,
+// picking up a ball), the model's own q(s) then matched them at 0.47-0.51 (gated, chance 0.51);
+// one network per state follows the gait's phases, not the gait. An affine AR(1) with a full
+// noise covariance per state (Fox et al., 2011; the AR-HMM stage of keypoint-MoSeq, Weinreb et
+// al., 2024) separates them (0.92-0.99, docs/results.md), so its posterior is q(s): it is the
+// frame evidence of the chain posterior (VariationalParams::state_evidence), the deep prior's
+// per-state networks are fitted to those states, and the switching network learns their
+// transitions.
+//
+// Its likelihood has many poor local optima (a gait split into phases, two activities merged);
+// they score lower than the behaviour-level optimum, which EM reaches from contiguous blocks of
+// frames clustered by their pose and movement statistics: the fit tries several block lengths
+// and keeps the highest likelihood.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "datasets/sequence.h"
+
+namespace switchdyn {
+
+struct ArHmm {
+  // Each channel is standardised, (x - centre) / scale, before it is projected, so that every
+  // marker counts alike whatever the range of its motion.
+  Eigen::VectorXd centre;  // D
+  Eigen::VectorXd scale;   // D, > 0
+  Eigen::MatrixXd basis;   // P x D, orthonormal rows: the principal directions
+  // Per state: [A c] (P x (P + 1)), u_t = A u_{t-1} + c + e, e ~ N(0, L L^T) with L lower
+  // triangular (P x P).
+  std::vector<Eigen::MatrixXd> dynamics;
+  std::vector<Eigen::MatrixXd> noise_factor;
+  Eigen::MatrixXd transition;  // S x S, rows sum to 1 (used by the fit only)
+  Eigen::VectorXd initial;     // S
+
+  bool empty() const { return dynamics.empty(); }
+  int num_states() const { return static_cast<int>(dynamics.size()); }
+  int dims() const { return static_cast<int>(basis.rows()); }
+};
+
+struct ArHmmOptions {
+  int states = 2;
+  double variance_share = 0.97;  // P: the fewest principal directions that explain this share...
+  int max_dims = 10;             // ...at most this many
+  std::vector<int> block_lengths = {5, 10, 20, 40, 80};  // frames per block of the starts tried
+  int starts_per_length = 2;
+  int iterations = 30;  // EM sweeps per start
+  uint64_t seed = 0;
+};
+
+struct ArHmmFit {
+  ArHmm model;
+  std::vector<RowMatrix> state_prob;  // per sequence, T x S posterior marginals
+  double log_likelihood = 0.0;
+};
+
+// Fits the layer to normalised sequences (NaN = missing). InputError when there are fewer
+// frames than states or no observed entry.
+ArHmmFit fit_ar_hmm(const std::vector<const RowMatrix*>& normalised, const ArHmmOptions& options);
+
+// The principal coordinates of each frame: the least-squares fit of its observed entries by
+// the basis (ridge-regularised; a frame with nothing observed gets the previous frame's).
+RowMatrix principal_coordinates(const ArHmm& layer, const RowMatrix& normalised);
+
+// T x S: log N(u_t; A_s u_{t-1} + c_s, Q_s); row 0 (no previous frame) zero. Causal: row t
+// reads frames t - 1 and t only.
+RowMatrix ar_hmm_log_evidence(const ArHmm& layer, const RowMatrix& normalised);
+
+}  // namespace switchdyn
