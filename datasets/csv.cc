@@ -206,6 +206,10 @@ void write_csv(const std::string& path, const std::vector<std::string>& header, 
       if (c) text += ',';
       const double v = values(r, c);
       if (std::isnan(v)) continue;
+      if (std::isinf(v)) {  // an empty cell would read back as missing: refuse rather than misreport
+        throw std::runtime_error(path + ": row " + std::to_string(r + 1) + ", column '" + header[c] +
+                                 "': refusing to write an infinite value");
+      }
       std::snprintf(buffer, sizeof buffer, "%.10g", v);
       text += buffer;
     }

@@ -12,7 +12,8 @@ namespace switchdyn {
 // Reads one CSV file; the sequence is named by the file stem.
 Sequence read_csv_sequence(const std::string& path);
 
-// Writes values with the given header (NaN written as an empty cell), atomically: the file
+// Writes values with the given header (NaN written as an empty cell; an infinite value is a
+// std::runtime_error, so that no non-finite number reaches a file), atomically: the file
 // appears complete under its name or not at all.
 void write_csv(const std::string& path, const std::vector<std::string>& header, const RowMatrix& values);
 

@@ -21,4 +21,5 @@ target_sources(switchdyn PRIVATE
   model_selection.cc
   parallel.cc
   state_posterior.cc
-  validated_rounds.cc)
+  validated_rounds.cc
+  value_range.cc)

@@ -19,6 +19,7 @@
 #include "solvers/predict.h"
 #include "solvers/state_posterior.h"
 #include "solvers/validated_rounds.h"
+#include "solvers/value_range.h"
 
 #ifndef SWITCHDYN_VERSION
 #define SWITCHDYN_VERSION "unknown"
@@ -674,6 +675,8 @@ void validate_training_data(const std::vector<Sequence>& sequences, const ModelC
                        std::to_string(config.max_lag()) + " need at least " + std::to_string(config.max_lag() + 1));
     }
     if (s.values.array().isNaN().all()) throw InputError(where + ": every value is missing");
+    check_value_range(s);
+    check_channel_spread(s);
     frames += s.num_frames();
   }
   for (int c = 0; c < first.num_channels(); ++c) {
@@ -914,7 +917,9 @@ std::vector<RowMatrix> normalise_for_model(const Model& model, const std::vector
       throw InputError(where + ": " + std::to_string(s.num_frames()) + " frames, but the model's lags need at least " +
                        std::to_string(model.config().max_lag() + 1));
     }
+    check_value_range(s);
     out.push_back(model.normalization.apply(s.values));
+    check_normalised_range(s, out.back());
   }
   return out;
 }

@@ -246,7 +246,8 @@ struct InferOptions {
   std::function<void(int round, const ElboTerms& terms, double seconds)> on_round;
 };
 
-// Checks that sequences agree in channels and are long enough for the lags (InputError).
+// Checks that sequences agree in channels, are long enough for the lags and hold values within
+// the supported range (value_range.h) (InputError).
 void validate_training_data(const std::vector<Sequence>& sequences, const ModelConfig& config);
 
 FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& config, const FitOptions& options);
@@ -261,7 +262,8 @@ std::vector<VariationalParams> infer_posteriors(const Model& model, const std::v
 void refine_posterior_range(const Model& model, const RowMatrix& normalised, int first_free, int end,
                             const InferOptions& options, VariationalParams* posterior);
 
-// Normalises sequences with the model's normalisation, checking the channels match.
+// Normalises sequences with the model's normalisation, checking the channels match and the values
+// lie within the supported range (value_range.h), in their units and normalised.
 std::vector<RowMatrix> normalise_for_model(const Model& model, const std::vector<Sequence>& sequences);
 
 }  // namespace switchdyn

@@ -19,7 +19,9 @@ Eigen::VectorXd CombinedForecast::mean_weights() const {
 namespace {
 
 // Weights inversely proportional to the discounted errors; all of it to the first forecaster
-// before any error is measured, and to the forecasters whose error is exactly 0.
+// before any error is measured, and to the forecasters whose error is exactly 0. The errors are
+// taken relative to the smallest before the power: squared errors are in the data's units
+// squared, and in units of 1e90 their inverse squares underflow to 0 (weights 0/0).
 Eigen::VectorXd inverse_error_weights(const Eigen::VectorXd& errors, bool measured, double exponent) {
   const long n = errors.size();
   Eigen::VectorXd w = Eigen::VectorXd::Zero(n);
@@ -28,7 +30,8 @@ Eigen::VectorXd inverse_error_weights(const Eigen::VectorXd& errors, bool measur
     return w;
   }
   const long zeros = (errors.array() == 0.0).count();
-  for (long f = 0; f < n; ++f) w(f) = zeros ? (errors(f) == 0.0 ? 1.0 : 0.0) : std::pow(errors(f), -exponent);
+  const double smallest = errors.minCoeff();
+  for (long f = 0; f < n; ++f) w(f) = zeros ? (errors(f) == 0.0 ? 1.0 : 0.0) : std::pow(errors(f) / smallest, -exponent);
   return w / w.sum();
 }
 

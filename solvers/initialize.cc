@@ -71,7 +71,7 @@ void fit_pca(const std::vector<const RowMatrix*>& data, const InitializationOpti
 void random_emission(const std::vector<const RowMatrix*>& data, std::mt19937_64* rng, GenerativeParams* params) {
   const int d = params->num_channels, k = params->config.latent_dim;
   const ChannelMoments moments = ChannelMoments::of(data);
-  const Eigen::VectorXd b = moments.mean();
+  const Eigen::VectorXd b = moments.mean;
   const double variance = std::max(moments.variance().mean(), 1e-6);
   std::normal_distribution<double> normal(0.0, std::sqrt(variance / k));
   Eigen::MatrixXd w(d, k);
@@ -300,7 +300,10 @@ void assign_initial_states(const GenerativeParams& params, const InitializationO
   for (const RowMatrix& features : candidate_state_features(*posteriors, scale)) {
     set_hard_states(kmeans(features, s, options, rng), s, options.state_confidence, posteriors);
     const double cost = refine_states_by_regression(discovery, options, posteriors);
-    if (cost < best_cost) {
+    // The first candidate is kept whatever its cost: a NaN cost compares false with everything,
+    // and with none kept `best` stayed empty and was indexed below (the segfault of a fit on
+    // data whose squares overflowed).
+    if (best.empty() || cost < best_cost) {
       best_cost = cost;
       best.clear();
       for (const auto& q : *posteriors) best.push_back(q.state_prob);
@@ -481,6 +484,11 @@ void initialize_model(const std::vector<const RowMatrix*>& data, const Initializ
     random_emission(data, rng, params);
   } else {
     fit_pca(data, options, rng, params);
+  }
+  // Normalised data in the supported range (value_range.h) gives a finite emission; say so
+  // here rather than let NaNs run through every later step.
+  if (!params->emission_matrix().allFinite() || !params->emission_bias().allFinite()) {
+    throw std::runtime_error("initialisation: the data's principal directions are not finite (values beyond the supported range?)");
   }
   posteriors->clear();
   params->obs_sd = 1.0;

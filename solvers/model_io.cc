@@ -18,7 +18,10 @@ namespace {
 
 constexpr const char* kMagic = "switchdyn-model";
 
+// The reader refuses a non-finite number, so the writer does too: a model that could not be
+// read back is never written.
 std::string format_double(double v) {
+  if (!std::isfinite(v)) throw std::runtime_error("model: refusing to write a non-finite parameter (" + std::to_string(v) + ")");
   char buffer[40];
   std::snprintf(buffer, sizeof buffer, "%.17g", v);
   return buffer;

@@ -1,5 +1,6 @@
 #include "solvers/normalization.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "datasets/errors.h"
@@ -24,61 +25,83 @@ NormalizationMode parse_normalization_mode(const std::string& text) {
   throw InputError("--normalize: expected channel-mean, global, channel or none, got '" + text + "'");
 }
 
-ChannelMoments ChannelMoments::of(const std::vector<const RowMatrix*>& data) {
-  const long d = data.front()->cols();
-  ChannelMoments m{Eigen::VectorXd::Zero(d), Eigen::VectorXd::Zero(d), Eigen::VectorXd::Zero(d)};
+namespace {
+
+// Calls visit(channel, value) for every observed entry.
+template <typename Visit>
+void for_each_observed(const std::vector<const RowMatrix*>& data, Visit visit) {
   for (const RowMatrix* x : data) {
     for (long t = 0; t < x->rows(); ++t) {
-      for (long c = 0; c < d; ++c) {
+      for (long c = 0; c < x->cols(); ++c) {
         const double v = (*x)(t, c);
-        if (std::isnan(v)) continue;
-        m.sum(c) += v;
-        m.sum_sq(c) += v * v;
-        m.count(c) += 1;
+        if (!std::isnan(v)) visit(c, v);
       }
     }
   }
-  return m;
 }
 
-Eigen::VectorXd ChannelMoments::mean() const { return sum.cwiseQuotient(count.cwiseMax(1.0)); }
+// The unit moments are computed in: the largest magnitude, or 1 where everything is 0.
+double unit_of(double magnitude) { return magnitude > 0 ? magnitude : 1.0; }
 
-Eigen::VectorXd ChannelMoments::variance() const {
-  return (sum_sq.cwiseQuotient(count.cwiseMax(1.0)) - mean().cwiseAbs2()).cwiseMax(0.0);
+// The scale a spread gives: itself, or for a constant the magnitude (any positive scale maps a
+// constant to 0; the magnitude keeps rounding noise about it at 1e-12 rather than amplified).
+double scale_for(double sd, double magnitude) { return is_constant_spread(sd, magnitude) ? unit_of(magnitude) : sd; }
+
+// sqrt(sum_i w_i x_i^2 / sum_i w_i), in units of max |x_i| so that the squares stay finite.
+double weighted_rms(const Eigen::VectorXd& x, const Eigen::VectorXd& weight) {
+  const double unit = unit_of(x.cwiseAbs().maxCoeff());
+  return unit * std::sqrt((x / unit).cwiseAbs2().cwiseProduct(weight).sum() / weight.sum());
+}
+
+}  // namespace
+
+ChannelMoments ChannelMoments::of(const std::vector<const RowMatrix*>& data) {
+  const long d = data.front()->cols();
+  ChannelMoments m{Eigen::VectorXd::Zero(d), Eigen::VectorXd::Zero(d), Eigen::VectorXd::Zero(d), Eigen::VectorXd::Zero(d)};
+  for_each_observed(data, [&](long c, double v) {
+    m.magnitude(c) = std::max(m.magnitude(c), std::abs(v));
+    m.count(c) += 1;
+  });
+  const Eigen::VectorXd unit = m.magnitude.unaryExpr([](double v) { return unit_of(v); });
+  const Eigen::VectorXd n = m.count.cwiseMax(1.0);
+  Eigen::VectorXd scaled_mean = Eigen::VectorXd::Zero(d);
+  for_each_observed(data, [&](long c, double v) { scaled_mean(c) += v / unit(c); });
+  scaled_mean = scaled_mean.cwiseQuotient(n);
+  Eigen::VectorXd scaled_sq = Eigen::VectorXd::Zero(d);
+  for_each_observed(data, [&](long c, double v) {
+    const double deviation = v / unit(c) - scaled_mean(c);
+    scaled_sq(c) += deviation * deviation;
+  });
+  m.mean = scaled_mean.cwiseProduct(unit);
+  m.sd = scaled_sq.cwiseQuotient(n).cwiseSqrt().cwiseProduct(unit);
+  return m;
 }
 
 Normalization Normalization::compute(const std::vector<const RowMatrix*>& data, NormalizationMode mode) {
   const long d = data.front()->cols();
   const ChannelMoments moments = ChannelMoments::of(data);
-  const Eigen::VectorXd& sum = moments.sum;
-  const Eigen::VectorXd& sum_sq = moments.sum_sq;
-  const Eigen::VectorXd& count = moments.count;
   Normalization n;
   n.offset = Eigen::VectorXd::Zero(d);
   n.scale = Eigen::VectorXd::Ones(d);
-  if (mode == NormalizationMode::kNone) return n;
-  const double total = count.sum();
-  const Eigen::VectorXd channel_mean = moments.mean();
-  const Eigen::VectorXd channel_var = moments.variance();
-  constexpr double kTinyScale = 1e-12;  // a constant channel keeps scale 1 rather than dividing by 0
-  auto safe = [](double sd) { return sd > kTinyScale ? sd : 1.0; };
+  const double magnitude = moments.magnitude.maxCoeff();
   switch (mode) {
     case NormalizationMode::kGlobal: {
-      const double mean = sum.sum() / total;
-      const double sd = std::sqrt(std::max(sum_sq.sum() / total - mean * mean, 0.0));
+      // One mean over all entries, and the spread about it: within channels plus between them.
+      const double unit = unit_of(magnitude);
+      const double mean = unit * (moments.mean / unit).cwiseProduct(moments.count).sum() / moments.count.sum();
+      const Eigen::VectorXd offsets = moments.mean.array() - mean;
+      const double sd = std::hypot(weighted_rms(moments.sd, moments.count), weighted_rms(offsets, moments.count));
       n.offset.setConstant(mean);
-      n.scale.setConstant(safe(sd));
+      n.scale.setConstant(scale_for(sd, magnitude));
       break;
     }
-    case NormalizationMode::kChannelMeanGlobalScale: {
-      n.offset = channel_mean;
-      const double pooled_var = channel_var.cwiseProduct(count).sum() / total;
-      n.scale.setConstant(safe(std::sqrt(pooled_var)));
+    case NormalizationMode::kChannelMeanGlobalScale:
+      n.offset = moments.mean;
+      n.scale.setConstant(scale_for(weighted_rms(moments.sd, moments.count), magnitude));  // the pooled sd
       break;
-    }
     case NormalizationMode::kChannel:
-      n.offset = channel_mean;
-      for (long c = 0; c < d; ++c) n.scale(c) = safe(std::sqrt(channel_var(c)));
+      n.offset = moments.mean;
+      for (long c = 0; c < d; ++c) n.scale(c) = scale_for(moments.sd(c), moments.magnitude(c));
       break;
     case NormalizationMode::kNone: break;
   }

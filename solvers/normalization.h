@@ -21,14 +21,23 @@ enum class NormalizationMode {
 std::string to_string(NormalizationMode mode);
 NormalizationMode parse_normalization_mode(const std::string& text);
 
-// Per-channel sums over the observed (non-NaN) entries of a set of T x D matrices.
+// Per-channel moments of the observed (non-NaN) entries of a set of T x D matrices. They are
+// computed in units of each channel's largest magnitude, in two passes (the mean, then the spread
+// about it): a raw sum of squares overflows from about 1e154 and underflows below 1e-154, and
+// subtracting the squared mean from it cancels a spread that is small beside the offset.
 struct ChannelMoments {
-  Eigen::VectorXd sum, sum_sq, count;  // D each
+  Eigen::VectorXd mean;       // D; 0 for a channel with no observed entry
+  Eigen::VectorXd sd;         // D; population standard deviation
+  Eigen::VectorXd magnitude;  // D; largest |x|
+  Eigen::VectorXd count;      // D; observed entries
 
   static ChannelMoments of(const std::vector<const RowMatrix*>& data);
-  Eigen::VectorXd mean() const;      // 0 for a channel with no observed entry
-  Eigen::VectorXd variance() const;  // population variance, clamped at 0
+  Eigen::VectorXd variance() const { return sd.cwiseAbs2(); }  // finite for normalised data
 };
+
+// A spread this small beside the values' magnitude is rounding noise of a constant, not signal.
+constexpr double kConstantRelativeSpread = 1e-12;
+inline bool is_constant_spread(double sd, double magnitude) { return !(sd > kConstantRelativeSpread * magnitude); }
 
 struct Normalization {
   Eigen::VectorXd offset;  // D: x_normalised = (x - offset) / scale

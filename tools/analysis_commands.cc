@@ -16,6 +16,7 @@
 #include "solvers/inference.h"
 #include "solvers/model_io.h"
 #include "solvers/segment.h"
+#include "solvers/value_range.h"
 #include "tools/arguments.h"
 #include "tools/data_options.h"
 #include "tools/fit_arguments.h"
@@ -179,6 +180,7 @@ int run_forecast(const std::vector<std::string>& args) {
   ErrorSums model_error, persistence_error, velocity_error;
   CalibrationSums calibration;
   for (const Sequence& full : data.sequences) {
+    check_value_range(full);  // the held-out frames too: they are scored in the data's units
     Sequence context = full;
     if (holdout > 0) {
       if (full.num_frames() - holdout < lag + 1) {
