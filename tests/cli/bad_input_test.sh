@@ -33,6 +33,12 @@ head -3 good.csv > tiny_model.csv
 printf 'x,y\n,\nNaN,\n,NaN\n' > all_missing.csv
 printf 'x,y\n1,\n2,\n3,\n4,\n' > missing_channel.csv
 printf 'x\n1\n2\n3\n' > three_frames.csv
+# Finite but extreme values (the supported range: solvers/value_range.h).
+printf 'a,b\n1e200,1\n2,-1e200\n1,2\n3,4\n5,6\n7,8\n' > spike.csv
+awk 'BEGIN { print "a,b"; for (t = 0; t < 40; t++) printf "1e300,%.4f\n", sin(t*0.3) }' > huge_constant.csv
+awk 'BEGIN { print "a,b"; for (t = 0; t < 40; t++) printf "%.4fe-200,%.4fe-200\n", sin(t*0.3), cos(t*0.3) }' > tiny_units.csv
+awk 'BEGIN { print "a,b"; for (t = 0; t < 40; t++) printf "%.4fe-310,%.4fe-310\n", sin(t*0.3), cos(t*0.3) }' > denormal.csv
+awk 'BEGIN { print "a,b"; for (t = 0; t < 40; t++) printf "%.4fe150,%.4fe-150\n", sin(t*0.3), cos(t*0.3) }' > mixed_units.csv
 printf 'x,y\n1,2\n' > data.txt
 mkdir -p empty_folder same_name
 cp good.csv same_name/good.csv
@@ -49,6 +55,11 @@ printf 'garbage\n' > garbage.sdm
 sed '1s/ [0-9]*$/ 99/' m.sdm > future.sdm
 awk 'NR == 20 { sub(/[0-9]/, "7") } { print }' m.sdm > corrupted.sdm
 cmp -s m.sdm corrupted.sdm && { echo "fixture: corrupted.sdm is not corrupted"; exit 1; }
+awk 'NR == 11 { $0 = "1e200,0,0" } { print }' good.csv > good_spike.csv
+awk -F, 'NR == 1 { print; next } { printf "%se-60,%se-60,%se-60\n", $1, $2, $3 }' good.csv > good_e-60.csv
+awk -F, 'NR == 1 { print; next } { printf "%se50,%se50,%se50\n", $1, $2, $3 }' good.csv > good_e50.csv
+"$bin" fit --data good_e-60.csv --max-rounds 3 --min-rounds 1 --quiet --model tiny_units.sdm > fixtures.log 2>&1 ||
+  { echo "cannot fit the fixture model in units of 1e-60"; cat fixtures.log; exit 1; }
 printf 'a file, not a folder\n' > plain_file
 "$bin" fit --data good.csv --max-rounds 3 --min-rounds 3 --quiet --model m2.sdm --checkpoint ck.txt --checkpoint-every 2 > fixtures.log 2>&1 ||
   { echo "cannot write the fixture checkpoint"; cat fixtures.log; exit 1; }
@@ -90,6 +101,16 @@ fit: every value missing | 2 | all_missing.csv: every value is missing | fit --d
 fit: a channel missing in every frame | 2 | channel 'y' is missing in every frame of every sequence | fit --data missing_channel.csv --lags 1 --model bad.sdm
 fit: more states than frames | 2 | --states 5 is more than the 3 frames of data | fit --data three_frames.csv --lags 1 --states 5 --model bad.sdm
 fit: sequences with different channels | 2 | two.csv: columns differ from those of good.csv | fit --data good.csv two.csv --model bad.sdm
+fit: a spike beyond the supported range | 2 | spike.csv: channel 'a', frame 0: value 1e+200 is outside the supported range (magnitude at most 1e+100) | fit --data spike.csv --model bad.sdm
+fit: a constant channel beyond the range | 2 | huge_constant.csv: channel 'a', frame 0: value 1e+300 is outside the supported range | fit --data huge_constant.csv --model bad.sdm
+fit: channels in units of 1e150 and 1e-150 | 2 | mixed_units.csv: channel 'a', frame 1: value 2.96e+149 is outside the supported range | fit --data mixed_units.csv --model bad.sdm
+fit: a channel in units of 1e-200 | 2 | tiny_units.csv: channel 'a' varies by only 7.17e-201 (its sd); supported: an sd of at least 1e-100, or a constant channel | fit --data tiny_units.csv --model bad.sdm
+fit: denormal values | 2 | denormal.csv: channel 'a' varies by only 7.17e-311 (its sd) | fit --data denormal.csv --model bad.sdm
+infer: a spike against an ordinary model | 2 | good_spike.csv: channel 'a_x', frame 9: value 1e+200 is outside the supported range | infer --model m.sdm --data good_spike.csv --out bad_out
+segment: a spike against an ordinary model | 2 | good_spike.csv: channel 'a_x', frame 9: value 1e+200 is outside the supported range | segment --model m.sdm --data good_spike.csv --out bad_out
+impute: a spike against an ordinary model | 2 | good_spike.csv: channel 'a_x', frame 9: value 1e+200 is outside the supported range | impute --model m.sdm --data good_spike.csv --out bad_out
+forecast: a spike in the held-out frames | 2 | good_spike.csv: channel 'a_x', frame 9: value 1e+200 is outside the supported range | forecast --model m.sdm --data good_spike.csv --out bad_out --holdout 75
+infer: data in other units than the model's | 2 | good_e50.csv: channel 'a_y', frame 0: value 1e+50 is 1.74e+110 of the model's training spreads from its training mean, beyond the supported 1e+100; is the data in the units the model was fitted in? | infer --model tiny_units.sdm --data good_e50.csv --out bad_out
 fit: lag 0 | 2 | --lags: each lag must be in 1..10000, got 0 | fit --data good.csv --lags 0,1 --model bad.sdm
 fit: duplicate lag | 2 | listed twice | fit --data good.csv --lags 1,1 --model bad.sdm
 fit: empty lag in the list | 2 | --lags: expected comma-separated positive integers such as 1,2, got '1,,2' | fit --data good.csv --lags 1,,2 --model bad.sdm
