@@ -6,8 +6,6 @@
 #include <cmath>
 #include <limits>
 #include <random>
-#include <cstdio>
-#include <cstdlib>
 
 #include "datasets/errors.h"
 #include "solvers/gap_filling.h"
@@ -103,19 +101,14 @@ RowMatrix log_evidence_of(const ArHmm& layer, const RowMatrix& u) {
   return out;
 }
 
-// A start: each sequence cut into blocks of `length` frames from a random offset, the blocks
-// clustered by the mean, spread and speed of their coordinates; a frame's state is its block's.
-std::vector<RowMatrix> block_start(const std::vector<RowMatrix>& coords, int states, int length, std::mt19937_64* rng) {
-  struct Block { size_t sequence; long begin, end; };
-  std::vector<Block> blocks;
-  std::uniform_int_distribution<int> offset(0, length - 1);
-  for (size_t n = 0; n < coords.size(); ++n) {
-    const long frames = coords[n].rows();
-    long begin = 0;
-    for (long end = std::min<long>(offset(*rng) + 1, frames); begin < frames; begin = end, end = std::min(end + length, frames)) {
-      blocks.push_back({n, begin, end});
-    }
-  }
+struct Block {
+  size_t sequence;
+  long begin, end;  // frames [begin, end)
+};
+
+// Per block, the mean, spread and speed of its coordinates, each column standardised over the
+// blocks: what tells a stretch of walking from one of standing, whatever the gait's phase.
+RowMatrix block_features(const std::vector<RowMatrix>& coords, const std::vector<Block>& blocks) {
   const long p = coords.front().cols();
   RowMatrix features(static_cast<long>(blocks.size()), 3 * p);
   for (size_t b = 0; b < blocks.size(); ++b) {
@@ -130,13 +123,32 @@ std::vector<RowMatrix> block_start(const std::vector<RowMatrix>& coords, int sta
   }
   const Eigen::RowVectorXd mean = features.colwise().mean();
   const Eigen::RowVectorXd sd = (features.rowwise() - mean).array().square().colwise().mean().sqrt().max(1e-12);
-  features = ((features.rowwise() - mean).array().rowwise() / sd.array()).matrix();
-  const int clusters = std::min<int>(states, static_cast<int>(blocks.size()));
+  return ((features.rowwise() - mean).array().rowwise() / sd.array()).matrix();
+}
+
+std::vector<int> cluster_blocks(const std::vector<RowMatrix>& coords, const std::vector<Block>& blocks, int clusters,
+                                std::mt19937_64* rng) {
   KMeansOptions options;
-  options.clusters = clusters;
+  options.clusters = std::min<int>(clusters, static_cast<int>(blocks.size()));
   options.restarts = 3;
   options.seed = (*rng)();
-  const std::vector<int> label = kmeans(features, options).labels;
+  return kmeans(block_features(coords, blocks), options).labels;
+}
+
+// Cuts [begin, end) of a sequence into blocks of `length` frames, the first `first` long.
+void cut_into_blocks(size_t sequence, long begin, long end, long first, long length, std::vector<Block>* blocks) {
+  for (long stop = std::min(begin + first, end); begin < end; begin = stop, stop = std::min(stop + length, end)) {
+    blocks->push_back({sequence, begin, stop});
+  }
+}
+
+// A start: each sequence cut into blocks of `length` frames from a random offset, the blocks
+// clustered by their features; a frame's state is its block's.
+std::vector<RowMatrix> block_start(const std::vector<RowMatrix>& coords, int states, int length, std::mt19937_64* rng) {
+  std::vector<Block> blocks;
+  std::uniform_int_distribution<int> offset(1, length);
+  for (size_t n = 0; n < coords.size(); ++n) cut_into_blocks(n, 0, coords[n].rows(), offset(*rng), length, &blocks);
+  const std::vector<int> label = cluster_blocks(coords, blocks, states, rng);
   std::vector<RowMatrix> weights;
   for (const RowMatrix& u : coords) weights.push_back(RowMatrix::Constant(u.rows(), states, 0.1 / states));
   for (size_t b = 0; b < blocks.size(); ++b) {
@@ -220,8 +232,6 @@ ArHmmFit fit_ar_hmm(const std::vector<const RowMatrix*>& normalised, const ArHmm
   ArHmmFit best;
   best.log_likelihood = -std::numeric_limits<double>::infinity();
   std::mt19937_64 rng(options.seed);
-  long longest = 0;
-  for (const RowMatrix& u : coords) longest = std::max(longest, u.rows());
   for (int length : options.block_lengths) {
     // A block length that leaves fewer blocks than states cannot start every state.
     if (length > 1 && frames / length < options.states && length != options.block_lengths.front()) continue;
@@ -236,7 +246,6 @@ ArHmmFit fit_ar_hmm(const std::vector<const RowMatrix*>& normalised, const ArHmm
       }
     }
   }
-  if (getenv("SWITCHDYN_DEBUG")) fprintf(stderr, "layer P=%d LL=%.1f\n", layer.dims(), best.log_likelihood);
   if (best.model.empty()) throw std::runtime_error("the state layer's fit found no finite likelihood");
   return best;
 }

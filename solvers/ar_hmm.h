@@ -47,8 +47,8 @@ struct ArHmmOptions {
   int states = 2;
   double variance_share = 0.97;  // P: the fewest principal directions that explain this share...
   int max_dims = 10;             // ...at most this many
-  std::vector<int> block_lengths = {5, 10, 20, 40, 80};  // frames per block of the starts tried
-  int starts_per_length = 2;
+  std::vector<int> block_lengths = {15, 30, 60};  // frames per block of the starts tried
+  int starts_per_length = 8;
   int iterations = 30;  // EM sweeps per start
   uint64_t seed = 0;
 };
