@@ -28,6 +28,27 @@ Sequence frames_of(const Sequence& sequence, int begin, int end, const std::stri
   return piece;
 }
 
+Sequence concatenated(const std::vector<Sequence>& parts, const std::string& name) {
+  if (parts.empty()) throw InputError(name + ": nothing to concatenate");
+  Sequence whole = parts.front();
+  whole.name = name;
+  whole.source.clear();
+  long frames = 0;
+  for (const Sequence& part : parts) {
+    const std::string where = part.source.empty() ? part.name : part.source;
+    if (part.columns != whole.columns) throw InputError(where + ": its channels differ from " + parts.front().name + "'s");
+    if (part.frame_rate != whole.frame_rate) throw InputError(where + ": its frame rate differs from " + parts.front().name + "'s");
+    frames += part.num_frames();
+  }
+  whole.values.resize(frames, whole.num_channels());
+  long row = 0;
+  for (const Sequence& part : parts) {
+    whole.values.middleRows(row, part.num_frames()) = part.values;
+    row += part.num_frames();
+  }
+  return whole;
+}
+
 namespace {
 
 std::string read_whole_file(const std::string& path) {

@@ -31,4 +31,8 @@ double missing_fraction(const Sequence& sequence);
 // Frames [begin, end) of a sequence as a sequence of its own, named name + suffix.
 Sequence frames_of(const Sequence& sequence, int begin, int end, const std::string& suffix);
 
+// The parts one after another, as one sequence named `name` (the first part's columns, frame
+// rate and skeleton). InputError when a part's columns or frame rate differ from the first's.
+Sequence concatenated(const std::vector<Sequence>& parts, const std::string& name);
+
 }  // namespace switchdyn

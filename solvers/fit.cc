@@ -844,13 +844,8 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
     init.method = options.initialization;
     initialize_model(pointers(data), init, &rng, &model.params, &result.posteriors);
   }
-  if (options.states_from == StateSource::kData && config.num_states > 1) {
-    // Its own generator: the layer is refitted identically on --resume, and the fit's stream
-    // stays what it would be without it.
-    ArHmmOptions layer_options;
-    layer_options.states = config.num_states;
-    layer_options.seed = options.seed;
-    const ArHmmFit layer = fit_ar_hmm(pointers(data), layer_options);
+  if (uses_state_layer(config, options)) {
+    const ArHmmFit layer = fit_state_layer(data, config, options);
     model.state_layer = layer.model;
     for (size_t n = 0; n < data.size(); ++n) result.posteriors[n].state_evidence = ar_hmm_log_evidence(layer.model, data[n]);
     if (!options.resume_from) initialize_from_states(layer.state_prob, options.initial_state_confidence, &model.params, &result.posteriors);
@@ -942,6 +937,19 @@ std::vector<RowMatrix> normalise_for_model(const Model& model, const std::vector
     check_normalised_range(s, out.back());
   }
   return out;
+}
+
+bool uses_state_layer(const ModelConfig& config, const FitOptions& options) {
+  return options.states_from == StateSource::kData && config.num_states > 1;
+}
+
+ArHmmFit fit_state_layer(const std::vector<RowMatrix>& normalised, const ModelConfig& config, const FitOptions& options) {
+  // Its own generator, seeded from the fit's seed: the layer is refitted identically on
+  // --resume and by the validation checks, and the fit's own stream is left as it was.
+  ArHmmOptions layer_options;
+  layer_options.states = config.num_states;
+  layer_options.seed = options.seed;
+  return fit_ar_hmm(pointers(normalised), layer_options);
 }
 
 VariationalParams initial_model_posterior(const Model& model, const RowMatrix& normalised, bool causal) {

@@ -264,6 +264,11 @@ void validate_training_data(const std::vector<Sequence>& sequences, const ModelC
 
 FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& config, const FitOptions& options);
 
+// Whether fit_model gives the model a state layer, and the layer it fits to the normalised
+// training data (deterministic for the options' seed).
+bool uses_state_layer(const ModelConfig& config, const FitOptions& options);
+ArHmmFit fit_state_layer(const std::vector<RowMatrix>& normalised, const ModelConfig& config, const FitOptions& options);
+
 // Where inference on a normalised sequence starts (initial_posterior), with the model's state
 // layer's evidence attached when it has one.
 VariationalParams initial_model_posterior(const Model& model, const RowMatrix& normalised, bool causal = false);

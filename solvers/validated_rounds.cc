@@ -66,6 +66,11 @@ std::vector<ValidationCheck> validation_checks(const std::vector<Sequence>& sequ
   Model scored;  // what fit_model would return at each check, less the carried-residual statistics
   scored.columns = sequences.front().columns;
   scored.normalization = Normalization::compute(raw, options.normalization);
+  if (uses_state_layer(config, options)) {
+    std::vector<RowMatrix> normalised;
+    for (const RowMatrix* x : raw) normalised.push_back(scored.normalization.apply(*x));
+    scored.state_layer = fit_state_layer(normalised, config, options).model;
+  }
 
   std::vector<ValidationCheck> checks;
   double best = std::numeric_limits<double>::infinity();

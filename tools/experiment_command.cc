@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -14,7 +15,9 @@
 #include "datasets/motion_file.h"
 #include "datasets/pendulum.h"
 #include "datasets/switching_oscillator.h"
+#include "solvers/baseline_segmenters.h"
 #include "solvers/gap_filling.h"
+#include "solvers/label_scoring.h"
 #include "solvers/inference.h"
 #include "solvers/segment.h"
 #include "tools/arguments.h"
@@ -47,7 +50,8 @@ ExperimentConfig read_config(const std::string& path) {
   if (!in) throw InputError(path + ": cannot open the experiment config");
   ExperimentConfig config;
   const std::set<std::string> known = {"train", "test", "holdout", "states", "latent", "lags", "skeleton", "fps", "labels",
-                                       "simulate", "frames", "hide", "hide_gap", "joints", "root_relative"};
+                                       "simulate", "frames", "hide", "hide_gap", "joints", "root_relative", "sequence",
+                                       "first_frame"};
   std::string line;
   long number = 0;
   while (std::getline(in, line)) {
@@ -77,10 +81,21 @@ ExperimentConfig read_config(const std::string& path) {
     if (config.datasets.empty()) throw InputError(located(path, number, "'" + key + "' before the first [dataset]"));
     if (!known.count(key)) throw InputError(located(path, number, "unknown key '" + key + "'"));
     // Paths are relative to the config file's folder.
+    auto resolve = [&](std::string* v) {
+      if (fs::path(*v).is_relative()) *v = (fs::path(path).parent_path() / *v).lexically_normal().string();
+    };
     if (key == "train" || key == "test" || key == "skeleton") {
-      for (std::string& v : values) {
-        if (fs::path(v).is_relative()) v = (fs::path(path).parent_path() / v).lexically_normal().string();
-      }
+      for (std::string& v : values) resolve(&v);
+    }
+    if (key == "sequence") {
+      // "sequence LABEL PATH [LABEL PATH...]", one line per sequence: kept one after another,
+      // each line's pairs followed by an empty entry.
+      if (values.size() % 2 != 0) throw InputError(located(path, number, "'sequence' expects LABEL PATH pairs"));
+      for (size_t i = 1; i < values.size(); i += 2) resolve(&values[i]);
+      auto& all = config.datasets.back().fields[key];
+      all.insert(all.end(), values.begin(), values.end());
+      all.push_back("");
+      continue;
     }
     config.datasets.back().fields[key] = values;
   }
@@ -151,6 +166,7 @@ Split load_split(const DatasetSpec& d) {
 struct Variant {
   std::string name;
   ModelConfig config;
+  StateSource states_from = FitOptions().states_from;
   double initial_state_confidence = FitOptions().initial_state_confidence;
   int state_warmup_rounds = FitOptions().state_warmup_rounds;
   Prefit prefit = FitOptions().prefit;
@@ -163,6 +179,10 @@ std::vector<Variant> variants_for(const DatasetSpec& d) {
   full.latent_dim = static_cast<int>(d.number("latent", 2));
   full.lags = parse_lags(d.text("lags", "1,2"));
   std::vector<Variant> out = {{"full model (gated, recurrent)", full}};
+  // The paper's model: q(s) from the deep prior's transition densities (fit --states-from dynamics).
+  Variant paper_states{"full model, the paper's states (--states-from dynamics)", full};
+  paper_states.states_from = StateSource::kDynamics;
+  out.push_back(paper_states);
   // The segmentation-first setting of README (fit --prefit none --initial-state-confidence 0.999 --state-warmup 40).
   Variant confident{"full model, confident initial states held 40 rounds", full};
   confident.initial_state_confidence = 0.999;
@@ -240,6 +260,7 @@ std::string run_dataset(const DatasetSpec& d, const std::vector<uint64_t>& seeds
       options.state_posterior = family;
       options.prefit = v.prefit;
       options.stop = v.stop;
+      options.states_from = v.states_from;
       options.on_round = make_fit_progress(options.max_rounds, quiet, d.name + ": " + v.name + " seed " + std::to_string(seed));
       const auto start = std::chrono::steady_clock::now();
       const FitResult fit = fit_model(split.train, v.config, options);
@@ -288,6 +309,130 @@ std::string run_dataset(const DatasetSpec& d, const std::vector<uint64_t>& seeds
   };
   baseline_row("persistence x^_t = x_{t-1}", persistence);
   baseline_row("constant velocity x^_t = 2 x_{t-1} - x_{t-2}", velocity);
+  out << "\n";
+  return out.str();
+}
+
+// The sequences of a segmentation block: each `sequence` line's trials one after another, each
+// frame labelled with its trial's label.
+struct LabelledData {
+  std::vector<Sequence> sequences;
+  std::vector<std::vector<int>> labels;
+  std::vector<std::string> label_names;
+};
+
+LabelledData load_labelled_sequences(const DatasetSpec& d) {
+  LoadOptions load;
+  load.preprocess.fps = d.number("fps", 0.0);
+  load.preprocess.root_relative = d.text("root_relative", "no") == "yes";
+  load.preprocess.first_frame = static_cast<int>(d.number("first_frame", 0));
+  LabelledData out;
+  std::vector<Sequence> parts;
+  std::vector<int> labels;
+  const std::vector<std::string>& words = d.fields.at("sequence");
+  for (size_t i = 0; i < words.size();) {
+    if (words[i].empty()) {
+      out.sequences.push_back(concatenated(parts, "sequence" + std::to_string(out.sequences.size() + 1)));
+      out.labels.push_back(labels);
+      parts.clear();
+      labels.clear();
+      ++i;
+      continue;
+    }
+    const auto known = std::find(out.label_names.begin(), out.label_names.end(), words[i]);
+    const int label = static_cast<int>(known - out.label_names.begin());
+    if (known == out.label_names.end()) out.label_names.push_back(words[i]);
+    parts.push_back(load_motion_file(words[i + 1], load));
+    labels.insert(labels.end(), parts.back().num_frames(), label);
+    i += 2;
+  }
+  return out;
+}
+
+// States against labels: scores of one seed's segmentation.
+struct SegmentationScores {
+  std::vector<double> accuracy, nmi, boundary_f1, seconds;
+  void add(const std::vector<std::vector<int>>& states, const LabelledData& data, int num_states, int tolerance, double s) {
+    const LabelScores score = score_against_labels(states, data.labels, num_states, static_cast<int>(data.label_names.size()), tolerance);
+    accuracy.push_back(score.matched_accuracy);
+    nmi.push_back(score.nmi);
+    boundary_f1.push_back(score.boundaries.f1);
+    seconds.push_back(s);
+  }
+  std::string row(const std::string& name) const {
+    return "| " + name + " | " + median_range(accuracy, "%.3f") + " | " + median_range(nmi, "%.3f") + " | " +
+           median_range(boundary_f1, "%.3f") + " | " + median_range(seconds, "%.2f") + " |\n";
+  }
+};
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// A labelled segmentation benchmark: switchdyn's states (fit, then inference on the same
+// sequences, most likely state per frame) and the baseline segmenters', against the labels.
+std::string run_segmentation(const DatasetSpec& d, const std::vector<uint64_t>& seeds, StatePosterior family, bool quiet) {
+  const LabelledData data = load_labelled_sequences(d);
+  const int states = static_cast<int>(d.number("states", static_cast<double>(data.label_names.size())));
+  const double rate = data.sequences.front().frame_rate;
+  const int tolerance = rate > 0 ? static_cast<int>(std::lround(0.5 * rate)) : 5;
+  long frames = 0;
+  for (const Sequence& s : data.sequences) frames += s.num_frames();
+  std::ostringstream out;
+  out << "### " << d.name << " (segmentation)\n\n" << data.sequences.size() << " sequences (" << frames << " frames, D = "
+      << data.sequences.front().num_channels() << "), labels:";
+  for (const std::string& l : data.label_names) out << " " << l;
+  out << "; S = " << states << ", seeds " << seeds.size() << ". Each method segments the sequences it is fitted to; "
+      << "matched accuracy (Hungarian), NMI, boundary F1 within " << tolerance << " frames: median (range).\n\n"
+      << "| method | matched accuracy | NMI | boundary F1 | s |\n|---|---|---|---|---|\n";
+  ModelConfig config;
+  config.num_states = states;
+  config.latent_dim = static_cast<int>(d.number("latent", 5));
+  config.lags = parse_lags(d.text("lags", "1,2"));
+  std::vector<Variant> variants = {{"switchdyn, full model", config}};
+  Variant paper_states{"switchdyn, the paper's states (--states-from dynamics)", config};
+  paper_states.states_from = StateSource::kDynamics;
+  variants.push_back(paper_states);
+  for (const Variant& v : variants) {
+    SegmentationScores scores;
+    for (uint64_t seed : seeds) {
+      FitOptions options;
+      options.seed = seed;
+      options.state_posterior = family;
+      options.states_from = v.states_from;
+      options.on_round = make_fit_progress(options.max_rounds, quiet, d.name + ": " + v.name + " seed " + std::to_string(seed));
+      const auto start = std::chrono::steady_clock::now();
+      const FitResult fit = fit_model(data.sequences, v.config, options);
+      InferOptions infer;
+      infer.seed = seed;
+      infer.state_posterior = family;
+      const InferenceRun run = run_inference(fit.model, data.sequences, PredictionProtocol::kSmoothed, infer);
+      std::vector<std::vector<int>> paths;
+      for (const SequenceInference& s : run.sequences) paths.push_back(most_likely_states(s.posterior.state_prob));
+      scores.add(paths, data, states, tolerance, seconds_since(start));
+    }
+    out << scores.row(v.name + " (S=" + std::to_string(states) + ", K=" + std::to_string(config.latent_dim) + ", lags {" +
+                      format_lags(config.lags) + "})");
+  }
+  std::vector<const RowMatrix*> values;
+  for (const Sequence& s : data.sequences) values.push_back(&s.values);
+  const struct {
+    const char* name;
+    StatePaths (*segment)(const std::vector<const RowMatrix*>&, const BaselineOptions&);
+  } baselines[] = {{"k-means on frames", kmeans_frames},
+                   {"Gaussian HMM on 5 principal components", gaussian_hmm},
+                   {"sticky AR-HMM on 5 principal components", sticky_ar_hmm}};
+  for (const auto& b : baselines) {
+    SegmentationScores scores;
+    for (uint64_t seed : seeds) {
+      BaselineOptions o;
+      o.num_states = states;
+      o.seed = seed;
+      const auto start = std::chrono::steady_clock::now();
+      scores.add(b.segment(values, o), data, states, tolerance, seconds_since(start));
+    }
+    out << scores.row(b.name);
+  }
   out << "\n";
   return out.str();
 }
@@ -390,7 +535,9 @@ int run_experiment(const std::vector<std::string>& args) {
   report << "` (switchdyn " << library_version() << "; q(s): " << to_string(family) << ").\n\n";
   for (const DatasetSpec& d : config.datasets) {
     if (a.has("--only") && d.name != a.text("--only")) continue;
-    report << (d.has("hide") ? run_imputation(d, config.seeds, family, quiet) : run_dataset(d, config.seeds, family, quiet));
+    report << (d.has("hide")       ? run_imputation(d, config.seeds, family, quiet)
+               : d.has("sequence") ? run_segmentation(d, config.seeds, family, quiet)
+                                   : run_dataset(d, config.seeds, family, quiet));
   }
   write_file_atomically(out, report.str());
   std::fputs(report.str().c_str(), stdout);

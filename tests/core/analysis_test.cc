@@ -362,6 +362,9 @@ TEST(Segments, ConfidentInitialStatesWithWarmUpFollowTheOscillatorsRegimes) {
 // held-out sequence; with eq. 7's independent forward sweep the middle regime is shared out
 // between the others (measured: 0.58-0.79 against 0.87-0.995 over five data seeds and every
 // transition type, docs/results.md).
+// The paper's states (q(s) from the transition densities): the chain posterior recovers the
+// regimes, the paper's independent frames much less well. The default state layer recovers them
+// too (with the chain posterior).
 TEST(Segments, ChainPosteriorRecoversTheSwitchingLinearRegimes) {
   for (uint64_t seed : {0, 3}) {
     SwitchingLinearOptions o;
@@ -373,20 +376,25 @@ TEST(Segments, ChainPosteriorRecoversTheSwitchingLinearRegimes) {
     ModelConfig config;
     config.num_states = 3;
     config.transition = TransitionType::kLinear;
-    double accuracy[2];
-    for (StatePosterior family : {StatePosterior::kFiltered, StatePosterior::kChain}) {
-      FitOptions options;
-      options.seed = seed;
-      options.state_posterior = family;
-      const FitResult fit = fit_model({train.sequence}, config, options);
-      InferOptions infer;
-      infer.state_posterior = family;
-      const InferenceRun run = run_inference(fit.model, {test.sequence}, PredictionProtocol::kSmoothed, infer);
-      accuracy[family == StatePosterior::kChain] =
-          matched_accuracy(most_likely_states(run.sequences[0].posterior.state_prob), test.labels, 3, 3);
+    double accuracy[2][2];
+    for (StateSource source : {StateSource::kDynamics, StateSource::kData}) {
+      for (StatePosterior family : {StatePosterior::kFiltered, StatePosterior::kChain}) {
+        FitOptions options;
+        options.seed = seed;
+        options.state_posterior = family;
+        options.states_from = source;
+        const FitResult fit = fit_model({train.sequence}, config, options);
+        InferOptions infer;
+        infer.state_posterior = family;
+        const InferenceRun run = run_inference(fit.model, {test.sequence}, PredictionProtocol::kSmoothed, infer);
+        accuracy[source == StateSource::kData][family == StatePosterior::kChain] =
+            matched_accuracy(most_likely_states(run.sequences[0].posterior.state_prob), test.labels, 3, 3);
+      }
     }
-    EXPECT_GT(accuracy[1], 0.85) << "seed " << seed << " (filtered: " << accuracy[0] << ")";
-    EXPECT_GT(accuracy[1], accuracy[0] + 0.08) << "seed " << seed;
+    const double* paper = accuracy[0];
+    EXPECT_GT(paper[1], 0.85) << "seed " << seed << " (filtered: " << paper[0] << ")";
+    EXPECT_GT(paper[1], paper[0] + 0.08) << "seed " << seed;
+    EXPECT_GT(accuracy[1][1], 0.95) << "seed " << seed << ", state layer";
   }
 }
 

@@ -162,7 +162,8 @@ TEST(ModelFile, CorruptedTruncatedAndFutureFilesAreRejectedClearly) {
   EXPECT_NE(message(corrupted).find("checksum mismatch"), std::string::npos) << message(corrupted);
   EXPECT_NE(message(text.substr(0, text.size() / 2)).find("truncated"), std::string::npos);
   std::string future = text;
-  future.replace(future.find("switchdyn-model 3"), 17, "switchdyn-model 9");
+  const std::string current = "switchdyn-model " + std::to_string(kModelFormatVersion);
+  future.replace(future.find(current), current.size(), "switchdyn-model 9");
   EXPECT_NE(message(future).find("newer"), std::string::npos) << message(future);
   EXPECT_NE(message("hello\n").find("not a switchdyn model"), std::string::npos);
   EXPECT_NE(message("").find("empty"), std::string::npos);

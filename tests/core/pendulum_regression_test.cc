@@ -93,6 +93,8 @@ TEST_F(PendulumRegression, FilteredProtocolStaysClose) {
 // split the frames some other way (median accuracy 0.60 over seeds 0-9, docs/results.md); after
 // a linear pre-fit, which finds the two directions, the networks specialise on them instead
 // (0.96). Seeds 0-4; measured medians 0.951 and 0.58.
+// The paper's states (q(s) from the transition densities) follow the swing direction only
+// after the linear pre-fit.
 TEST_F(PendulumRegression, LinearPrefitStatesFollowTheSwingDirection) {
   const Sequence train = read_csv_sequence(kPendulum + "/train.csv");
   const Sequence test = read_csv_sequence(kPendulum + "/test.csv");
@@ -103,6 +105,7 @@ TEST_F(PendulumRegression, LinearPrefitStatesFollowTheSwingDirection) {
       FitOptions options;
       options.seed = seed;
       options.prefit = warmup > 0 ? Prefit::kLinear : Prefit::kNone;
+      options.states_from = StateSource::kDynamics;
       const FitResult fit = fit_model({train}, ModelConfig(), options);
       InferOptions infer;
       infer.seed = seed;
@@ -114,6 +117,24 @@ TEST_F(PendulumRegression, LinearPrefitStatesFollowTheSwingDirection) {
   EXPECT_GE(accuracy[1][2], 0.93) << "median with the linear pre-fit";
   EXPECT_GE(accuracy[1][0], 0.85) << "worst seed with the linear pre-fit";
   EXPECT_LT(accuracy[0][2], 0.8) << "median with no pre-fit (if this fails, it got better: update the docs)";
+}
+
+// At the defaults (the state layer) the states follow the swing direction, on every seed, and
+// the prediction stays that of the pre-layer defaults (0.17-0.18%, docs/results.md).
+TEST_F(PendulumRegression, DefaultStatesFollowTheSwingDirection) {
+  const Sequence train = read_csv_sequence(kPendulum + "/train.csv");
+  const Sequence test = read_csv_sequence(kPendulum + "/test.csv");
+  const std::vector<int> labels = pendulum_swing_direction(test);
+  for (uint64_t seed = 0; seed < 5; ++seed) {
+    FitOptions options;
+    options.seed = seed;
+    const FitResult fit = fit_model({train}, ModelConfig(), options);
+    InferOptions infer;
+    infer.seed = seed;
+    const InferenceRun run = run_inference(fit.model, {test}, PredictionProtocol::kSmoothed, infer);
+    EXPECT_GE(matched_accuracy(most_likely_states(run.sequences[0].posterior.state_prob), labels, 2, 2), 0.94) << "seed " << seed;
+    EXPECT_LT(run.prediction_error.nrmse_percent(), 0.25) << "seed " << seed;
+  }
 }
 
 // A round whose ELBO collapses (a step that blows a transition up while staying finite) is

@@ -66,7 +66,8 @@ TEST(WalkingPrediction, InferenceRollsBackARoundWhoseElboCollapses) {
   const std::vector<Sequence> train = load({"35_01", "35_17"}), test = load({"35_02", "35_23"});
   ModelConfig config = walking_config();
   FitOptions options;
-  options.seed = 3000013;  // restart 3 of seed 4 (restart_seed)
+  options.seed = 3000013;  // restart 3 of seed 4 (restart_seed), with the paper's states
+  options.states_from = StateSource::kDynamics;
   const FitResult fit = fit_model(train, config, options);
   InferOptions infer;
   infer.seed = options.seed;
