@@ -261,7 +261,10 @@ void select_units(Sequence& s, const PreprocessOptions& o, int dropped_root) {
 long block_start(long i, double step) { return static_cast<long>(std::floor(i * step + 1e-9)); }
 
 void resample(Sequence& s, const ResamplePlan& plan, ResampleMode mode) {
-  if (plan.step == 1.0) return;
+  if (plan.step == 1.0) {
+    s.frame_rate = plan.rate;  // the same, or the rate given to a file that stores none
+    return;
+  }
   const long frames = s.values.rows();
   long out_frames = 0;
   while (block_start(out_frames, plan.step) < frames) ++out_frames;
@@ -306,7 +309,8 @@ ResamplePlan plan_resampling(double source_rate, const PreprocessOptions& option
     const double factor = std::max(1.0, std::ceil(source_rate / options.default_max_fps - 1e-6));
     return {factor, source_rate / factor};
   }
-  if (source_rate <= 0) throw InputError("--fps: the file gives no frame rate to resample from");
+  // A file that stores no rate (CSV, NPY) is taken to be at the rate given, not resampled.
+  if (source_rate <= 0) return {1.0, options.fps};
   if (!std::isfinite(options.fps) || options.fps > source_rate * (1 + 1e-9)) {
     throw InputError("--fps: expected at most the file's rate (" + std::to_string(source_rate) + "), found " + std::to_string(options.fps));
   }

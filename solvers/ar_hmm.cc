@@ -157,10 +157,27 @@ std::vector<RowMatrix> block_start(const std::vector<RowMatrix>& coords, int sta
   return weights;
 }
 
+// The Dirichlet prior's pseudo-counts of each row of the transition matrix: flat (1 each, no
+// transition impossible), or, for segments of `duration` frames, weighing as much as a state's
+// share of the frames and alone giving runs of that mean length: n = frames / S spread as
+// stay n (1 - 1 / d), leave n / d shared by the other states (the sticky HMM of Fox et al.,
+// 2011, its self-transition bias kappa set by the duration rather than tuned).
+Eigen::MatrixXd transition_prior(int states, long frames, double duration) {
+  Eigen::MatrixXd prior = Eigen::MatrixXd::Ones(states, states);
+  if (duration <= 1.0 || states < 2) return prior;
+  const double n = static_cast<double>(frames) / states;
+  prior.array() += n / duration / (states - 1);
+  prior.diagonal().array() += n * (1.0 - 1.0 / duration) - n / duration / (states - 1);
+  return prior;
+}
+
 // EM from the given state weights; returns the final log-likelihood.
-double expectation_maximisation(const std::vector<RowMatrix>& coords, int iterations, double scale, ArHmm* layer,
-                                std::vector<RowMatrix>* weights) {
+double expectation_maximisation(const std::vector<RowMatrix>& coords, int iterations, double scale, double duration,
+                                ArHmm* layer, std::vector<RowMatrix>* weights) {
   const int s = static_cast<int>(weights->front().cols());
+  long frames = 0;
+  for (const RowMatrix& u : coords) frames += u.rows();
+  const Eigen::MatrixXd prior = transition_prior(s, frames, duration);
   layer->dynamics.assign(s, Eigen::MatrixXd());
   layer->noise_factor.assign(s, Eigen::MatrixXd());
   layer->transition = Eigen::MatrixXd::Constant(s, s, 1.0 / s);
@@ -168,7 +185,7 @@ double expectation_maximisation(const std::vector<RowMatrix>& coords, int iterat
   double log_likelihood = -std::numeric_limits<double>::infinity();
   for (int iteration = 0; iteration < iterations; ++iteration) {
     for (int state = 0; state < s; ++state) fit_state(coords, *weights, state, scale, &layer->dynamics[state], &layer->noise_factor[state]);
-    Eigen::MatrixXd counts = Eigen::MatrixXd::Ones(s, s);  // a flat Dirichlet prior: no transition impossible
+    Eigen::MatrixXd counts = prior;
     Eigen::VectorXd first = Eigen::VectorXd::Ones(s);
     log_likelihood = 0.0;
     const MarkovChain chain{layer->initial.array().log(), layer->transition.array().log()};
@@ -232,13 +249,19 @@ ArHmmFit fit_ar_hmm(const std::vector<const RowMatrix*>& normalised, const ArHmm
   ArHmmFit best;
   best.log_likelihood = -std::numeric_limits<double>::infinity();
   std::mt19937_64 rng(options.seed);
-  for (int length : options.block_lengths) {
+  std::vector<int> lengths = options.block_lengths;
+  if (options.segment_frames > 1.0) {
+    const int d = static_cast<int>(std::lround(options.segment_frames));
+    lengths = {std::max(2, d / 2), std::max(2, d), std::max(2, 2 * d)};
+  }
+  for (int length : lengths) {
     // A block length that leaves fewer blocks than states cannot start every state.
-    if (length > 1 && frames / length < options.states && length != options.block_lengths.front()) continue;
+    if (length > 1 && frames / length < options.states && length != lengths.front()) continue;
     for (int start = 0; start < options.starts_per_length; ++start) {
       ArHmm candidate = layer;
       std::vector<RowMatrix> weights = block_start(coords, options.states, std::max(1, length), &rng);
-      const double log_likelihood = expectation_maximisation(coords, options.iterations, scale, &candidate, &weights);
+      const double log_likelihood =
+          expectation_maximisation(coords, options.iterations, scale, options.segment_frames, &candidate, &weights);
       if (std::isfinite(log_likelihood) && log_likelihood > best.log_likelihood) {
         best.log_likelihood = log_likelihood;
         best.model = candidate;

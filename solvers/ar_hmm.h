@@ -49,6 +49,9 @@ struct ArHmmOptions {
   int max_dims = 10;             // ...at most this many
   std::vector<int> block_lengths = {15, 30, 60};  // frames per block of the starts tried
   int starts_per_length = 8;
+  // > 1: the segments' expected length in frames (fit --segment-duration): a sticky prior on
+  // the transitions, and starts from blocks of half, once and twice that length.
+  double segment_frames = 0.0;
   int iterations = 30;  // EM sweeps per start
   uint64_t seed = 0;
 };

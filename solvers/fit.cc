@@ -86,6 +86,7 @@ std::string FitOptions::describe() const {
   out << " prefit=" << to_string(prefit) << " prefit_rounds=" << prefit_rounds_used();
   if (stop != StopRule::kElbo) out << " stop=" << to_string(stop);
   if (states_from != StateSource::kData) out << " states_from=" << to_string(states_from);
+  if (segment_duration > 0) out << " segment_duration=" << segment_duration;
   return out.str();
 }
 
@@ -811,6 +812,10 @@ FitCheckpoint main_phase_of(const FitCheckpoint& cp, int prefit_rounds, FitRepor
 
 FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& config, const FitOptions& options) {
   validate_training_data(sequences, config);
+  if (options.segment_duration > 0 && uses_state_layer(config, options) && !(sequences.front().frame_rate > 0)) {
+    const std::string where = sequences.front().source.empty() ? sequences.front().name : sequences.front().source;
+    throw InputError(where + ": --segment-duration is in seconds, but the data has no frame rate (give it with --fps)");
+  }
   if (options.stop == StopRule::kValidation) return fit_with_validated_rounds(sequences, config, options);
   FitResult result;
   Model& model = result.model;
@@ -845,7 +850,7 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
     initialize_model(pointers(data), init, &rng, &model.params, &result.posteriors);
   }
   if (uses_state_layer(config, options)) {
-    const ArHmmFit layer = fit_state_layer(data, config, options);
+    const ArHmmFit layer = fit_state_layer(data, model.frame_rate, config, options);
     model.state_layer = layer.model;
     for (size_t n = 0; n < data.size(); ++n) result.posteriors[n].state_evidence = ar_hmm_log_evidence(layer.model, data[n]);
     if (!options.resume_from) initialize_from_states(layer.state_prob, options.initial_state_confidence, &model.params, &result.posteriors);
@@ -943,12 +948,14 @@ bool uses_state_layer(const ModelConfig& config, const FitOptions& options) {
   return options.states_from == StateSource::kData && config.num_states > 1;
 }
 
-ArHmmFit fit_state_layer(const std::vector<RowMatrix>& normalised, const ModelConfig& config, const FitOptions& options) {
+ArHmmFit fit_state_layer(const std::vector<RowMatrix>& normalised, double frame_rate, const ModelConfig& config,
+                         const FitOptions& options) {
   // Its own generator, seeded from the fit's seed: the layer is refitted identically on
   // --resume and by the validation checks, and the fit's own stream is left as it was.
   ArHmmOptions layer_options;
   layer_options.states = config.num_states;
   layer_options.seed = options.seed;
+  layer_options.segment_frames = options.segment_duration * frame_rate;
   return fit_ar_hmm(pointers(normalised), layer_options);
 }
 

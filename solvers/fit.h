@@ -114,6 +114,9 @@ struct FitOptions {
   double state_prior_sd = 1.0;
   StatePosterior state_posterior = kDefaultStatePosterior;  // fit --state-posterior
   StateSource states_from = StateSource::kData;              // fit --states-from
+  // > 0: the expected length of a state's segments, in seconds (fit --segment-duration; needs
+  // the data's frame rate): the state layer's sticky prior. 0: the data decide.
+  double segment_duration = 0.0;
   // q(s) of the assigned state in the initial assignment. At the default the first rounds fit
   // every state's network to all frames a little, and with lags {1,2} the states then split
   // arbitrarily; near 1 (0.999, with state_warmup_rounds 20) the states keep regimes that the
@@ -267,7 +270,8 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
 // Whether fit_model gives the model a state layer, and the layer it fits to the normalised
 // training data (deterministic for the options' seed).
 bool uses_state_layer(const ModelConfig& config, const FitOptions& options);
-ArHmmFit fit_state_layer(const std::vector<RowMatrix>& normalised, const ModelConfig& config, const FitOptions& options);
+ArHmmFit fit_state_layer(const std::vector<RowMatrix>& normalised, double frame_rate, const ModelConfig& config,
+                         const FitOptions& options);
 
 // Where inference on a normalised sequence starts (initial_posterior), with the model's state
 // layer's evidence attached when it has one.

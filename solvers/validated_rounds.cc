@@ -69,7 +69,7 @@ std::vector<ValidationCheck> validation_checks(const std::vector<Sequence>& sequ
   if (uses_state_layer(config, options)) {
     std::vector<RowMatrix> normalised;
     for (const RowMatrix* x : raw) normalised.push_back(scored.normalization.apply(*x));
-    scored.state_layer = fit_state_layer(normalised, config, options).model;
+    scored.state_layer = fit_state_layer(normalised, sequences.front().frame_rate, config, options).model;
   }
 
   std::vector<ValidationCheck> checks;

@@ -1,4 +1,4 @@
-add_executable(switchdyn_cli switchdyn_main.cc analysis_commands.cc arguments.cc commands.cc data_options.cc
+add_executable(switchdyn_cli switchdyn_main.cc analysis_commands.cc arguments.cc state_usage.cc commands.cc data_options.cc
                experiment_command.cc)
 set_target_properties(switchdyn_cli PROPERTIES OUTPUT_NAME switchdyn)
 target_link_libraries(switchdyn_cli PRIVATE switchdyn)

@@ -20,6 +20,7 @@
 #include "tools/arguments.h"
 #include "tools/data_options.h"
 #include "tools/fit_arguments.h"
+#include "tools/state_usage.h"
 #include "tools/label_report.h"
 
 namespace switchdyn {
@@ -95,25 +96,6 @@ void write_summary(const std::string& path, const std::vector<StateSummary>& sum
         s.median_duration * seconds_per_frame;
   }
   write_csv(path, {"state", "share", "mean_duration", "visits", "median_duration", "median_duration_s"}, table);
-}
-
-// Every state has a row, used or not; an unused one is also named on a line of its own so that
-// a state the fit never uses cannot be missed.
-void print_state_summary(const std::vector<StateSummary>& summary, double frame_rate) {
-  std::printf("%-6s %8s %14s %14s %10s %7s\n", "state", "share", "mean duration", "median frames", "median s", "visits");
-  for (const StateSummary& s : summary) {
-    if (s.visits == 0) {
-      std::printf("%-6d %8.3f %14s %14s %10s %7d\n", s.state, s.share, "-", "-", "-", s.visits);
-    } else if (frame_rate > 0) {
-      std::printf("%-6d %8.3f %14.1f %14.1f %10.3f %7d\n", s.state, s.share, s.mean_duration, s.median_duration,
-                  s.median_duration / frame_rate, s.visits);
-    } else {
-      std::printf("%-6d %8.3f %14.1f %14.1f %10s %7d\n", s.state, s.share, s.mean_duration, s.median_duration, "-", s.visits);
-    }
-  }
-  for (const StateSummary& s : summary) {
-    if (s.visits == 0) std::printf("state %d: no frames\n", s.state);
-  }
 }
 
 void write_state_table(const std::string& path, const std::vector<int>& states, const RowMatrix& state_prob) {

@@ -17,6 +17,7 @@
 #include "tools/arguments.h"
 #include "tools/data_options.h"
 #include "tools/fit_arguments.h"
+#include "tools/state_usage.h"
 #include "tools/progress.h"
 
 namespace switchdyn {
@@ -146,6 +147,7 @@ int run_fit(const std::vector<std::string>& args) {
               config.num_states, config.latent_dim, format_lags(config.lags).c_str(), to_string(config.transition).c_str(),
               result.report.BriefReport().c_str());
   if (restarts.restarts > 1) std::printf("restarts: %s\n", restart_report.BriefReport().c_str());
+  if (config.num_states > 1) print_state_usage(result.posteriors, config.num_states, result.model.frame_rate);
   std::printf("model written to %s\n", model_path.c_str());
   return 0;
 }

@@ -39,7 +39,8 @@ const char* const kDataOptionsUsage = R"(data options (fit, infer, convert):
   --root-relative         positions relative to the root (markers: to their centroid)
   --align-heading         rotate each frame so the body faces one way
   --up-axis x|y|z         vertical axis (default y for skeletons, z for markers)
-  --fps F                 resample to F frames per second (default: <= 30 fps, printed)
+  --fps F                 resample to F frames per second (default: <= 30 fps, printed); for
+                          files that store no rate (.csv, .npy), their rate
   --resample decimate|average
   --unit m|cm|mm|in       convert lengths; --scale S multiplies after
   --first-frame N --last-frame N   crop (source frames, inclusive)

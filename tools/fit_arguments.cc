@@ -11,7 +11,7 @@ const std::set<std::string>& fit_tuning_options() {
                                                 "--min-rounds", "--iterations", "--generative-iterations", "--window", "--tolerance",
                                                 "--min-obs-sd", "--strategy", "--normalize", "--state-warmup", "--prefit", "--prefit-rounds", "--init",
                                                 "--initial-state-confidence", "--transition-frames", "--min-state-weight", "--state-prior-sd",
-                                                "--state-posterior", "--stop", "--states-from"};
+                                                "--state-posterior", "--stop", "--states-from", "--segment-duration"};
   return options;
 }
 
@@ -58,6 +58,7 @@ FitOptions fit_options_from(const Arguments& a) {
   if (a.has("--init")) o.initialization = parse_initialization_method(a.text("--init"));
   if (a.has("--state-posterior")) o.state_posterior = parse_state_posterior(a.text("--state-posterior"));
   if (a.has("--states-from")) o.states_from = parse_state_source(a.text("--states-from"));
+  o.segment_duration = a.number_or("--segment-duration", 0.0, 0.0, 1e6);
   if (a.has("--stop")) o.stop = parse_stop_rule(a.text("--stop"));
   return o;
 }

@@ -28,7 +28,7 @@ usage:
                   [--iterations N] [--window N] [--tolerance T] [--min-obs-sd SD] [--strategy alternating|joint]
                   [--state-warmup N] [--initial-state-confidence P] [--prefit one-state|linear|none]
                   [--prefit-rounds N] [--transition-frames N] [--min-state-weight W] [--state-prior-sd SD]
-                  [--state-posterior chain|filtered] [--states-from data|dynamics]
+                  [--state-posterior chain|filtered] [--states-from data|dynamics] [--segment-duration SECONDS]
                   [--normalize channel-mean|global|channel|none] [--sampled-reconstruction]
                   [--learn-initial-priors] [--history FILE.csv] [--verbose | --quiet]
                   [--checkpoint FILE [--checkpoint-every N]] [--resume FILE]

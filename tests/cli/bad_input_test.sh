@@ -166,7 +166,9 @@ options: missing --model | 2 | missing required option --model | fit --data good
 options: missing --data | 2 | missing required option --data | fit --model bad.sdm
 options: unknown command | 2 | unknown command 'frobnicate' | frobnicate
 data options: fps 0 | 2 | --fps: expected a number in [1e-06, 1e+07], got 0 | fit --data good.csv --fps 0 --model bad.sdm
-data options: fps without a source rate | 2 | good.csv: --fps: the file gives no frame rate to resample from | fit --data good.csv --fps 30 --model bad.sdm
+fit: segment duration without a frame rate | 2 | good.csv: --segment-duration is in seconds, but the data has no frame rate (give it with --fps) | fit --data good.csv --segment-duration 1 --model bad.sdm
+fit: negative segment duration | 2 | --segment-duration: expected a number in | fit --data good.csv --segment-duration -1 --model bad.sdm
+fit: unknown state source | 2 | --states-from: expected data or dynamics, got 'labels' | fit --data good.csv --states-from labels --model bad.sdm
 data options: scale 0 | 2 | --scale: expected a number in [1e-12, 1e+12], got 0 | fit --data good.csv --scale 0 --model bad.sdm
 data options: unknown unit | 2 | --unit: expected m, cm, mm or in, found 'parsec' | fit --data good.csv --unit parsec --model bad.sdm
 data options: unit of a unitless file | 2 | good.csv: --unit: the file does not say its length unit | fit --data good.csv --unit cm --model bad.sdm

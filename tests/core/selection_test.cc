@@ -231,8 +231,9 @@ TEST(ModelSelection, ParameterCountsGrowWithStatesAndLatents) {
   EXPECT_LT(count_free_parameters(c, 6), count_free_parameters(ModelConfig{c.num_states, 3}, 6));
 }
 
-// On data with three regimes the held-out ELBO prefers switching models (S > 1), and the
-// recommendation follows the rule. It does not recommend S = 3 reliably (docs/model_selection.md:
+// On data with three regimes the held-out ELBO of the paper's states (--states-from dynamics,
+// whose q(s) is the ELBO's optimum) prefers switching models (S > 1), and the recommendation
+// follows the rule. It does not recommend S = 3 reliably (docs/model_selection.md:
 // 1 seed in 5 on the larger check), so that is not asserted.
 TEST(ModelSelection, SelectionOnThreeRegimeDataFollowsTheRule) {
   SwitchingOscillatorOptions o;
@@ -247,6 +248,7 @@ TEST(ModelSelection, SelectionOnThreeRegimeDataFollowsTheRule) {
   options.seeds = 1;  // as measured
   options.jobs = 2;
   options.fit.max_rounds = 60;
+  options.fit.states_from = StateSource::kDynamics;
   const std::vector<ModelConfig> grid = selection_grid(ModelConfig{}, {1, 2, 3}, {2}, {{1, 2}});
   const SelectionResult r = run_selection(fold_splits({data}, 3, 6), grid, options);
   ASSERT_EQ(r.settings.size(), 3u);
@@ -409,7 +411,8 @@ TEST(Restarts, DefaultKeepsTheLowestTrainingPredictionError) {
 // extrapolates badly where the held-out latent leaves that regime's training range, and the
 // held-out one-step predictive score falls far below S = 2's (measured: 9.93 against 10.85
 // nats/frame); with the prior the loss on this block is small (10.72), and over all folds
-// select then prefers S = 3.
+// select then prefers S = 3. That is of the paper's states (with the state layer's, the
+// default, measured: S = 2 10.83, S = 3 10.66 with the prior and 10.43 without).
 TEST(ModelSelection, TransitionPriorKeepsTheThreeStateFitOnAHeldOutBlock) {
   SwitchingLinearOptions o;
   o.seed = 0;
@@ -424,16 +427,18 @@ TEST(ModelSelection, TransitionPriorKeepsTheThreeStateFitOnAHeldOutBlock) {
   };
   const std::vector<Sequence> train = {frames(0, 240, "a"), frames(480, 1200, "c")};
   const std::vector<Sequence> heldout = {frames(240, 480, "b")};
-  auto heldout_score = [&](int states, double prior_sd) {
+  auto heldout_score = [&](int states, double prior_sd, StateSource source) {
     ModelConfig c;
     c.num_states = states;
     c.latent_dim = 2;
     FitOptions f;
     f.seed = 0;
     f.state_prior_sd = prior_sd;
+    f.states_from = source;
     return score_heldout(fit_model(train, c, f).model, heldout, InferOptions()).predictive_per_frame;
   };
-  const double two = heldout_score(2, 1.0), with_prior = heldout_score(3, 1.0), without = heldout_score(3, 0.0);
+  const StateSource paper = StateSource::kDynamics;
+  const double two = heldout_score(2, 1.0, paper), with_prior = heldout_score(3, 1.0, paper), without = heldout_score(3, 0.0, paper);
   std::printf("held-out predictive per frame: S=2 %.3f, S=3 with the prior %.3f, without %.3f\n", two, with_prior, without);
   EXPECT_GT(with_prior, without + 0.3);
   EXPECT_GT(with_prior, two - 0.25);
