@@ -14,6 +14,7 @@
 #include "datasets/hide.h"
 #include "datasets/motion_file.h"
 #include "datasets/pendulum.h"
+#include "datasets/switching_linear.h"
 #include "datasets/switching_oscillator.h"
 #include "solvers/baseline_segmenters.h"
 #include "solvers/gap_filling.h"
@@ -133,7 +134,21 @@ Split load_split(const DatasetSpec& d) {
     split.test_labels = {test.labels};
     return split;
   }
-  if (!simulate.empty()) throw InputError("[" + d.name + "] simulate: expected pendulum or oscillator, got '" + simulate + "'");
+  if (simulate == "switching_linear") {
+    SwitchingLinearOptions o;
+    o.num_frames = static_cast<int>(d.number("frames", 600));
+    o.seed = 0;
+    const LabelledSequence train = simulate_switching_linear(o);
+    o.seed = 1;
+    const LabelledSequence test = simulate_switching_linear(o);
+    split.train = {train.sequence};
+    split.test = {test.sequence};
+    split.test_labels = {test.labels};
+    return split;
+  }
+  if (!simulate.empty()) {
+    throw InputError("[" + d.name + "] simulate: expected pendulum, oscillator or switching_linear, got '" + simulate + "'");
+  }
   LoadOptions load;
   load.skeleton = d.text("skeleton", "");
   load.preprocess.fps = d.number("fps", 0.0);

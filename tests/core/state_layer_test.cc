@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "datasets/errors.h"
 #include "datasets/pendulum.h"
@@ -43,6 +44,37 @@ TEST(StateLayer, RecoversTheRegimesOfSwitchingLinearData) {
     for (const Eigen::MatrixXd& l : fit.model.noise_factor) EXPECT_TRUE((l.diagonal().array() > 0).all());
     EXPECT_NEAR(fit.model.transition.rowwise().sum().maxCoeff(), 1.0, 1e-12);
   }
+}
+
+int switches(const std::vector<int>& path) {
+  int n = 0;
+  for (size_t t = 1; t < path.size(); ++t) n += path[t] != path[t - 1];
+  return n;
+}
+
+// A segment duration (fit --segment-duration) makes the states stickier: on noisy data whose
+// regimes last about 100 frames, far fewer switches than the data alone give, and no worse
+// accuracy.
+TEST(StateLayer, ASegmentDurationMakesTheStatesStickier) {
+  SwitchingLinearOptions o;
+  o.seed = 8;
+  o.map_seed = 8;
+  o.stay_probability = 0.99;
+  o.process_sd = 0.2;
+  o.noise_sd = 0.6;
+  const LabelledSequence data = simulate_switching_linear(o);
+  ArHmmOptions options;
+  options.states = 3;
+  const ArHmmFit free = fit_ar_hmm({&data.sequence.values}, options);
+  options.segment_frames = 100;
+  const ArHmmFit sticky = fit_ar_hmm({&data.sequence.values}, options);
+  const std::vector<int> a = most_likely(free.state_prob[0]), b = most_likely(sticky.state_prob[0]);
+  std::printf("switches: truth %d, free %d, sticky %d; accuracy free %.3f, sticky %.3f\n", switches(data.labels), switches(a),
+              switches(b), matched_accuracy(a, data.labels, 3, 3), matched_accuracy(b, data.labels, 3, 3));
+  EXPECT_LT(switches(b), switches(a) / 2);
+  EXPECT_LE(switches(b), 3 * switches(data.labels));
+  EXPECT_GE(matched_accuracy(b, data.labels, 3, 3), matched_accuracy(a, data.labels, 3, 3) - 0.02);
+  EXPECT_GT(sticky.model.transition.diagonal().minCoeff(), free.model.transition.diagonal().minCoeff());
 }
 
 TEST(StateLayer, IsDeterministicForASeed) {
