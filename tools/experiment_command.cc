@@ -178,6 +178,14 @@ Split load_split(const DatasetSpec& d) {
   return split;
 }
 
+// The classical segmenters switchdyn's states are measured against (solvers/baseline_segmenters.h).
+const struct {
+  const char* name;
+  StatePaths (*segment)(const std::vector<const RowMatrix*>&, const BaselineOptions&);
+} kBaselineSegmenters[] = {{"k-means on frames", kmeans_frames},
+                           {"Gaussian HMM on 5 principal components", gaussian_hmm},
+                           {"sticky AR-HMM on 5 principal components", sticky_ar_hmm}};
+
 struct Variant {
   std::string name;
   ModelConfig config;
@@ -252,6 +260,34 @@ std::string median_range(std::vector<double> v, const char* format) {
   return buffer;
 }
 
+// The baseline segmenters on the test sequences themselves (they have no model to carry over):
+// rows with their state accuracy and NMI, no prediction.
+std::string baseline_segmenter_rows(const Split& split, int states, const std::vector<uint64_t>& seeds) {
+  std::vector<const RowMatrix*> values;
+  std::vector<int> truth;
+  for (size_t n = 0; n < split.test.size(); ++n) {
+    values.push_back(&split.test[n].values);
+    truth.insert(truth.end(), split.test_labels[n].begin(), split.test_labels[n].end());
+  }
+  const int labels = *std::max_element(truth.begin(), truth.end()) + 1;
+  std::ostringstream out;
+  for (const auto& b : kBaselineSegmenters) {
+    Scores scores;
+    for (uint64_t seed : seeds) {
+      BaselineOptions o;
+      o.num_states = states;
+      o.seed = seed;
+      std::vector<int> path;
+      for (const std::vector<int>& p : b.segment(values, o)) path.insert(path.end(), p.begin(), p.end());
+      scores.accuracy.push_back(matched_accuracy(path, truth, states, labels));
+      scores.nmi.push_back(normalized_mutual_information(path, truth));
+    }
+    out << "| " << b.name << " (on the test sequences) | – | – | – | – | – | " << median_range(scores.accuracy, "%.3f") << " | "
+        << median_range(scores.nmi, "%.3f") << " |\n";
+  }
+  return out.str();
+}
+
 std::string run_dataset(const DatasetSpec& d, const std::vector<uint64_t>& seeds, StatePosterior family, bool quiet) {
   const Split split = load_split(d);
   std::ostringstream out;
@@ -324,6 +360,7 @@ std::string run_dataset(const DatasetSpec& d, const std::vector<uint64_t>& seeds
   };
   baseline_row("persistence x^_t = x_{t-1}", persistence);
   baseline_row("constant velocity x^_t = 2 x_{t-1} - x_{t-2}", velocity);
+  if (labelled) out << baseline_segmenter_rows(split, static_cast<int>(d.number("states", 2)), seeds);
   out << "\n";
   return out.str();
 }
@@ -431,13 +468,7 @@ std::string run_segmentation(const DatasetSpec& d, const std::vector<uint64_t>& 
   }
   std::vector<const RowMatrix*> values;
   for (const Sequence& s : data.sequences) values.push_back(&s.values);
-  const struct {
-    const char* name;
-    StatePaths (*segment)(const std::vector<const RowMatrix*>&, const BaselineOptions&);
-  } baselines[] = {{"k-means on frames", kmeans_frames},
-                   {"Gaussian HMM on 5 principal components", gaussian_hmm},
-                   {"sticky AR-HMM on 5 principal components", sticky_ar_hmm}};
-  for (const auto& b : baselines) {
+  for (const auto& b : kBaselineSegmenters) {
     SegmentationScores scores;
     for (uint64_t seed : seeds) {
       BaselineOptions o;
