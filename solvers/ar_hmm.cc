@@ -51,21 +51,30 @@ void fit_principal_directions(const std::vector<const RowMatrix*>& data, const A
   layer->basis = eigen.eigenvectors().rowwise().reverse().leftCols(p).transpose();
 }
 
+// [u_{t-1} 1] for frames t >= 1 (rows t - 1): the regressors of every state's AR(1).
+Eigen::MatrixXd regressors(const RowMatrix& u) {
+  Eigen::MatrixXd x(std::max<long>(u.rows() - 1, 0), u.cols() + 1);
+  if (u.rows() < 2) return x;
+  x.leftCols(u.cols()) = u.topRows(u.rows() - 1);
+  x.col(u.cols()).setOnes();
+  return x;
+}
+
 // Weighted least squares of u_t on [u_{t-1} 1] for one state, and the residual covariance.
 void fit_state(const std::vector<RowMatrix>& coords, const std::vector<RowMatrix>& weights, int state, double scale,
                Eigen::MatrixXd* dynamics, Eigen::MatrixXd* noise_factor) {
   const long p = coords.front().cols();
   Eigen::MatrixXd xtx = Eigen::MatrixXd::Zero(p + 1, p + 1), xty = Eigen::MatrixXd::Zero(p + 1, p);
   double total = 0.0;
+  std::vector<Eigen::MatrixXd> xs;
   for (size_t n = 0; n < coords.size(); ++n) {
-    for (long t = 1; t < coords[n].rows(); ++t) {
-      const double w = weights[n](t, state);
-      Eigen::VectorXd x(p + 1);
-      x << coords[n].row(t - 1).transpose(), 1.0;
-      xtx += w * x * x.transpose();
-      xty += w * x * coords[n].row(t);
-      total += w;
-    }
+    xs.push_back(regressors(coords[n]));
+    if (coords[n].rows() < 2) continue;
+    const Eigen::VectorXd w = weights[n].col(state).tail(coords[n].rows() - 1);
+    const Eigen::MatrixXd weighted = xs.back().array().colwise() * w.array();
+    xtx.noalias() += weighted.transpose() * xs.back();
+    xty.noalias() += weighted.transpose() * coords[n].bottomRows(coords[n].rows() - 1);
+    total += w.sum();
   }
   // The ridge pulls A towards the identity (no motion model: stay put), not towards zero.
   Eigen::MatrixXd prior = Eigen::MatrixXd::Zero(p + 1, p);
@@ -73,30 +82,30 @@ void fit_state(const std::vector<RowMatrix>& coords, const std::vector<RowMatrix
   const Eigen::MatrixXd ridge = kRidge * (1.0 + total) * Eigen::MatrixXd::Identity(p + 1, p + 1);
   const Eigen::MatrixXd coefficients = (xtx + ridge).ldlt().solve(xty + ridge * prior);  // (P + 1) x P
   *dynamics = coefficients.transpose();
-  Eigen::MatrixXd covariance = Eigen::MatrixXd::Zero(p, p);
+  Eigen::MatrixXd covariance = kRidge * scale * Eigen::MatrixXd::Identity(p, p);
   for (size_t n = 0; n < coords.size(); ++n) {
-    for (long t = 1; t < coords[n].rows(); ++t) {
-      Eigen::VectorXd x(p + 1);
-      x << coords[n].row(t - 1).transpose(), 1.0;
-      const Eigen::VectorXd r = coords[n].row(t).transpose() - *dynamics * x;
-      covariance += weights[n](t, state) * r * r.transpose();
-    }
+    if (coords[n].rows() < 2) continue;
+    const Eigen::MatrixXd r = coords[n].bottomRows(coords[n].rows() - 1) - xs[n] * coefficients;
+    const Eigen::VectorXd w = weights[n].col(state).tail(coords[n].rows() - 1);
+    covariance.noalias() += (r.array().colwise() * w.array()).matrix().transpose() * r;
   }
-  covariance = (covariance + kRidge * scale * Eigen::MatrixXd::Identity(p, p)) / (total + kRidge);
+  covariance /= total + kRidge;
   *noise_factor = covariance.llt().matrixL();
 }
 
 RowMatrix log_evidence_of(const ArHmm& layer, const RowMatrix& u) {
   const int s = layer.num_states(), p = layer.dims();
   RowMatrix out = RowMatrix::Zero(u.rows(), s);
+  if (u.rows() < 2) return out;
+  const Eigen::MatrixXd x = regressors(u);
   for (int state = 0; state < s; ++state) {
     const Eigen::MatrixXd& l = layer.noise_factor[state];
     const double log_det = l.diagonal().array().log().sum();
-    for (long t = 1; t < u.rows(); ++t) {
-      const Eigen::VectorXd mean = layer.dynamics[state].leftCols(p) * u.row(t - 1).transpose() + layer.dynamics[state].col(p);
-      const Eigen::VectorXd white = l.triangularView<Eigen::Lower>().solve(u.row(t).transpose() - mean);
-      out(t, state) = -0.5 * white.squaredNorm() - log_det - 0.5 * p * std::log(2 * M_PI);
-    }
+    // Residuals of every frame at once, whitened by the noise's Cholesky factor: L^-1 r_t.
+    const Eigen::MatrixXd residual = (u.bottomRows(u.rows() - 1) - x * layer.dynamics[state].transpose()).transpose();
+    const Eigen::MatrixXd white = l.triangularView<Eigen::Lower>().solve(residual);
+    out.col(state).tail(u.rows() - 1) =
+        (-0.5 * white.colwise().squaredNorm().array() - log_det - 0.5 * p * std::log(2 * M_PI)).transpose();
   }
   return out;
 }
@@ -254,20 +263,26 @@ ArHmmFit fit_ar_hmm(const std::vector<const RowMatrix*>& normalised, const ArHmm
     const int d = static_cast<int>(std::lround(options.segment_frames));
     lengths = {std::max(2, d / 2), std::max(2, d), std::max(2, 2 * d)};
   }
+  // Every start is screened by a few EM sweeps; the most likely few go on to convergence
+  // (the screened likelihoods already rank the starts the way the converged ones do).
+  std::vector<ArHmmFit> screened;
   for (int length : lengths) {
     // A block length that leaves fewer blocks than states cannot start every state.
     if (length > 1 && frames / length < options.states && length != lengths.front()) continue;
     for (int start = 0; start < options.starts_per_length; ++start) {
-      ArHmm candidate = layer;
-      std::vector<RowMatrix> weights = block_start(coords, options.states, std::max(1, length), &rng);
-      const double log_likelihood =
-          expectation_maximisation(coords, options.iterations, scale, options.segment_frames, &candidate, &weights);
-      if (std::isfinite(log_likelihood) && log_likelihood > best.log_likelihood) {
-        best.log_likelihood = log_likelihood;
-        best.model = candidate;
-        best.state_prob = weights;
-      }
+      ArHmmFit candidate{layer, block_start(coords, options.states, std::max(1, length), &rng), 0.0};
+      candidate.log_likelihood = expectation_maximisation(coords, options.screening_iterations, scale, options.segment_frames,
+                                                          &candidate.model, &candidate.state_prob);
+      if (std::isfinite(candidate.log_likelihood)) screened.push_back(std::move(candidate));
     }
+  }
+  std::sort(screened.begin(), screened.end(),
+            [](const ArHmmFit& a, const ArHmmFit& b) { return a.log_likelihood > b.log_likelihood; });
+  screened.resize(std::min<size_t>(screened.size(), static_cast<size_t>(options.starts_kept)));
+  for (ArHmmFit& candidate : screened) {
+    candidate.log_likelihood = expectation_maximisation(coords, options.iterations, scale, options.segment_frames,
+                                                        &candidate.model, &candidate.state_prob);
+    if (std::isfinite(candidate.log_likelihood) && candidate.log_likelihood > best.log_likelihood) best = candidate;
   }
   if (best.model.empty()) throw std::runtime_error("the state layer's fit found no finite likelihood");
   return best;

@@ -52,7 +52,9 @@ struct ArHmmOptions {
   // > 1: the segments' expected length in frames (fit --segment-duration): a sticky prior on
   // the transitions, and starts from blocks of half, once and twice that length.
   double segment_frames = 0.0;
-  int iterations = 30;  // EM sweeps per start
+  int screening_iterations = 8;  // EM sweeps of every start
+  int starts_kept = 3;           // the most likely starts after them, each continued for
+  int iterations = 30;           // this many EM sweeps
   uint64_t seed = 0;
 };
 
