@@ -122,30 +122,20 @@ Split load_split(const DatasetSpec& d) {
     split.test_labels = {pendulum_swing_direction(split.test[0])};
     return split;
   }
-  if (simulate == "oscillator") {
-    SwitchingOscillatorOptions o;
-    o.num_frames = static_cast<int>(d.number("frames", 600));
-    o.seed = 1;
-    const LabelledSequence train = simulate_switching_oscillator(o);
-    o.seed = 2;
-    const LabelledSequence test = simulate_switching_oscillator(o);
+  // A labelled simulation: the draw of one seed trains, the next seed's is the test.
+  auto simulated = [&](auto simulate_with, auto options, uint64_t train_seed) {
+    options.num_frames = static_cast<int>(d.number("frames", 600));
+    options.seed = train_seed;
+    const LabelledSequence train = simulate_with(options);
+    options.seed = train_seed + 1;
+    const LabelledSequence test = simulate_with(options);
     split.train = {train.sequence};
     split.test = {test.sequence};
     split.test_labels = {test.labels};
     return split;
-  }
-  if (simulate == "switching_linear") {
-    SwitchingLinearOptions o;
-    o.num_frames = static_cast<int>(d.number("frames", 600));
-    o.seed = 0;
-    const LabelledSequence train = simulate_switching_linear(o);
-    o.seed = 1;
-    const LabelledSequence test = simulate_switching_linear(o);
-    split.train = {train.sequence};
-    split.test = {test.sequence};
-    split.test_labels = {test.labels};
-    return split;
-  }
+  };
+  if (simulate == "oscillator") return simulated(simulate_switching_oscillator, SwitchingOscillatorOptions(), 1);
+  if (simulate == "switching_linear") return simulated(simulate_switching_linear, SwitchingLinearOptions(), 0);
   if (!simulate.empty()) {
     throw InputError("[" + d.name + "] simulate: expected pendulum, oscillator or switching_linear, got '" + simulate + "'");
   }

@@ -22,12 +22,17 @@ frames 160
 states 2
 latent 2
 lags 1,2
+[stitched]
+sequence first demo/pendulum_train.csv second demo/pendulum_test.csv
+sequence second demo/pendulum_test.csv
+states 2
+latent 2
 CFG
 check "experiment runs" "$bin" experiment --config small.cfg --out small.md --quiet
 check "it wrote the table" test -s small.md
 # The rows of one dataset's table: "| label | ..." between its heading and the next.
-rows() { awk -v want="### $1" '/^### /{on = ($0 == want)} on && /^\| / && !/^\| model/ && !/^\|---/' small.md; }
-check "one row per model and baseline (9 + 3 with --stop validation + 2)" test "$(rows "demo pendulum" | wc -l)" -eq 14
+rows() { awk -v want="### $1" '/^### /{on = ($0 == want)} on && /^\| / && !/^\| (model|method) / && !/^\|---/' small.md; }
+check "one row per model and baseline (10 + 3 with --stop validation + 2)" test "$(rows "demo pendulum" | wc -l)" -eq 15
 for label in "full model (gated, recurrent)" "w/o switching (S=1)" "lags {1}" "Table 1 network (mlp)" \
   "linear, recurrent (rSLDS-like)" "linear, non-recurrent (SLDS-like)" "linear, one state (LDS-like)" \
   "persistence" "constant velocity"; do
@@ -47,6 +52,8 @@ cli_nrmse() {  # cli_nrmse KEY FIT_ARGS...
 check "the full model's row is fit + infer's" test "$(first_number 'full model (gated')" = "$(cli_nrmse prediction_nrmse)"
 check "the full model's combined column is infer's" \
   test "$(second_number 'full model (gated')" = "$(cli_nrmse combined_prediction_nrmse)"
+check "the paper's states' row is fit --states-from dynamics'" \
+  test "$(first_number "full model, the paper's states")" = "$(cli_nrmse prediction_nrmse --states-from dynamics)"
 check "the S = 1 row is fit --states 1's" test "$(first_number 'w/o switching')" = "$(cli_nrmse prediction_nrmse --states 1)"
 check "the LDS row is fit --states 1 --transition linear's" \
   test "$(first_number 'linear, one state')" = "$(cli_nrmse prediction_nrmse --states 1 --transition linear)"
@@ -58,6 +65,11 @@ check "constant velocity is infer's" test "$(first_number 'constant velocity')" 
 check "the simulated block reports state accuracy" bash -c "grep -q 'state accuracy' small.md"
 accuracy=$(rows "simulated pendulum" | grep -F "| full model (gated" | awk -F'|' '{print $8}' | awk '{print $1}')
 check "its accuracy is a share in [0.5, 1]" awk -v a="$accuracy" 'BEGIN { exit !(a >= 0.5 && a <= 1) }'
+# A labelled block of stitched files: switchdyn's two rows and the three baseline segmenters'.
+check "the stitched block has its own table" bash -c "grep -q '^### stitched (segmentation)' small.md"
+check "five rows: switchdyn, the paper's states, three baselines" test "$(rows "stitched (segmentation)" | wc -l)" -eq 5
+seg_accuracy=$(rows "stitched (segmentation)" | grep -F "| switchdyn, full model" | awk -F'|' '{print $3}' | awk '{print $1}')
+check "its accuracy is a share in [0.5, 1]" awk -v a="$seg_accuracy" 'BEGIN { exit !(a >= 0.5 && a <= 1) }'
 check "--only runs one block" "$bin" experiment --config small.cfg --only "simulated pendulum" --out only.md --quiet
 check "--only's table has that block alone" bash -c "grep -q '^### simulated pendulum' only.md && ! grep -q '^### demo pendulum' only.md"
 report_checks

@@ -16,21 +16,18 @@
 namespace switchdyn {
 namespace {
 
+// Its fit to switching-linear data of a seed, three states.
+ArHmm layer_of(const LabelledSequence& data) {
+  ArHmmOptions options;
+  options.states = 3;
+  return fit_ar_hmm({&data.sequence.values}, options).model;
+}
+
 LabelledSequence switching_linear(uint64_t seed) {
   SwitchingLinearOptions o;
   o.seed = seed;
   o.map_seed = seed;
   return simulate_switching_linear(o);
-}
-
-std::vector<int> most_likely(const RowMatrix& state_prob) {
-  std::vector<int> out(state_prob.rows());
-  for (long t = 0; t < state_prob.rows(); ++t) {
-    Eigen::Index best;
-    state_prob.row(t).maxCoeff(&best);
-    out[t] = static_cast<int>(best);
-  }
-  return out;
 }
 
 TEST(StateLayer, RecoversTheRegimesOfSwitchingLinearData) {
@@ -40,7 +37,7 @@ TEST(StateLayer, RecoversTheRegimesOfSwitchingLinearData) {
     options.states = 3;
     options.seed = seed;
     const ArHmmFit fit = fit_ar_hmm({&data.sequence.values}, options);
-    EXPECT_GE(matched_accuracy(most_likely(fit.state_prob[0]), data.labels, 3, 3), 0.95) << "seed " << seed;
+    EXPECT_GE(matched_accuracy(most_likely_states(fit.state_prob[0]), data.labels, 3, 3), 0.95) << "seed " << seed;
     for (const Eigen::MatrixXd& l : fit.model.noise_factor) EXPECT_TRUE((l.diagonal().array() > 0).all());
     EXPECT_NEAR(fit.model.transition.rowwise().sum().maxCoeff(), 1.0, 1e-12);
   }
@@ -68,7 +65,7 @@ TEST(StateLayer, ASegmentDurationMakesTheStatesStickier) {
   const ArHmmFit free = fit_ar_hmm({&data.sequence.values}, options);
   options.segment_frames = 100;
   const ArHmmFit sticky = fit_ar_hmm({&data.sequence.values}, options);
-  const std::vector<int> a = most_likely(free.state_prob[0]), b = most_likely(sticky.state_prob[0]);
+  const std::vector<int> a = most_likely_states(free.state_prob[0]), b = most_likely_states(sticky.state_prob[0]);
   std::printf("switches: truth %d, free %d, sticky %d; accuracy free %.3f, sticky %.3f\n", switches(data.labels), switches(a),
               switches(b), matched_accuracy(a, data.labels, 3, 3), matched_accuracy(b, data.labels, 3, 3));
   EXPECT_LT(switches(b), switches(a) / 2);
@@ -90,9 +87,7 @@ TEST(StateLayer, IsDeterministicForASeed) {
 // Row t of the evidence reads frames t - 1 and t only: the filtered protocol may use it.
 TEST(StateLayer, EvidenceIsCausal) {
   const LabelledSequence data = switching_linear(5);
-  ArHmmOptions options;
-  options.states = 3;
-  const ArHmm layer = fit_ar_hmm({&data.sequence.values}, options).model;
+  const ArHmm layer = layer_of(data);
   RowMatrix changed = data.sequence.values;
   changed.row(300).array() += 1.0;
   const RowMatrix before = ar_hmm_log_evidence(layer, data.sequence.values), after = ar_hmm_log_evidence(layer, changed);
@@ -106,9 +101,7 @@ TEST(StateLayer, EvidenceIsCausal) {
 // Data of rank 2 in 6 channels: a frame with one channel missing projects where the full frame does.
 TEST(StateLayer, PrincipalCoordinatesFitTheObservedEntries) {
   const LabelledSequence data = switching_linear(6);
-  ArHmmOptions options;
-  options.states = 3;
-  const ArHmm layer = fit_ar_hmm({&data.sequence.values}, options).model;
+  const ArHmm layer = layer_of(data);
   RowMatrix gappy = data.sequence.values;
   gappy(100, 2) = std::nan("");
   for (long c = 0; c < gappy.cols(); ++c) gappy(200, c) = std::nan("");
