@@ -32,6 +32,26 @@ done
   --out "$work/walk_figures"
 "$bin" export-bvh --positions "$work/walk_infer/35_01/prediction.csv" --skeleton "$shared/cmu/35_01.bvh" --out "$work/walk_prediction.bvh"
 
+# --- Stitched CMU trials (walking, running, picking up a ball; 30 fps, root-relative): the
+# states at the defaults against the activity labels ---
+stitched=$work/stitched
+mkdir -p "$stitched"
+echo label > "$stitched/labels.csv"
+first=1
+for trial in 35_01:walk 35_17:run 64_29:pickup; do
+  "$bin" convert --in "$shared/cmu/${trial%%:*}.bvh" --root-relative --fps 30 --first-frame 1 --out "$stitched/${trial%%:*}.csv"
+  if [ $first = 1 ]; then cp "$stitched/${trial%%:*}.csv" "$stitched/walk_run_pickup.csv"; first=0
+  else tail -n +2 "$stitched/${trial%%:*}.csv" >> "$stitched/walk_run_pickup.csv"; fi
+  tail -n +2 "$stitched/${trial%%:*}.csv" | sed "s/.*/${trial##*:}/" >> "$stitched/labels.csv"
+done
+"$bin" fit --data "$stitched/walk_run_pickup.csv" --fps 30 --states 3 --latent 5 --seed 0 --model "$work/stitched.sdm"
+"$bin" infer --model "$work/stitched.sdm" --data "$stitched/walk_run_pickup.csv" --fps 30 --out "$work/stitched_infer"
+"$bin" segment --model "$work/stitched.sdm" --data "$stitched/walk_run_pickup.csv" --fps 30 --out "$work/stitched_segments" \
+  --labels "$stitched/labels.csv"
+awk -F, 'NR == 1 { print "frame,label"; next } { print NR - 2 "," $1 }' "$stitched/labels.csv" > "$stitched/frame_labels.csv"
+"$bin" plot segmentation --states "$work/stitched_infer" --labels "$stitched/frame_labels.csv" --model "$work/stitched.sdm" \
+  --out "$out/stitched_segmentation.png"
+
 # Copy the pictures the page shows.
 cp "$work/pendulum_figures/segmentation.png" "$out/pendulum_segmentation.png"
 cp "$work/pendulum_figures/prediction_test.png" "$out/pendulum_prediction.png"
