@@ -3,13 +3,12 @@
 // the model's motion states.
 //
 // Why a layer of its own: the deep prior's transition densities do not tell behaviours apart
-// frame by frame. Fitted with q(s) held at the true labels of real recordings (walking, running,
-// picking up a ball), the model's own q(s) then matched them at 0.47-0.51 (gated, chance 0.51);
-// one network per state follows the gait's phases, not the gait. An affine AR(1) with a full
-// noise covariance per state (Fox et al., 2011; the AR-HMM stage of keypoint-MoSeq, Weinreb et
-// al., 2024) separates them (0.92-0.99, docs/results.md), so its posterior is q(s): it is the
-// frame evidence of the chain posterior (VariationalParams::state_evidence), the deep prior's
-// per-state networks are fitted to those states, and the switching network learns their
+// frame by frame (one network per state follows the phases of a gait, not the gait, even when
+// fitted to the true labels), while an affine AR(1) with a full noise covariance per state
+// (Fox et al., 2011; the AR-HMM stage of keypoint-MoSeq, Weinreb et al., 2024) does
+// (docs/results.md, "Motion states that segment"). Its posterior is therefore q(s): its
+// evidence is the chain posterior's frame evidence (VariationalParams::state_evidence), the deep
+// prior's per-state networks are fitted to those states, the switching network learns their
 // transitions.
 //
 // Its likelihood has many poor local optima (a gait split into phases, two activities merged);

@@ -34,6 +34,11 @@ usage:
                   [--checkpoint FILE [--checkpoint-every N]] [--resume FILE]
                   [--init pca|random] [--restarts N [--restart-criterion prediction|elbo]]
                   [--stop elbo|validation] [--generative-iterations N]
+                  --states-from: the motion states from an AR-HMM on the data's principal
+                  coordinates, fitted first (data, default), or the paper's q(s) from the deep
+                  prior's transition densities (dynamics)
+                  --segment-duration: the expected length of a segment in seconds (a sticky
+                  prior on the states' transitions; default: the data decide)
                   --stop: when the fit proper ends: the ELBO's convergence rule (elbo, default),
                   or after the number of rounds (of 5, 10, 20, 40, 80) whose model best predicts
                   the held-out last 15% of each training sequence, refitted on all of it
