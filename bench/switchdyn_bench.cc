@@ -5,7 +5,7 @@
 //   switchdyn_bench [--workloads salsa-sized,walking-sized,golf-sized,pendulum,cmu-walking,cmu-golf]
 //                   [--threads 1,2] [--reps 3] [--scaling] [--scaling-only] [--max-rounds N] [--verbose]
 //                   [--transition-frames N] [--min-state-weight W] [--prefit-rounds N] [--state-prior-sd SD]
-//                   [--stop elbo|validation]  (FitOptions fields;
+//                   [--stop elbo|validation] [--states-from data|dynamics]  (FitOptions fields;
 //                   default: theirs)
 //                   [--seed N]  (of the fit and the test inference; default 0)
 //                   [--breakdown]  (also a table of where each fit's time went inside Ceres)
@@ -66,6 +66,7 @@ struct RunSpec {
   int prefit_rounds = -1;         // < 0: the FitOptions default
   double state_prior_sd = -1;     // < 0: the FitOptions default
   std::string stop;               // empty: the FitOptions default
+  std::string states_from;        // empty: the FitOptions default
 };
 
 Workload make_workload(const RunSpec& spec) {
@@ -90,6 +91,7 @@ Measurement run_once(const RunSpec& spec) {
   if (spec.min_state_weight >= 0) fit.min_state_weight = spec.min_state_weight;
   if (spec.state_prior_sd >= 0) fit.state_prior_sd = spec.state_prior_sd;
   if (!spec.stop.empty()) fit.stop = parse_stop_rule(spec.stop);
+  if (!spec.states_from.empty()) fit.states_from = parse_state_source(spec.states_from);
   if (spec.max_rounds > 0) fit.max_rounds = spec.max_rounds, fit.min_rounds = std::min(fit.min_rounds, spec.max_rounds);
   if (spec.verbose) {
     fit.on_round = [](int round, const ElboTerms& terms, double seconds) {
@@ -289,6 +291,14 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "%s\n", e.what());
         return 2;
       }
+    } else if (a == "--states-from") {
+      settings.states_from = value();
+      try {
+        switchdyn::parse_state_source(settings.states_from);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "%s\n", e.what());
+        return 2;
+      }
     } else if (a == "--seed") {
       settings.seed = std::strtoull(value().c_str(), nullptr, 10);
     } else if (a == "--scaling") {
@@ -301,7 +311,7 @@ int main(int argc, char** argv) {
       breakdown = true;
     } else {
       std::fprintf(stderr, "usage: %s [--workloads a,b] [--threads 1,2] [--reps N] [--scaling|--scaling-only] "
-                   "[--max-rounds N] [--transition-frames N] [--min-state-weight W] [--prefit-rounds N] [--state-prior-sd SD] [--stop elbo|validation] [--seed N] [--verbose] [--breakdown]\nunknown argument '%s'\n",
+                   "[--max-rounds N] [--transition-frames N] [--min-state-weight W] [--prefit-rounds N] [--state-prior-sd SD] [--stop elbo|validation] [--states-from data|dynamics] [--seed N] [--verbose] [--breakdown]\nunknown argument '%s'\n",
                    argv[0], a.c_str());
       return 2;
     }
