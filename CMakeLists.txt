@@ -13,6 +13,15 @@ option(SWITCHDYN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSani
 set(SWITCHDYN_SHARED_DATASETS "${CMAKE_CURRENT_SOURCE_DIR}/../shared/datasets"
     CACHE PATH "Folder of the reference datasets (read-only, outside the repository)")
 
+option(SWITCHDYN_FUZZ "Build the whole-pipeline libFuzzer target (clang++ only; implies the sanitizers)" OFF)
+
+if(SWITCHDYN_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SWITCHDYN_FUZZ needs clang++ (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+  set(SWITCHDYN_SANITIZE ON)
+endif()
 if(SWITCHDYN_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
@@ -43,6 +52,9 @@ add_subdirectory(solvers)
 add_subdirectory(plots)
 add_subdirectory(tools)
 add_subdirectory(bench)
+if(SWITCHDYN_BUILD_TESTS OR SWITCHDYN_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 if(SWITCHDYN_BUILD_TESTS)
   enable_testing()

@@ -4,9 +4,29 @@
 #include <cstdlib>
 #include <set>
 
+#include "ceres_model/transition.h"
 #include "datasets/errors.h"
 
 namespace switchdyn {
+namespace {
+
+void validate_transition_size(const ModelConfig& config) {
+  // Each state's transition weights are one parameter block, solved densely: the prior on them
+  // and the solve's normal equations hold size^2 numbers (4,096 weights: 134 MB per state).
+  constexpr int kMaxTransitionWeights = 4096;
+  const int lag_count = static_cast<int>(config.lags.size());
+  const int weights = TransitionLayout(config.transition, config.latent_dim, lag_count).size();
+  if (weights <= kMaxTransitionWeights) return;
+  int largest = 1;
+  while (TransitionLayout(config.transition, largest + 1, lag_count).size() <= kMaxTransitionWeights) ++largest;
+  throw InputError("--latent " + std::to_string(config.latent_dim) + ": the " + to_string(config.transition) + " transition with " +
+                   std::to_string(lag_count) + " lag(s) would have " + std::to_string(weights) +
+                   " weights per state, more than the " + std::to_string(kMaxTransitionWeights) +
+                   " its dense per-state solves hold; use --latent " + std::to_string(largest) +
+                   " or less with this transition and these lags");
+}
+
+}  // namespace
 
 int ModelConfig::max_lag() const { return lags.empty() ? 0 : *std::max_element(lags.begin(), lags.end()); }
 
@@ -24,6 +44,7 @@ void ModelConfig::validate() const {
     if (lag < 1 || lag > kMaxLag) throw InputError("--lags: each lag must be in 1.." + std::to_string(kMaxLag) + ", got " + std::to_string(lag));
     if (!seen.insert(lag).second) throw InputError("--lags: lag " + std::to_string(lag) + " is listed twice");
   }
+  validate_transition_size(*this);
   if (emission_group_size < 1) throw InputError("emission_group_size: expected >= 1, got " + std::to_string(emission_group_size));
 }
 

@@ -16,8 +16,9 @@ namespace switchdyn {
 namespace {
 
 constexpr const char* kMagic = "switchdyn-checkpoint";
-// 2 adds the transition prior's centre (FitCheckpoint::transition_prior_centre).
-constexpr long kCheckpointFormatVersion = 2;
+// 2 adds the transition prior's centre (FitCheckpoint::transition_prior_centre), 3 the radii a
+// rollback scales (FitCheckpoint::last_good_radii).
+constexpr long kCheckpointFormatVersion = 3;
 
 void put_double(std::string* out, double v) {
   char buffer[40];
@@ -115,6 +116,7 @@ void save_checkpoint(const FitCheckpoint& cp, const std::string& path) {
   out += "failures " + std::to_string(cp.failures) + "\n";
   out += "rng " + cp.rng_state + "\n";
   put_counted(&out, "radii", cp.trust_radii);
+  put_counted(&out, "last_good_radii", cp.last_good_radii);
   put_counted(&out, "prior_centre", cp.transition_prior_centre);
   out += "history " + std::to_string(cp.history.size()) + "\n";
   for (const RoundRecord& r : cp.history) {
@@ -168,6 +170,8 @@ FitCheckpoint load_checkpoint(const std::string& path) {
     cp.rng_state = rng.substr(4);
   }
   cp.trust_radii = reader.counted_numbers("radii");
+  // Before version 3 a checkpoint after a rolled-back round resumed from the scaled radii.
+  cp.last_good_radii = version >= 3 ? reader.counted_numbers("last_good_radii") : cp.trust_radii;
   if (version >= 2) cp.transition_prior_centre = reader.counted_numbers("prior_centre");  // 1: a fit without the prior
   const long rounds = reader.integer("history");
   for (long i = 0; i < rounds; ++i) {

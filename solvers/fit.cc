@@ -557,6 +557,7 @@ FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vecto
     if (!radii_ok) throw InputError("--resume: the checkpoint's trust regions do not fit this problem (other data or options?)");
     memory.variational.set_radius(cp.trust_radii[0]);
     memory.generative.set_radius(cp.trust_radii[1]);
+    last_good_radii = cp.last_good_radii.size() == cp.trust_radii.size() ? cp.last_good_radii : radii();
   }
   // After round `round`: a checkpoint when one is due or the run was interrupted.
   auto checkpoint = [&](int round) {
@@ -573,6 +574,7 @@ FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vecto
     state << *rng << ' ' << normal;
     cp.rng_state = state.str();
     cp.trust_radii = radii();
+    cp.last_good_radii = last_good_radii;
     cp.transition_prior_centre = settings.transition_prior_centre;
     settings.save_checkpoint(cp);
     if (interrupted) throw FitInterrupted("interrupted after round " + std::to_string(round), round);

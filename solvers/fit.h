@@ -219,6 +219,7 @@ struct FitCheckpoint {
   int failures = 0;                            // consecutive rounds rolled back
   std::string rng_state;                       // std::mt19937_64, then the normal distribution (operator<<)
   std::vector<double> trust_radii;             // Levenberg-Marquardt radii carried across rounds
+  std::vector<double> last_good_radii;         // what the next rollback scales (trust_radii unless failures > 0)
   std::vector<double> transition_prior_centre;  // FitOptions::state_prior_sd's centre; empty: none
 };
 

@@ -44,6 +44,12 @@ add_test(NAME cli_kill_and_resume
                  ${CMAKE_CURRENT_BINARY_DIR}/resume)
 set_tests_properties(cli_kill_and_resume PROPERTIES TIMEOUT 600)
 
+# SIGKILL at seeded moments, inside checkpoint writes too; resumed each time to the same model.
+add_test(NAME cli_hard_kill
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/hard_kill_test.sh $<TARGET_FILE:switchdyn_cli>
+                 ${CMAKE_CURRENT_BINARY_DIR}/hard_kill)
+set_tests_properties(cli_hard_kill PROPERTIES TIMEOUT 900)
+
 # select, fit --restarts/--init and compare-states end to end.
 add_test(NAME cli_selection
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/selection_test.sh $<TARGET_FILE:switchdyn_cli>

@@ -1,12 +1,18 @@
-add_executable(switchdyn_cli switchdyn_main.cc analysis_commands.cc arguments.cc state_usage.cc commands.cc data_options.cc
-               experiment_command.cc)
-set_target_properties(switchdyn_cli PROPERTIES OUTPUT_NAME switchdyn)
-target_link_libraries(switchdyn_cli PRIVATE switchdyn)
-target_compile_options(switchdyn_cli PRIVATE -Wall -Wextra)
+# The subcommands as a library (run_command in cli.h), so that the whole-pipeline fuzz target and
+# property test run them in-process; the switchdyn executable is main() around it.
+add_library(switchdyn_commands STATIC cli.cc analysis_commands.cc arguments.cc state_usage.cc commands.cc
+            data_options.cc experiment_command.cc)
+target_link_libraries(switchdyn_commands PUBLIC switchdyn)
+target_compile_options(switchdyn_commands PRIVATE -Wall -Wextra)
 
 # Visualisation commands (plot, view, export-bvh) and the progress printer.
-target_sources(switchdyn_cli PRIVATE plot_command.cc view_command.cc progress.cc)
+target_sources(switchdyn_commands PRIVATE plot_command.cc view_command.cc progress.cc)
 
 # Model selection (its figure is cairo too) and state alignment.
-target_sources(switchdyn_cli PRIVATE fit_arguments.cc select_command.cc compare_states_command.cc label_report.cc)
-target_link_libraries(switchdyn_cli PRIVATE switchdyn_plots)
+target_sources(switchdyn_commands PRIVATE fit_arguments.cc select_command.cc compare_states_command.cc label_report.cc)
+target_link_libraries(switchdyn_commands PRIVATE switchdyn_plots)
+
+add_executable(switchdyn_cli switchdyn_main.cc)
+set_target_properties(switchdyn_cli PROPERTIES OUTPUT_NAME switchdyn)
+target_link_libraries(switchdyn_cli PRIVATE switchdyn_commands)
+target_compile_options(switchdyn_cli PRIVATE -Wall -Wextra)

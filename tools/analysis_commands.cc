@@ -33,7 +33,11 @@ std::set<std::string> valued(std::set<std::string> own) {
   return with_data_options(std::move(own));
 }
 
-std::set<std::string> flags(std::set<std::string> own) { return with_data_flags(std::move(own)); }
+// --quiet: only errors are printed (the summaries on stdout are left out).
+std::set<std::string> flags(std::set<std::string> own) {
+  own.insert("--quiet");
+  return with_data_flags(std::move(own));
+}
 
 // Model, data at the model's frame rate, and the data's posteriors.
 struct ModelAndData {
@@ -154,7 +158,7 @@ int run_segment(const std::vector<std::string>& args) {
     write_state_table(folder + "/states.csv", states, q.state_prob);
     write_segments(folder + "/segments.csv", segments);
     write_summary(folder + "/state_summary.csv", summarize_segments({segments}, num_states), frame_rate);
-    std::printf("%s: %zu segments over %d frames\n", name.c_str(), segments.size(), q.num_frames());
+    if (!a.has("--quiet")) std::printf("%s: %zu segments over %d frames\n", name.c_str(), segments.size(), q.num_frames());
     all.push_back(segments);
     all_states.push_back(std::move(states));
     names.push_back(name);
@@ -167,6 +171,7 @@ int run_segment(const std::vector<std::string>& args) {
     write_label_report(staged.path(), report);
   }
   staged.commit();
+  if (a.has("--quiet")) return 0;
   print_state_summary(summary, frame_rate);
   if (a.has("--labels")) print_label_report(report);
   std::printf("outputs written to %s (%s states, minimum duration %d)\n", out.c_str(), method.c_str(), min_duration);
@@ -208,6 +213,7 @@ int run_generate(const std::vector<std::string>& args) {
               norm.invert(latents_to_frames(m.model.params, paths.sample_latents[i])));
   }
   write_csv(path_stem(out) + ".states.csv", header, states);
+  if (a.has("--quiet")) return 0;
   std::printf("generated %d steps (%s) from the first %d frames of %s: %s", o.steps,
               o.fixed_state >= 0 ? ("state " + std::to_string(o.fixed_state) + " held").c_str() : "states switching",
               lag, m.data.sequences.front().name.c_str(), out.c_str());
@@ -269,10 +275,10 @@ int run_forecast(const std::vector<std::string>& args) {
       calibration += calibration_sums(truth, forecast_mean.topRows(truth.rows()), forecast_sd.topRows(truth.rows()), 0);
     }
   }
-  std::printf("forecast %d steps ahead of %zu sequences (%d sampled paths) to %s\n", steps, data.sequences.size(), samples,
+  if (!a.has("--quiet")) std::printf("forecast %d steps ahead of %zu sequences (%d sampled paths) to %s\n", steps, data.sequences.size(), samples,
               out.c_str());
   if (holdout > 0) {
-    std::printf("held-out last %d frames: forecast NRMSE %.3f%%, persistence (last frame held) %.3f%%, constant "
+    if (!a.has("--quiet")) std::printf("held-out last %d frames: forecast NRMSE %.3f%%, persistence (last frame held) %.3f%%, constant "
                 "velocity (last change extrapolated) %.3f%%; %.1f%% of the entries within +-1.96 sd, rms standardised "
                 "error %.2f\n",
                 holdout, model_error.nrmse_percent(), persistence_error.nrmse_percent(), velocity_error.nrmse_percent(),
@@ -331,7 +337,7 @@ int run_impute(const std::vector<std::string>& args) {
       write_hidden_entries(folder + "/hidden.csv", m.data.originals[n], mask);
     }
   }
-  std::printf("filled %ld missing entries in %zu sequences (%s): %s/NAME/imputed.csv\n", filled_total,
+  if (!a.has("--quiet")) std::printf("filled %ld missing entries in %zu sequences (%s): %s/NAME/imputed.csv\n", filled_total,
               m.data.sequences.size(), imputer_name.c_str(), out.c_str());
   if (!m.data.hidden.empty()) {
     std::vector<std::pair<std::string, const ErrorSums*>> methods;
@@ -343,11 +349,13 @@ int run_impute(const std::vector<std::string>& args) {
     methods.push_back({"linear_interpolation", &linear_error});
     methods.push_back({"cubic_spline", &spline_error});
     const ErrorSums& chosen = imputer_error[std::find(std::begin(kImputers), std::end(kImputers), imputer) - std::begin(kImputers)];
-    std::printf("hidden entries (%ld), RMSE in the data's units (NRMSE %%); imputed_sd: %.1f%% of them within +-1.96 sd, "
-                "rms standardised error %.2f\n",
-                chosen.count, 100.0 * calibration.coverage_95(), calibration.z_rms());
+    if (!a.has("--quiet")) {
+      std::printf("hidden entries (%ld), RMSE in the data's units (NRMSE %%); imputed_sd: %.1f%% of them within +-1.96 sd, "
+                  "rms standardised error %.2f\n",
+                  chosen.count, 100.0 * calibration.coverage_95(), calibration.z_rms());
+    }
     for (const auto& [name, error] : methods) {
-      std::printf("  %-24s %12.6g  (%.4g%%)%s\n", name.c_str(), error->rmse(), error->nrmse_percent(),
+      if (!a.has("--quiet")) std::printf("  %-24s %12.6g  (%.4g%%)%s\n", name.c_str(), error->rmse(), error->nrmse_percent(),
                   error == &chosen ? "  <- imputed.csv" : "");
     }
     // "model" is the imputer that wrote imputed.csv.

@@ -7,13 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "datasets/errors.h"
 #include "solvers/allocator.h"
-#include "tools/analysis_commands.h"
-#include "tools/arguments.h"
-#include "tools/commands.h"
-#include "tools/experiment_command.h"
-#include "tools/selection_commands.h"
+#include "tools/cli.h"
 #include "tools/data_options.h"
 #include "tools/viz_commands.h"
 
@@ -135,31 +130,5 @@ int main(int argc, char** argv) {
       return 0;
     }
   }
-  try {
-    if (command == "fit") return switchdyn::run_fit(args);
-    if (command == "infer") return switchdyn::run_infer(args);
-    if (command == "demo") return switchdyn::run_demo(args);
-    if (command == "convert") return switchdyn::run_convert(args);
-    if (command == "segment") return switchdyn::run_segment(args);
-    if (command == "generate") return switchdyn::run_generate(args);
-    if (command == "forecast") return switchdyn::run_forecast(args);
-    if (command == "impute") return switchdyn::run_impute(args);
-    if (command == "experiment") return switchdyn::run_experiment(args);
-    if (command == "select") return switchdyn::run_select(args);
-    if (command == "compare-states") return switchdyn::run_compare_states(args);
-    if (command == "plot") return switchdyn::run_plot(args);
-    if (command == "view") return switchdyn::run_view(args);
-    if (command == "export-bvh") return switchdyn::run_export_bvh(args);
-    std::fprintf(stderr, "switchdyn: unknown command '%s' (commands: fit, infer, segment, generate, forecast, impute, select, compare-states, experiment, convert, demo, plot, view, export-bvh; see --help)\n", command.c_str());
-    return 2;
-  } catch (const switchdyn::UsageError& e) {
-    std::fprintf(stderr, "switchdyn %s: %s\n", command.c_str(), e.what());
-    return 2;
-  } catch (const switchdyn::InputError& e) {
-    std::fprintf(stderr, "switchdyn %s: %s\n", command.c_str(), e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "switchdyn %s: error: %s\n", command.c_str(), e.what());
-    return 1;
-  }
+  return switchdyn::run_command(command, args);
 }

@@ -1,0 +1,56 @@
+#include "tools/cli.h"
+
+#include <cstdio>
+#include <exception>
+
+#include "datasets/errors.h"
+#include "tools/analysis_commands.h"
+#include "tools/arguments.h"
+#include "tools/commands.h"
+#include "tools/experiment_command.h"
+#include "tools/selection_commands.h"
+#include "tools/viz_commands.h"
+
+namespace switchdyn {
+namespace {
+
+int dispatch(const std::string& command, const std::vector<std::string>& args) {
+  if (command == "fit") return run_fit(args);
+  if (command == "infer") return run_infer(args);
+  if (command == "demo") return run_demo(args);
+  if (command == "convert") return run_convert(args);
+  if (command == "segment") return run_segment(args);
+  if (command == "generate") return run_generate(args);
+  if (command == "forecast") return run_forecast(args);
+  if (command == "impute") return run_impute(args);
+  if (command == "experiment") return run_experiment(args);
+  if (command == "select") return run_select(args);
+  if (command == "compare-states") return run_compare_states(args);
+  if (command == "plot") return run_plot(args);
+  if (command == "view") return run_view(args);
+  if (command == "export-bvh") return run_export_bvh(args);
+  std::fprintf(stderr,
+               "switchdyn: unknown command '%s' (commands: fit, infer, segment, generate, forecast, impute, select, "
+               "compare-states, experiment, convert, demo, plot, view, export-bvh; see --help)\n",
+               command.c_str());
+  return 2;
+}
+
+}  // namespace
+
+int run_command(const std::string& command, const std::vector<std::string>& args) {
+  try {
+    return dispatch(command, args);
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "switchdyn %s: %s\n", command.c_str(), e.what());
+    return 2;
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "switchdyn %s: %s\n", command.c_str(), e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "switchdyn %s: error: %s\n", command.c_str(), e.what());
+    return 1;
+  }
+}
+
+}  // namespace switchdyn
