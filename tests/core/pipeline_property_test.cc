@@ -42,6 +42,7 @@ TEST(PipelineProperty, KeptRegressionInputs) {
   ASSERT_TRUE(fs::is_directory(corpus)) << corpus;
   int cases = 0;
   for (const auto& entry : fs::directory_iterator(corpus)) {
+    if (entry.path().extension() != ".bin") continue;
     std::ifstream in(entry.path(), std::ios::binary);
     const std::vector<uint8_t> bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
     expect_property(bytes, "kept");
