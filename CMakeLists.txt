@@ -10,6 +10,17 @@ endif()
 
 option(SWITCHDYN_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SWITCHDYN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# The Python module (python/): AUTO builds it where pybind11 (pybind11-dev) and the interpreter's
+# headers (python3-dev) are found, ON requires them, OFF skips it. Not under the sanitizers (an
+# instrumented module would need libasan preloaded into python3).
+set(SWITCHDYN_PYTHON AUTO CACHE STRING "Build the Python module: AUTO, ON or OFF")
+# Debian's interpreter, whose numpy and pytest are python3-numpy and python3-pytest (not
+# whichever python3 comes first on PATH).
+if(EXISTS /usr/bin/python3)
+  set(SWITCHDYN_PYTHON_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter the module is built for")
+else()
+  set(SWITCHDYN_PYTHON_EXECUTABLE "" CACHE FILEPATH "Python interpreter the module is built for")
+endif()
 set(SWITCHDYN_SHARED_DATASETS "${CMAKE_CURRENT_SOURCE_DIR}/../shared/datasets"
     CACHE PATH "Folder of the reference datasets (read-only, outside the repository)")
 
@@ -23,6 +34,32 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 # cairo draws the figures of `switchdyn plot` (PNG and SVG); Debian: libcairo2-dev.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(Cairo REQUIRED IMPORTED_TARGET cairo)
+
+set(switchdyn_build_python OFF)
+if(SWITCHDYN_PYTHON STREQUAL "ON" OR (SWITCHDYN_PYTHON STREQUAL "AUTO" AND NOT SWITCHDYN_SANITIZE))
+  if(SWITCHDYN_PYTHON_EXECUTABLE)
+    set(Python3_EXECUTABLE ${SWITCHDYN_PYTHON_EXECUTABLE})
+  endif()
+  if(SWITCHDYN_PYTHON STREQUAL "ON")
+    find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
+    find_package(pybind11 CONFIG REQUIRED)
+  else()
+    find_package(Python3 QUIET COMPONENTS Interpreter Development.Module)
+    if(Python3_FOUND)
+      find_package(pybind11 CONFIG QUIET)
+    endif()
+  endif()
+  if(Python3_FOUND AND pybind11_FOUND)
+    set(switchdyn_build_python ON)
+    # The module links the static library into a shared object.
+    set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+    message(STATUS "switchdyn: building the Python module for ${Python3_EXECUTABLE} (pybind11 ${pybind11_VERSION})")
+  else()
+    message(STATUS "switchdyn: pybind11 (pybind11-dev) or python3-dev not found; the Python module is not built")
+  endif()
+elseif(NOT SWITCHDYN_PYTHON STREQUAL "OFF" AND NOT SWITCHDYN_PYTHON STREQUAL "AUTO")
+  message(FATAL_ERROR "SWITCHDYN_PYTHON: expected AUTO, ON or OFF, got '${SWITCHDYN_PYTHON}'")
+endif()
 
 # One library: datasets/ reads and writes data, ceres_model/ holds parameter blocks and
 # cost functors, solvers/ drives fitting, inference and prediction.
@@ -47,6 +84,10 @@ add_subdirectory(bench)
 if(SWITCHDYN_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+# After enable_testing(): the module's pytest suite is a CTest test.
+if(switchdyn_build_python)
+  add_subdirectory(python)
 endif()
 
 # Installed library with a CMake package config: find_package(switchdyn) then link

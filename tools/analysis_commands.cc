@@ -17,6 +17,7 @@
 #include "solvers/model_io.h"
 #include "solvers/segment.h"
 #include "solvers/value_range.h"
+#include "tools/analysis_options.h"
 #include "tools/arguments.h"
 #include "tools/data_options.h"
 #include "tools/fit_arguments.h"
@@ -29,7 +30,8 @@ namespace {
 
 // A model command's options: its own, the data options, and --model, --seed, --threads.
 std::set<std::string> valued(std::set<std::string> own) {
-  own.insert({"--model", "--seed", "--threads"});
+  own.insert("--model");
+  own.insert(model_command_options().begin(), model_command_options().end());
   return with_data_options(std::move(own));
 }
 
@@ -118,13 +120,13 @@ std::string path_stem(const std::string& path) {
 }  // namespace
 
 int run_segment(const std::vector<std::string>& args) {
-  const Arguments a(args, valued({"--out", "--method", "--min-duration", "--labels", "--boundary-tolerance",
-                                  "--boundary-tolerance-frames"}),
-                    flags({}));
+  std::set<std::string> own = segment_options();
+  own.insert({"--out", "--labels", "--boundary-tolerance", "--boundary-tolerance-frames"});
+  const Arguments a(args, valued(own), flags({}));
   const std::string out = a.text("--out");
-  const std::string method = a.text_or("--method", "marginal");
-  if (method != "marginal" && method != "viterbi") throw UsageError("--method: expected marginal or viterbi, got '" + method + "'");
-  const int min_duration = static_cast<int>(a.integer_or("--min-duration", 1, 1, 1000000));
+  const SegmentSettings settings = segment_settings_from(a);
+  const std::string method = settings.viterbi ? "viterbi" : "marginal";
+  const int min_duration = settings.min_duration;
   if (!a.has("--labels") && (a.has("--boundary-tolerance") || a.has("--boundary-tolerance-frames"))) {
     throw UsageError("--boundary-tolerance scores state changes against labels: give --labels FILE|DIR");
   }
@@ -146,7 +148,7 @@ int run_segment(const std::vector<std::string>& args) {
   std::vector<std::string> names;
   for (size_t n = 0; n < m.posteriors.size(); ++n) {
     const VariationalParams& q = m.posteriors[n];
-    std::vector<int> states = method == "viterbi" ? viterbi_states(m.model.params, q) : most_likely_states(q.state_prob);
+    std::vector<int> states = settings.viterbi ? viterbi_states(m.model.params, q) : most_likely_states(q.state_prob);
     states = enforce_min_duration(states, q.state_prob, min_duration);
     const std::vector<Segment> segments = segments_from_states(states, q.state_prob);
     const std::string& name = m.data.sequences[n].name;
@@ -174,18 +176,16 @@ int run_segment(const std::vector<std::string>& args) {
 }
 
 int run_generate(const std::vector<std::string>& args) {
-  const Arguments a(args, valued({"--out", "--state", "--steps", "--samples"}), flags({}));
+  std::set<std::string> own = generate_options();
+  own.insert("--out");
+  const Arguments a(args, valued(own), flags({}));
   const std::string out = a.text("--out");
   check_output_file(out, "--out");
   const ModelAndData m = load_and_infer(a);
   if (m.data.sequences.size() != 1) throw UsageError("--data must name one seed sequence, got " +
                                                      std::to_string(m.data.sequences.size()));
   const ModelConfig& c = m.model.config();
-  GenerateOptions o;
-  o.steps = static_cast<int>(a.integer_or("--steps", 100, 1, 10000000));
-  o.fixed_state = static_cast<int>(a.integer_or("--state", -1, -1, c.num_states - 1));
-  o.samples = static_cast<int>(a.integer_or("--samples", 0, 0, 100000));
-  o.seed = static_cast<uint64_t>(a.integer_or("--seed", 0, 0, 1L << 62));
+  const GenerateOptions o = generate_options_from(a, c);
   // Seed with the first max(lags) frames' latents; the state distribution of the last of them.
   const VariationalParams& q = m.posteriors.front();
   const int lag = c.max_lag();
@@ -217,12 +217,13 @@ int run_generate(const std::vector<std::string>& args) {
 }
 
 int run_forecast(const std::vector<std::string>& args) {
-  const Arguments a(args, valued({"--out", "--steps", "--samples", "--holdout"}), flags({}));
+  std::set<std::string> own = forecast_options();
+  own.insert("--out");
+  const Arguments a(args, valued(own), flags({}));
   const std::string out = a.text("--out");
-  const int samples = static_cast<int>(a.integer_or("--samples", 200, 2, 1000000));
-  const int holdout = static_cast<int>(a.integer_or("--holdout", 0, 0, 10000000));
+  const ForecastSettings settings = forecast_settings_from(a);
+  const int samples = settings.samples, holdout = settings.holdout, steps = settings.steps;
   const Model model = load_model(a.text("--model"));
-  const int steps = static_cast<int>(a.integer_or("--steps", holdout > 0 ? holdout : 30, 1, 10000000));
   const LoadedData data = load_data(a, model.frame_rate);
   require_distinct_names(data);
   StagedFolder staged(out, "--out");
@@ -244,7 +245,7 @@ int run_forecast(const std::vector<std::string>& args) {
     const VariationalParams q = infer_posteriors(model, x, infer_options_from(a)).front();
     const int frames = q.num_frames();
     Forecast f = forecast_from(model.params, q.mean.bottomRows(lag), q.state_prob.row(frames - 1).transpose(), steps,
-                               samples, static_cast<uint64_t>(a.integer_or("--seed", 0, 0, 1L << 62)));
+                               samples, settings.seed);
     // Residual carry: what the emission does not represent at the last frame stays (and drifts).
     carry_forecast_residual(x[0].row(frames - 1), latents_to_frames(model.params, q.mean.bottomRows(1)).row(0),
                             model.carry_sd, &f);
@@ -290,11 +291,11 @@ int run_forecast(const std::vector<std::string>& args) {
 }
 
 int run_impute(const std::vector<std::string>& args) {
-  const Arguments a(args, valued({"--out", "--imputer"}), flags({}));
+  std::set<std::string> own = impute_options();
+  own.insert("--out");
+  const Arguments a(args, valued(own), flags({}));
   const std::string out = a.text("--out");
-  // The residual spline by default: on the rolling recording's hidden gaps (10 seeds) it beat
-  // the linear residual, the posterior mean alone and cubic splines of the data (docs/results.md).
-  const Imputer imputer = parse_imputer(a.text_or("--imputer", to_string(Imputer::kResidualSpline)));
+  const Imputer imputer = imputer_from(a);
   const std::string imputer_name = to_string(imputer);
   StagedFolder staged(out, "--out");  // before the inference: an unwritable --out fails at once
   const ModelAndData m = load_and_infer(a);

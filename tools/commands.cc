@@ -14,6 +14,7 @@
 #include "solvers/inference.h"
 #include "solvers/model_io.h"
 #include "solvers/restarts.h"
+#include "tools/analysis_options.h"
 #include "tools/arguments.h"
 #include "tools/data_options.h"
 #include "tools/fit_arguments.h"
@@ -24,9 +25,8 @@ namespace switchdyn {
 namespace {
 
 std::set<std::string> fit_command_options() {
-  std::set<std::string> options = fit_tuning_options();
-  options.insert({"--states", "--latent", "--lags", "--seed", "--threads", "--model", "--history", "--checkpoint",
-                  "--checkpoint-every", "--resume", "--restarts", "--restart-criterion"});
+  std::set<std::string> options = fit_model_options();
+  options.insert({"--model", "--history", "--checkpoint", "--checkpoint-every", "--resume"});
   return options;
 }
 std::set<std::string> fit_command_flags() {
@@ -34,8 +34,11 @@ std::set<std::string> fit_command_flags() {
   flags.insert({"--verbose", "--quiet"});
   return flags;
 }
-const std::set<std::string> kInferOptions = {"--model", "--out", "--protocol", "--predictor", "--seed", "--threads",
-                                             "--state-posterior"};
+std::set<std::string> infer_command_options() {
+  std::set<std::string> options = inference_options();
+  options.insert({"--model", "--out"});
+  return options;
+}
 const std::set<std::string> kInferFlags = {"--quiet"};
 
 
@@ -153,11 +156,11 @@ int run_fit(const std::vector<std::string>& args) {
 }
 
 int run_infer(const std::vector<std::string>& args) {
-  const Arguments a(args, with_data_options(kInferOptions), with_data_flags(kInferFlags));
+  const Arguments a(args, with_data_options(infer_command_options()), with_data_flags(kInferFlags));
   const Model model = load_model(a.text("--model"));
   const std::string out = a.text("--out");
-  const PredictionProtocol protocol = parse_prediction_protocol(a.text_or("--protocol", "smoothed"));
-  const Predictor predictor = parse_predictor(a.text_or("--predictor", "corrected"));
+  const PredictionProtocol protocol = protocol_from(a);
+  const Predictor predictor = predictor_from(a);
   InferOptions options = infer_options_from(a);
   // Data at the model's frame rate unless --fps says otherwise.
   const LoadedData data = load_data(a, model.frame_rate);

@@ -20,6 +20,15 @@ const std::set<std::string>& fit_tuning_flags() {
   return flags;
 }
 
+const std::set<std::string>& fit_model_options() {
+  static const std::set<std::string> options = [] {
+    std::set<std::string> o = fit_tuning_options();
+    o.insert({"--states", "--latent", "--lags", "--seed", "--threads", "--restarts", "--restart-criterion"});
+    return o;
+  }();
+  return options;
+}
+
 ModelConfig model_config_from(const Arguments& a) {
   ModelConfig c;
   c.num_states = static_cast<int>(a.integer_or("--states", c.num_states, 1, 64));

@@ -16,6 +16,10 @@ namespace switchdyn {
 const std::set<std::string>& fit_tuning_options();  // --kl-weight, --max-rounds, --init, ...
 const std::set<std::string>& fit_tuning_flags();    // --sampled-reconstruction, --learn-initial-priors
 
+// Everything a fit takes beyond its data and outputs: the tuning options and flags above,
+// --states, --latent, --lags, --seed, --threads, --restarts and --restart-criterion.
+const std::set<std::string>& fit_model_options();
+
 // --states, --latent, --lags, --transition, --switching (defaults: the paper's pendulum model).
 ModelConfig model_config_from(const Arguments& a);
 // The tuning options above, --seed and --threads.
