@@ -25,7 +25,8 @@ if(SWITCHDYN_BUILD_TESTS)
   add_test(NAME python_module
            COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_BINARY_DIR}/python
                    SWITCHDYN_CLI=$<TARGET_FILE:switchdyn_cli> SWITCHDYN_SHARED_DATASETS=${SWITCHDYN_SHARED_DATASETS}
-                   SWITCHDYN_TEST_TMP=${CMAKE_BINARY_DIR}/python_tests
+                   SWITCHDYN_TEST_TMP=${CMAKE_BINARY_DIR}/python_tests SWITCHDYN_BUILD_DIR=${CMAKE_BINARY_DIR}
+                   SWITCHDYN_PYTHON_INSTALL_DIR=${SWITCHDYN_PYTHON_INSTALL_DIR} CMAKE_COMMAND=${CMAKE_COMMAND}
                    ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   set_tests_properties(python_module PROPERTIES TIMEOUT 900)
 endif()

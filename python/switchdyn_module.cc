@@ -184,6 +184,16 @@ PyModel fit(const std::vector<PySequence>& input, const Tokens& tokens, py::obje
   return out;
 }
 
+// After each round of inference, with the GIL: Python's signal handlers (Ctrl-C raises
+// KeyboardInterrupt, which ends the inference).
+InferOptions interruptible(InferOptions options) {
+  options.on_round = [](int, const ElboTerms&, double) {
+    py::gil_scoped_acquire gil;
+    if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+  };
+  return options;
+}
+
 // The normalised sequences and their posteriors under the model (infer_posteriors).
 struct Posteriors {
   std::vector<Sequence> sequences;
@@ -194,7 +204,7 @@ struct Posteriors {
 Posteriors infer_for(const Model& model, const std::vector<PySequence>& input, const Arguments& a) {
   Posteriors p;
   p.sequences = to_sequences(input);
-  const InferOptions options = infer_options_from(a);
+  const InferOptions options = interruptible(infer_options_from(a));
   py::gil_scoped_release release;
   p.normalised = normalise_for_model(model, p.sequences);
   p.q = infer_posteriors(model, p.normalised, options);
@@ -205,7 +215,7 @@ py::tuple infer(const PyModel& m, const std::vector<PySequence>& input, const To
   const Arguments a(tokens, inference_options(), {});
   const PredictionProtocol protocol = protocol_from(a);
   const Predictor predictor = predictor_from(a);
-  const InferOptions options = infer_options_from(a);
+  const InferOptions options = interruptible(infer_options_from(a));
   const std::vector<Sequence> sequences = to_sequences(input);
   InferenceRun run;
   std::string metrics;
@@ -307,7 +317,7 @@ py::list forecast(const PyModel& m, const std::vector<PySequence>& input, const 
   accepted.insert(model_command_options().begin(), model_command_options().end());
   const Arguments a(tokens, accepted, {});
   const ForecastSettings settings = forecast_settings_from(a);
-  const InferOptions options = infer_options_from(a);
+  const InferOptions options = interruptible(infer_options_from(a));
   const Model& model = m.model;
   const int lag = model.config().max_lag();
   py::list out;
@@ -430,7 +440,10 @@ PYBIND11_MODULE(_switchdyn, m) {
   m.def("fit_defaults", [] {
     const Arguments none({}, fit_model_options(), fit_tuning_flags());
     const ModelConfig c = model_config_from(none);
+    const FitOptions o = fit_options_from(none);
     py::dict d;
+    d["seed"] = o.seed;
+    d["threads"] = o.num_threads;
     d["states"] = c.num_states;
     d["latent"] = c.latent_dim;
     d["lags"] = c.lags;

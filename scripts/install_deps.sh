@@ -8,6 +8,8 @@ packages=(
   clang-14 libclang-rt-14-dev   # libFuzzer targets of the readers
   pkg-config libcairo2-dev zlib1g-dev   # figures of `switchdyn plot` (PNG/SVG) and their tests
   chromium chromium-driver      # the viewer's browser test (headless)
+  python3 python3-dev pybind11-dev python3-numpy python3-pytest   # the Python module and its tests
+  python3-matplotlib            # docs/python.md's plotting example
 )
 # Node for the browser test (playwright-core is installed by tests/viz/install_node_deps.sh into
 # the build folder). A Node that came with npm from elsewhere is kept as it is.

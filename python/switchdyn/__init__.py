@@ -18,6 +18,8 @@ import json
 import numbers
 import os
 import sys
+import textwrap
+import warnings
 
 import numpy as np
 
@@ -274,13 +276,16 @@ def fit(sequences, states=None, latent=None, lags=None, seed=None, threads=None,
         raises ends the fit and propagates.
     fps: the frame rate of array sequences (needed by ``segment_duration``), as ``--fps`` gives
         it for CSV files. columns: names of the array sequences' channels (default c0, c1, ...).
-    options: the CLI's fit options in snake_case: %(options)s. Switches take True/False, lists
-        become comma-separated values.
+    options: the CLI's fit options in snake_case (``switchdyn fit --help`` says what each does):
+        %(options)s.
+        Switches take True/False, lists become comma-separated values.
 
     The fit runs without the GIL; Ctrl-C (SIGINT) ends it after the round in progress with
     KeyboardInterrupt, and nothing is written. The same data, options and seed give the same
     model, byte for byte in its saved file, as the CLI's. Raises ValueError with the CLI's
-    message for a bad value or bad data (e.g. a sequence whose every value is missing)."""
+    message for a bad value or bad data (e.g. a sequence whose every value is missing); where
+    the ELBO stayed non-finite, warns (RuntimeWarning) and returns the last good round's model,
+    with ``report["numerical_failure"]`` set."""
     options = dict(options, states=states, latent=latent, lags=lags, seed=seed, threads=threads)
     tokens = _tokens("fit", options)
     motions = _as_motions(sequences, "fit", fps=fps, columns=columns)
@@ -288,14 +293,21 @@ def fit(sequences, states=None, latent=None, lags=None, seed=None, threads=None,
     impl = _switchdyn.fit(_handover(motions), tokens, callback)
     if callback is not None and progress is True and sys.stderr.isatty():
         sys.stderr.write("\n")
-    return Model(impl)
+    model = Model(impl)
+    if model.report["numerical_failure"]:
+        # The CLI writes such a model and exits 1; here it is returned, with a warning.
+        warnings.warn(f"fit: {model.report['stop_reason']}; the model is the last good round's", RuntimeWarning,
+                      stacklevel=2)
+    return model
 
 
 def _fit_doc():
     d = _switchdyn.fit_defaults()
-    defaults = f"states={d['states']}, latent={d['latent']}, lags={tuple(d['lags'])}, seed=0, threads=1"
+    defaults = (f"states={d['states']}, latent={d['latent']}, lags={tuple(d['lags'])}, seed={d['seed']}, "
+                f"threads={d['threads']}")
     names = [n for n in option_names("fit") if n not in ("states", "latent", "lags", "seed", "threads")]
-    return fit.__doc__ % {"defaults": defaults, "options": ", ".join(names)}
+    listed = textwrap.fill(", ".join(names), width=88, initial_indent=" " * 8, subsequent_indent=" " * 8).strip()
+    return fit.__doc__ % {"defaults": defaults, "options": listed}
 
 
 fit.__doc__ = _fit_doc()
