@@ -18,6 +18,7 @@
 #include "datasets/errors.h"
 #include "datasets/motion_file.h"
 #include "datasets/pendulum.h"
+#include "solvers/apply_model.h"
 #include "solvers/fit.h"
 #include "solvers/gap_filling.h"
 #include "solvers/generate.h"
@@ -269,8 +270,7 @@ py::list segment(const PyModel& m, const std::vector<PySequence>& input, const T
   py::list out;
   for (size_t n = 0; n < p.q.size(); ++n) {
     const VariationalParams& q = p.q[n];
-    std::vector<int> states = settings.viterbi ? viterbi_states(m.model.params, q) : most_likely_states(q.state_prob);
-    states = enforce_min_duration(states, q.state_prob, settings.min_duration);
+    const std::vector<int> states = segment_states(m.model, q, settings.viterbi, settings.min_duration);
     py::dict d;
     d["name"] = p.sequences[n].name;
     d["segments"] = segments_dict(segments_from_states(states, q.state_prob));
@@ -288,22 +288,17 @@ py::dict generate(const PyModel& m, const PySequence& seed_sequence, const Token
   const ModelConfig& c = m.model.config();
   const GenerateOptions o = generate_options_from(a, c);
   Posteriors p = infer_for(m.model, {seed_sequence}, a);
-  GeneratedPaths paths;
+  GeneratedFrames paths;
   {
     py::gil_scoped_release release;
-    // As `switchdyn generate`: seeded with the first max(lags) frames' latents and the state
-    // distribution of the last of them.
-    const VariationalParams& q = p.q.front();
-    const int lag = c.max_lag();
-    paths = roll_dynamics(m.model.params, q.mean.topRows(lag), q.state_prob.row(lag - 1).transpose(), o);
+    paths = generate_from(m.model, p.q.front(), o);
   }
-  const Normalization& norm = m.model.normalization;
   py::dict d;
-  d["frames"] = to_numpy(norm.invert(latents_to_frames(m.model.params, paths.mean_latents)));
-  d["states"] = to_numpy(paths.mean_states);
+  d["frames"] = to_numpy(std::move(paths.frames));
+  d["states"] = to_numpy(paths.states);
   py::list samples, sample_states;
-  for (size_t i = 0; i < paths.sample_latents.size(); ++i) {
-    samples.append(to_numpy(norm.invert(latents_to_frames(m.model.params, paths.sample_latents[i]))));
+  for (size_t i = 0; i < paths.samples.size(); ++i) {
+    samples.append(to_numpy(std::move(paths.samples[i])));
     sample_states.append(to_numpy(paths.sample_states[i]));
   }
   d["samples"] = samples;
@@ -322,32 +317,21 @@ py::list forecast(const PyModel& m, const std::vector<PySequence>& input, const 
   const int lag = model.config().max_lag();
   py::list out;
   for (const PySequence& in : input) {
-    Sequence context = to_sequence(in);
-    Forecast f;
+    const Sequence full = to_sequence(in);
+    Sequence context;
+    FrameForecast f;
     {
       py::gil_scoped_release release;
-      check_value_range(context);
-      if (settings.holdout > 0) {
-        if (context.num_frames() - settings.holdout < lag + 1) {
-          throw InputError(context.source + ": " + std::to_string(context.num_frames()) + " frames, but holdout " +
-                           std::to_string(settings.holdout) + " with lags up to " + std::to_string(lag) +
-                           " needs at least " + std::to_string(settings.holdout + lag + 1));
-        }
-        context.values = RowMatrix(context.values.topRows(context.num_frames() - settings.holdout));
-      }
-      // As `switchdyn forecast`: from the context's posterior, with its last frame's residual carried.
+      // As `switchdyn forecast`: from the context's posterior.
+      context = forecast_context(full, settings.holdout, lag);
       const std::vector<RowMatrix> x = normalise_for_model(model, {context});
       const VariationalParams q = infer_posteriors(model, x, options).front();
-      const int frames = q.num_frames();
-      f = forecast_from(model.params, q.mean.bottomRows(lag), q.state_prob.row(frames - 1).transpose(), settings.steps,
-                        settings.samples, settings.seed);
-      carry_forecast_residual(x[0].row(frames - 1), latents_to_frames(model.params, q.mean.bottomRows(1)).row(0),
-                              model.carry_sd, &f);
+      f = forecast_after(model, x[0], q, settings.steps, settings.samples, settings.seed);
     }
     py::dict d;
     d["name"] = context.name;
-    d["forecast"] = to_numpy(model.normalization.invert(f.mean));
-    d["forecast_sd"] = to_numpy(model.normalization.invert_sd(f.sd));
+    d["forecast"] = to_numpy(std::move(f.mean));
+    d["forecast_sd"] = to_numpy(std::move(f.sd));
     d["states"] = to_numpy(f.states);
     out.append(d);
   }
@@ -363,24 +347,15 @@ py::list impute(const PyModel& m, const std::vector<PySequence>& input, const To
   py::list out;
   for (size_t n = 0; n < p.q.size(); ++n) {
     const Sequence& s = p.sequences[n];
-    RowMatrix imputed, imputed_sd;
+    Imputation imputation;
     {
       py::gil_scoped_release release;
-      // As `switchdyn impute`: the reconstruction's sd, and for a residual imputer the
-      // interpolated residual's drift beside it.
-      const Prediction recon = reconstruct(m.model.params, p.q[n]);
-      const RowMatrix mean = m.model.normalization.invert(recon.mean);
-      const RowMatrix sd = m.model.normalization.invert_sd(recon.sd);
-      imputed = impute_missing(s.values, mean, imputer);
-      const auto missing = s.values.array().isNaN();
-      const bool bridge = imputer != Imputer::kPosteriorMean && m.model.carry_sd.size() == sd.cols();
-      imputed_sd = bridge ? residual_interpolation_sd(s.values, sd, m.model.carry_sd.cwiseProduct(m.model.normalization.scale))
-                          : RowMatrix(missing.select(sd, RowMatrix::Zero(sd.rows(), sd.cols())));
+      imputation = impute_from(m.model, s.values, p.q[n], imputer);
     }
     py::dict d;
     d["name"] = s.name;
-    d["imputed"] = to_numpy(std::move(imputed));
-    d["imputed_sd"] = to_numpy(std::move(imputed_sd));
+    d["imputed"] = to_numpy(std::move(imputation.mean));
+    d["imputed_sd"] = to_numpy(std::move(imputation.sd));
     out.append(d);
   }
   return out;

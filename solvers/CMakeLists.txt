@@ -1,5 +1,6 @@
 target_sources(switchdyn PRIVATE
   allocator.cc
+  apply_model.cc
   ar_hmm.cc
   baseline_segmenters.cc
   elbo.cc

@@ -11,6 +11,7 @@
 #include "datasets/csv.h"
 #include "datasets/errors.h"
 #include "datasets/output_folder.h"
+#include "solvers/apply_model.h"
 #include "solvers/gap_filling.h"
 #include "solvers/generate.h"
 #include "solvers/inference.h"
@@ -148,8 +149,7 @@ int run_segment(const std::vector<std::string>& args) {
   std::vector<std::string> names;
   for (size_t n = 0; n < m.posteriors.size(); ++n) {
     const VariationalParams& q = m.posteriors[n];
-    std::vector<int> states = settings.viterbi ? viterbi_states(m.model.params, q) : most_likely_states(q.state_prob);
-    states = enforce_min_duration(states, q.state_prob, min_duration);
+    std::vector<int> states = segment_states(m.model, q, settings.viterbi, min_duration);
     const std::vector<Segment> segments = segments_from_states(states, q.state_prob);
     const std::string& name = m.data.sequences[n].name;
     const std::string folder = sequence_folder(staged.path(), name);
@@ -186,26 +186,20 @@ int run_generate(const std::vector<std::string>& args) {
                                                      std::to_string(m.data.sequences.size()));
   const ModelConfig& c = m.model.config();
   const GenerateOptions o = generate_options_from(a, c);
-  // Seed with the first max(lags) frames' latents; the state distribution of the last of them.
-  const VariationalParams& q = m.posteriors.front();
   const int lag = c.max_lag();
-  const RowMatrix context = q.mean.topRows(lag);
-  const Eigen::VectorXd last_state = q.state_prob.row(lag - 1).transpose();
-  const GeneratedPaths paths = roll_dynamics(m.model.params, context, last_state, o);
-  const Normalization& norm = m.model.normalization;
+  const GeneratedFrames paths = generate_from(m.model, m.posteriors.front(), o);
   const std::vector<std::string>& columns = m.model.columns;
-  write_csv(out, columns, norm.invert(latents_to_frames(m.model.params, paths.mean_latents)));
+  write_csv(out, columns, paths.frames);
   RowMatrix states(o.steps, 2 + o.samples);
   for (int t = 0; t < o.steps; ++t) {
     states(t, 0) = t;
-    states(t, 1) = paths.mean_states[t];
+    states(t, 1) = paths.states[t];
     for (int i = 0; i < o.samples; ++i) states(t, 2 + i) = paths.sample_states[i][t];
   }
   std::vector<std::string> header{"step", "state"};
   for (int i = 0; i < o.samples; ++i) {
     header.push_back("sample" + std::to_string(i) + "_state");
-    write_csv(path_stem(out) + ".sample" + std::to_string(i) + ".csv", columns,
-              norm.invert(latents_to_frames(m.model.params, paths.sample_latents[i])));
+    write_csv(path_stem(out) + ".sample" + std::to_string(i) + ".csv", columns, paths.samples[i]);
   }
   write_csv(path_stem(out) + ".states.csv", header, states);
   std::printf("generated %d steps (%s) from the first %d frames of %s: %s", o.steps,
@@ -231,27 +225,13 @@ int run_forecast(const std::vector<std::string>& args) {
   ErrorSums model_error, persistence_error, velocity_error;
   CalibrationSums calibration;
   for (const Sequence& full : data.sequences) {
-    check_value_range(full);  // the held-out frames too: they are scored in the data's units
-    Sequence context = full;
-    if (holdout > 0) {
-      if (full.num_frames() - holdout < lag + 1) {
-        throw InputError((full.source.empty() ? full.name : full.source) + ": " + std::to_string(full.num_frames()) +
-                         " frames, but --holdout " + std::to_string(holdout) + " with lags up to " + std::to_string(lag) +
-                         " needs at least " + std::to_string(holdout + lag + 1));
-      }
-      context.values = full.values.topRows(full.num_frames() - holdout);
-    }
+    const Sequence context = forecast_context(full, holdout, lag);
     const std::vector<RowMatrix> x = normalise_for_model(model, {context});
     const VariationalParams q = infer_posteriors(model, x, infer_options_from(a)).front();
-    const int frames = q.num_frames();
-    Forecast f = forecast_from(model.params, q.mean.bottomRows(lag), q.state_prob.row(frames - 1).transpose(), steps,
-                               samples, settings.seed);
-    // Residual carry: what the emission does not represent at the last frame stays (and drifts).
-    carry_forecast_residual(x[0].row(frames - 1), latents_to_frames(model.params, q.mean.bottomRows(1)).row(0),
-                            model.carry_sd, &f);
+    const FrameForecast f = forecast_after(model, x[0], q, steps, samples, settings.seed);
     const std::string folder = sequence_folder(staged.path(), full.name);
-    const RowMatrix forecast_mean = model.normalization.invert(f.mean);
-    const RowMatrix forecast_sd = model.normalization.invert_sd(f.sd);
+    const RowMatrix& forecast_mean = f.mean;
+    const RowMatrix& forecast_sd = f.sd;
     write_csv(folder + "/forecast.csv", model.columns, forecast_mean);
     write_csv(folder + "/forecast_sd.csv", model.columns, forecast_sd);
     if (holdout > 0) {
@@ -304,19 +284,11 @@ int run_impute(const std::vector<std::string>& args) {
   long filled_total = 0;
   for (size_t n = 0; n < m.posteriors.size(); ++n) {
     const Sequence& s = m.data.sequences[n];
-    const Prediction recon = reconstruct(m.model.params, m.posteriors[n]);
-    const RowMatrix mean = m.model.normalization.invert(recon.mean);
-    const RowMatrix sd = m.model.normalization.invert_sd(recon.sd);
-    const RowMatrix imputed = impute_missing(s.values, mean, imputer);
-    // The posterior mean's sd is the reconstruction's; a residual imputer's adds the
-    // interpolated residual's error, from the residual's frame-to-frame drift the fit measured
-    // (models of format version 1 have none: the reconstruction's sd then).
-    const auto missing = s.values.array().isNaN();
-    const bool bridge = imputer != Imputer::kPosteriorMean && m.model.carry_sd.size() == sd.cols();
-    const RowMatrix imputed_sd =
-        bridge ? residual_interpolation_sd(s.values, sd, m.model.carry_sd.cwiseProduct(m.model.normalization.scale))
-               : RowMatrix(missing.select(sd, RowMatrix::Zero(sd.rows(), sd.cols())));
-    filled_total += missing.count();
+    const Imputation imputation = impute_from(m.model, s.values, m.posteriors[n], imputer);
+    const RowMatrix& mean = imputation.recon_mean;
+    const RowMatrix& imputed = imputation.mean;
+    const RowMatrix& imputed_sd = imputation.sd;
+    filled_total += s.values.array().isNaN().count();
     const std::string folder = sequence_folder(staged.path(), s.name);
     write_csv(folder + "/imputed.csv", s.columns, imputed);
     write_csv(folder + "/imputed_sd.csv", s.columns, imputed_sd);
