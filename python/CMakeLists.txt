@@ -30,3 +30,13 @@ if(SWITCHDYN_BUILD_TESTS)
                    ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   set_tests_properties(python_module PROPERTIES TIMEOUT 900)
 endif()
+
+if(SWITCHDYN_BUILD_TESTS)
+  # The benchmark script runs (one repeat) and its Python model file is the demo's; its times
+  # are printed, never asserted.
+  add_test(NAME python_benchmark_script
+           COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_BINARY_DIR}/python
+                   ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/bench/python_pendulum.py --cli $<TARGET_FILE:switchdyn_cli>
+                   --repeats 1)
+  set_tests_properties(python_benchmark_script PROPERTIES TIMEOUT 300)
+endif()

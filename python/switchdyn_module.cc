@@ -427,6 +427,7 @@ PYBIND11_MODULE(_switchdyn, m) {
   m.def("expand_paths", &expand_paths, py::arg("paths"));
   m.def("format_progress_line", &ProgressPrinter::format_line, py::arg("label"), py::arg("round"), py::arg("max_rounds"),
         py::arg("elbo_per_entry"), py::arg("seconds"), py::arg("seconds_left"));
+  m.attr("progress_log_interval") = ProgressOptions().log_interval_s;
   m.def("estimate_seconds_left", &estimate_seconds_left, py::arg("round"), py::arg("max_rounds"), py::arg("seconds"));
   m.def("max_rounds", [](const Tokens& tokens) {
     return fit_options_from(Arguments(tokens, fit_model_options(), fit_tuning_flags())).max_rounds;

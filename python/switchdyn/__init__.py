@@ -248,14 +248,29 @@ def _progress_callback(progress, tokens):
     if callable(progress):
         return progress
     if progress is True:
+        # The CLI's progress line (tools/progress.h): rewritten in place on a terminal, elsewhere
+        # a line at most every log interval; the last one is printed by fit().
         max_rounds = _switchdyn.max_rounds(tokens)
         terminal = sys.stderr.isatty()
+        state = {"last": None, "printed": -1e300}
 
         def line(round_, elbo_per_entry, seconds):
             left = _switchdyn.estimate_seconds_left(round_, max_rounds, seconds)
             text = _switchdyn.format_progress_line("fit", round_, max_rounds, elbo_per_entry, seconds, left)
-            sys.stderr.write(("\r" + text + "\033[K") if terminal else text + "\n")
+            state["last"] = text
+            if terminal:
+                sys.stderr.write("\r" + text + "\033[K")
+            elif seconds - state["printed"] >= _switchdyn.progress_log_interval:
+                sys.stderr.write(text + "\n")
+                state["printed"], state["last"] = seconds, None
             sys.stderr.flush()
+
+        def finish():
+            if terminal:
+                sys.stderr.write("\n")
+            elif state["last"]:
+                sys.stderr.write(state["last"] + "\n")
+        line.finish = finish
         return line
     raise TypeError(f"fit(): progress: expected None, True or a callable(round, elbo_per_entry, seconds), got {progress!r}")
 
@@ -291,8 +306,8 @@ def fit(sequences, states=None, latent=None, lags=None, seed=None, threads=None,
     motions = _as_motions(sequences, "fit", fps=fps, columns=columns)
     callback = _progress_callback(progress, tokens)
     impl = _switchdyn.fit(_handover(motions), tokens, callback)
-    if callback is not None and progress is True and sys.stderr.isatty():
-        sys.stderr.write("\n")
+    if hasattr(callback, "finish"):
+        callback.finish()
     model = Model(impl)
     if model.report["numerical_failure"]:
         # The CLI writes such a model and exits 1; here it is returned, with a warning.
