@@ -57,7 +57,9 @@ if(SWITCHDYN_PYTHON STREQUAL "ON" OR (SWITCHDYN_PYTHON STREQUAL "AUTO" AND NOT S
   else()
     message(STATUS "switchdyn: pybind11 (pybind11-dev) or python3-dev not found; the Python module is not built")
   endif()
-elseif(NOT SWITCHDYN_PYTHON STREQUAL "OFF" AND NOT SWITCHDYN_PYTHON STREQUAL "AUTO")
+elseif(SWITCHDYN_PYTHON STREQUAL "AUTO")
+  message(STATUS "switchdyn: the Python module is not built under SWITCHDYN_SANITIZE (-DSWITCHDYN_PYTHON=ON forces it)")
+elseif(NOT SWITCHDYN_PYTHON STREQUAL "OFF")
   message(FATAL_ERROR "SWITCHDYN_PYTHON: expected AUTO, ON or OFF, got '${SWITCHDYN_PYTHON}'")
 endif()
 
