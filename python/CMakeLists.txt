@@ -1,7 +1,8 @@
 # The Python module: the package switchdyn (switchdyn/__init__.py, the API and its docstrings)
 # over the extension switchdyn._switchdyn (switchdyn_module.cc). Importable from the build tree
 # with PYTHONPATH=build/python; installed where Debian's python3 finds it.
-pybind11_add_module(_switchdyn MODULE switchdyn_module.cc)
+# NO_EXTRAS: no link-time optimisation of the glue (the library it calls is built as usual).
+pybind11_add_module(_switchdyn MODULE NO_EXTRAS switchdyn_module.cc)
 target_link_libraries(_switchdyn PRIVATE switchdyn_options switchdyn)
 target_compile_options(_switchdyn PRIVATE -Wall -Wextra)
 set(switchdyn_python_dir ${CMAKE_BINARY_DIR}/python/switchdyn)

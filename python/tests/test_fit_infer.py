@@ -158,3 +158,15 @@ def test_outputs_are_owned_by_numpy(data, cli_model):
     assert r.prediction.flags.owndata is False and r.prediction.base is not None  # the library's buffer, not a copy
     r.prediction[0, 0] = 123.0  # writable
     assert r.prediction[0, 0] == 123.0
+
+
+def test_a_folder_is_read_as_the_cli_reads_data(demo, tmp_path):
+    folder = tmp_path / "recordings"
+    folder.mkdir()
+    for name in ("pendulum_train.csv", "pendulum_test.csv"):
+        (folder / name).write_bytes(read_bytes(os.path.join(demo, name)))
+    (folder / "notes.txt").write_text("not motion\n")  # skipped: not a motion file extension
+    run_cli("fit", "--data", folder, "--model", tmp_path / "cli.sdm", "--max-rounds", 10, "--quiet")
+    model = switchdyn.fit([folder], max_rounds=10)
+    assert model.to_bytes() == read_bytes(tmp_path / "cli.sdm")
+    assert [r.name for r in model.infer([folder])] == ["pendulum_test", "pendulum_train"]
