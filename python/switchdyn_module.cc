@@ -10,6 +10,8 @@
 #include <pybind11/stl.h>
 
 #include <cmath>
+#include <csignal>
+#include <memory>
 #include <set>
 #include <string>
 #include <utility>
@@ -19,6 +21,7 @@
 #include "datasets/motion_file.h"
 #include "datasets/pendulum.h"
 #include "solvers/apply_model.h"
+#include "solvers/checkpoint.h"
 #include "solvers/fit.h"
 #include "solvers/gap_filling.h"
 #include "solvers/generate.h"
@@ -158,27 +161,59 @@ struct PyModel {
   py::dict report;
 };
 
+// The options fit() accepts: the CLI fit's, less its outputs (--model, --history, --verbose, --quiet).
+std::set<std::string> fit_valued_options() {
+  std::set<std::string> options = fit_model_options();
+  options.insert(fit_checkpoint_options().begin(), fit_checkpoint_options().end());
+  return options;
+}
+
 PyModel fit(const std::vector<PySequence>& input, const Tokens& tokens, py::object progress) {
-  const Arguments a(tokens, fit_model_options(), fit_tuning_flags());
+  const Arguments a(tokens, fit_valued_options(), fit_tuning_flags());
   const ModelConfig config = model_config_from(a);
   FitOptions options = fit_options_from(a);
   const RestartOptions restarts = restart_options_from(a);
+  FitCheckpoint resume;
+  checkpoint_options_from(a, restarts, &options, &resume);
   const std::vector<Sequence> sequences = to_sequences(input);
   // After each round, with the GIL: Python's signal handlers run (Ctrl-C raises
   // KeyboardInterrupt there), then the progress callback; an exception from either ends the fit
-  // and reaches the caller. The callback is captured by pointer: copying a py::object needs the GIL.
+  // and reaches the caller. With a checkpoint file, a KeyboardInterrupt is held instead and the
+  // round's end writes the checkpoint and stops the fit, as SIGINT does to the CLI's fit; rounds
+  // that write none (a pre-fit) raise it at once. The callback is captured by pointer: copying a
+  // py::object needs the GIL.
+  volatile std::sig_atomic_t stop = 0;
+  std::unique_ptr<py::error_already_set> held;
   py::object* callback = &progress;
-  options.on_round = [callback](int round, const ElboTerms& terms, double seconds) {
+  const bool checkpointing = !options.checkpoint_path.empty();
+  if (checkpointing) options.interrupt = &stop;
+  options.on_round = [callback, checkpointing, &stop, &held](int round, const ElboTerms& terms, double seconds) {
     py::gil_scoped_acquire gil;
-    if (PyErr_CheckSignals() != 0) throw py::error_already_set();
-    if (!callback->is_none()) (*callback)(round, terms.elbo_per_entry(), seconds);
+    if (held) throw *held;  // a round since the interrupt wrote no checkpoint
+    try {
+      if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+      // Python runs its signal handlers in the callback too: Ctrl-C may surface there.
+      if (!callback->is_none()) (*callback)(round, terms.elbo_per_entry(), seconds);
+    } catch (py::error_already_set& e) {
+      if (!checkpointing || !e.matches(PyExc_KeyboardInterrupt)) throw;
+      held = std::make_unique<py::error_already_set>(e);
+      stop = SIGINT;
+    }
   };
   FitResult result;
   RestartReport restart_report;
-  {
+  try {
     py::gil_scoped_release release;
     result = restarts.restarts > 1 ? fit_with_restarts(sequences, config, options, restarts, &restart_report)
                                    : fit_model(sequences, config, options);
+  } catch (const FitInterrupted& e) {
+    if (!held) throw;
+    const std::string note = e.checkpoint_written()
+                                 ? std::string(e.what()) + "; checkpoint written to " + options.checkpoint_path +
+                                       " (continue with resume=\"" + options.checkpoint_path + "\")"
+                                 : std::string(e.what()) + "; no checkpoint written";
+    PyErr_SetString(PyExc_KeyboardInterrupt, note.c_str());
+    throw py::error_already_set();
   }
   PyModel out{std::move(result.model), fit_report_dict(result.report)};
   if (restarts.restarts > 1) out.report["restarts"] = restart_report.BriefReport();
@@ -391,7 +426,7 @@ PYBIND11_MODULE(_switchdyn, m) {
   // keyword arguments against them, so an unknown one is a TypeError naming it.
   py::dict names;
   names["read_motion"] = py::make_tuple(sorted(read_valued_options()), sorted(data_flag_options()));
-  names["fit"] = py::make_tuple(sorted(fit_model_options()), sorted(fit_tuning_flags()));
+  names["fit"] = py::make_tuple(sorted(fit_valued_options()), sorted(fit_tuning_flags()));
   names["infer"] = py::make_tuple(sorted(inference_options()), Tokens{});
   names["segment"] = py::make_tuple(sorted(with(segment_options(), model_command_options())), Tokens{});
   names["generate"] = py::make_tuple(sorted(with(generate_options(), model_command_options())), Tokens{});
@@ -413,7 +448,7 @@ PYBIND11_MODULE(_switchdyn, m) {
   });
   // The model shape a fit gets from no options (the CLI's defaults), for the docstring.
   m.def("fit_defaults", [] {
-    const Arguments none({}, fit_model_options(), fit_tuning_flags());
+    const Arguments none({}, fit_valued_options(), fit_tuning_flags());
     const ModelConfig c = model_config_from(none);
     const FitOptions o = fit_options_from(none);
     py::dict d;
@@ -430,7 +465,7 @@ PYBIND11_MODULE(_switchdyn, m) {
   m.attr("progress_log_interval") = ProgressOptions().log_interval_s;
   m.def("estimate_seconds_left", &estimate_seconds_left, py::arg("round"), py::arg("max_rounds"), py::arg("seconds"));
   m.def("max_rounds", [](const Tokens& tokens) {
-    return fit_options_from(Arguments(tokens, fit_model_options(), fit_tuning_flags())).max_rounds;
+    return fit_options_from(Arguments(tokens, fit_valued_options(), fit_tuning_flags())).max_rounds;
   });
 
   py::class_<PyModel>(m, "Model")

@@ -26,7 +26,8 @@ namespace {
 
 std::set<std::string> fit_command_options() {
   std::set<std::string> options = fit_model_options();
-  options.insert({"--model", "--history", "--checkpoint", "--checkpoint-every", "--resume"});
+  options.insert(fit_checkpoint_options().begin(), fit_checkpoint_options().end());
+  options.insert({"--model", "--history"});
   return options;
 }
 std::set<std::string> fit_command_flags() {
@@ -97,23 +98,9 @@ int run_fit(const std::vector<std::string>& args) {
   } else {
     options.on_round = make_fit_progress(options.max_rounds, a.has("--quiet"));
   }
-  if (a.has("--checkpoint-every") && !a.has("--checkpoint")) throw UsageError("--checkpoint-every needs --checkpoint FILE");
-  options.checkpoint_every = static_cast<int>(a.integer_or("--checkpoint-every", 10, 1, 1000000));
-  if (a.has("--checkpoint")) {
-    options.checkpoint_path = a.text("--checkpoint");
-    check_output_file(options.checkpoint_path, "--checkpoint");
-  }
   const RestartOptions restarts = restart_options_from(a);
-  if (restarts.restarts > 1 && (a.has("--checkpoint") || a.has("--resume"))) {
-    throw UsageError("--restarts cannot be combined with --checkpoint or --resume");
-  }
   FitCheckpoint resume;
-  if (a.has("--resume")) {
-    resume = load_checkpoint(a.text("--resume"));
-    options.resume_from = &resume;
-    // Resuming keeps checkpointing to the same file unless told otherwise.
-    if (options.checkpoint_path.empty()) options.checkpoint_path = a.text("--resume");
-  }
+  checkpoint_options_from(a, restarts, &options, &resume);
   const std::vector<Sequence> sequences = load_data(a).sequences;
   // With a checkpoint, SIGINT/SIGTERM end the round in progress, write the checkpoint and exit.
   if (!options.checkpoint_path.empty()) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "datasets/output_folder.h"
 #include "solvers/initialize.h"
 
 namespace switchdyn {
@@ -70,6 +71,29 @@ FitOptions fit_options_from(const Arguments& a) {
   o.segment_duration = a.number_or("--segment-duration", 0.0, 0.0, 1e6);
   if (a.has("--stop")) o.stop = parse_stop_rule(a.text("--stop"));
   return o;
+}
+
+const std::set<std::string>& fit_checkpoint_options() {
+  static const std::set<std::string> options = {"--checkpoint", "--checkpoint-every", "--resume"};
+  return options;
+}
+
+void checkpoint_options_from(const Arguments& a, const RestartOptions& restarts, FitOptions* options, FitCheckpoint* resume) {
+  if (a.has("--checkpoint-every") && !a.has("--checkpoint")) throw UsageError("--checkpoint-every needs --checkpoint FILE");
+  options->checkpoint_every = static_cast<int>(a.integer_or("--checkpoint-every", 10, 1, 1000000));
+  if (a.has("--checkpoint")) {
+    options->checkpoint_path = a.text("--checkpoint");
+    check_output_file(options->checkpoint_path, "--checkpoint");
+  }
+  if (restarts.restarts > 1 && (a.has("--checkpoint") || a.has("--resume"))) {
+    throw UsageError("--restarts cannot be combined with --checkpoint or --resume");
+  }
+  if (a.has("--resume")) {
+    *resume = load_checkpoint(a.text("--resume"));
+    options->resume_from = resume;
+    // Resuming keeps checkpointing to the same file unless told otherwise.
+    if (options->checkpoint_path.empty()) options->checkpoint_path = a.text("--resume");
+  }
 }
 
 RestartOptions restart_options_from(const Arguments& a) {

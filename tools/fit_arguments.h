@@ -6,6 +6,7 @@
 #include <string>
 
 #include "ceres_model/model_config.h"
+#include "solvers/checkpoint.h"
 #include "solvers/fit.h"
 #include "solvers/restarts.h"
 #include "tools/arguments.h"
@@ -24,6 +25,12 @@ const std::set<std::string>& fit_model_options();
 ModelConfig model_config_from(const Arguments& a);
 // The tuning options above, --seed and --threads.
 FitOptions fit_options_from(const Arguments& a);
+
+// --checkpoint FILE, --checkpoint-every N and --resume FILE (fit). Checks that the files can be
+// written, loads the checkpoint to resume into *resume and points options->resume_from at it
+// (resuming checkpoints to the same file unless --checkpoint names another).
+const std::set<std::string>& fit_checkpoint_options();
+void checkpoint_options_from(const Arguments& a, const RestartOptions& restarts, FitOptions* options, FitCheckpoint* resume);
 
 // --restarts and --restart-criterion (fit and select).
 RestartOptions restart_options_from(const Arguments& a);

@@ -296,7 +296,8 @@ def fit(sequences, states=None, latent=None, lags=None, seed=None, threads=None,
         Switches take True/False, lists become comma-separated values.
 
     The fit runs without the GIL; Ctrl-C (SIGINT) ends it after the round in progress with
-    KeyboardInterrupt, and nothing is written. The same data, options and seed give the same
+    KeyboardInterrupt, and nothing is written, unless ``checkpoint="FILE"`` was given: then the
+    CLI's checkpoint is written there first, and ``resume="FILE"`` continues it. The same data, options and seed give the same
     model, byte for byte in its saved file, as the CLI's. Raises ValueError with the CLI's
     message for a bad value or bad data (e.g. a sequence whose every value is missing); where
     the ELBO stayed non-finite, warns (RuntimeWarning) and returns the last good round's model,

@@ -75,3 +75,40 @@ def test_fit_releases_the_gil():
     # With the GIL held through the fit this loop would not run until it ended.
     assert elapsed > 0.3, f"the fit took {elapsed:.3f} s: too short to tell"
     assert ticks >= 0.2 * elapsed / 0.002, (ticks, elapsed)
+
+
+CHECKPOINTED = r"""
+import sys, switchdyn
+checkpoint, out = sys.argv[1], sys.argv[2]
+data = switchdyn.simulate_pendulum(frames=400)
+options = dict(seed=7, max_rounds=150, min_rounds=150, prefit_rounds=5)
+def progress(round_, elbo, seconds):
+    print("round", round_, flush=True)
+try:
+    switchdyn.fit([data], checkpoint=checkpoint, checkpoint_every=1000, progress=progress, **options)
+    print("finished", flush=True)
+except KeyboardInterrupt as e:
+    print("interrupted:", e, flush=True)
+    switchdyn.fit([data], resume=checkpoint, **options).save(out)
+    switchdyn.fit([data], **options).save(out + ".straight")
+    sys.exit(3)
+"""
+
+
+def test_sigint_with_a_checkpoint_writes_it_and_resume_gives_the_same_model(tmp_path):
+    checkpoint, out = tmp_path / "fit.ck", tmp_path / "resumed.sdm"
+    p = subprocess.Popen([sys.executable, "-c", CHECKPOINTED, str(checkpoint), str(out)], stdout=subprocess.PIPE,
+                         text=True)
+    try:
+        for line in p.stdout:
+            if line.startswith("round 12"):  # past the 5 rounds of pre-fit, which checkpoint nothing
+                break
+        p.send_signal(signal.SIGINT)
+        rest = p.stdout.read()
+        assert p.wait(timeout=300) == 3, rest
+    finally:
+        if p.poll() is None:
+            p.kill()
+    assert f"checkpoint written to {checkpoint}" in rest
+    with open(out, "rb") as a, open(str(out) + ".straight", "rb") as b:
+        assert a.read() == b.read()
