@@ -55,8 +55,10 @@ def test_flags_and_other_seeds_change_the_model(data, cli_model):
     train = switchdyn.read_motion(data[0])
     other = switchdyn.fit([train], seed=4, kl_weight=0.5, max_rounds=40)
     assert other.to_bytes() != read_bytes(cli_model)
-    flagged = switchdyn.fit([train], seed=3, kl_weight=0.5, max_rounds=40, sampled_reconstruction=True)
-    assert "sampled_reconstruction=1" in flagged.fit_options
+    flagged = switchdyn.fit([train], seed=3, kl_weight=0.5, max_rounds=40, learn_initial_priors=True)
+    assert "learn_initial_priors=1" in flagged.fit_options and flagged.to_bytes() != read_bytes(cli_model)
+    unflagged = switchdyn.fit([train], seed=3, kl_weight=0.5, max_rounds=40, learn_initial_priors=False)
+    assert unflagged.to_bytes() == read_bytes(cli_model)  # False leaves the switch out
 
 
 @pytest.mark.parametrize("protocol", ["smoothed", "filtered"])
