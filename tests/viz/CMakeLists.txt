@@ -1,7 +1,7 @@
 # Visualisation: figures (cairo), BVH export, progress lines, and the HTML viewer in headless
 # Chromium.
 switchdyn_test(viz_tests figures_test.cc bvh_writer_test.cc progress_test.cc)
-target_sources(viz_tests PRIVATE ${CMAKE_SOURCE_DIR}/tools/progress.cc)
+target_link_libraries(viz_tests PRIVATE switchdyn_options)  # tools/progress.cc
 find_package(ZLIB REQUIRED)
 target_link_libraries(viz_tests PRIVATE switchdyn_plots ZLIB::ZLIB)
 
