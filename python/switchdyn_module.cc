@@ -30,7 +30,6 @@
 #include "solvers/model_io.h"
 #include "solvers/restarts.h"
 #include "solvers/segment.h"
-#include "solvers/value_range.h"
 #include "tools/analysis_options.h"
 #include "tools/arguments.h"
 #include "tools/data_options.h"
