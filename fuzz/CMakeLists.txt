@@ -10,4 +10,15 @@ if(SWITCHDYN_FUZZ)
   add_executable(fuzz_pipeline fuzz_pipeline.cc)
   target_link_libraries(fuzz_pipeline PRIVATE switchdyn_pipeline_case)
   target_link_options(fuzz_pipeline PRIVATE -fsanitize=fuzzer)
+  if(SWITCHDYN_BUILD_TESTS)
+    # A bounded run under ASan + UBSan: new inputs grow the corpus in the build folder, seeded
+    # by the kept regression inputs; a finding fails the test and its input is kept beside it.
+    set(corpus ${CMAKE_CURRENT_BINARY_DIR}/pipeline_corpus)
+    file(MAKE_DIRECTORY ${corpus})
+    add_test(NAME fuzz_pipeline
+             COMMAND fuzz_pipeline ${corpus} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/pipeline -max_total_time=60
+                     -timeout=120 -rss_limit_mb=6144 -max_len=64 -print_final_stats=1
+                     -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/pipeline-)
+    set_tests_properties(fuzz_pipeline PROPERTIES TIMEOUT 600)
+  endif()
 endif()

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Builds the dataset readers' libFuzzer targets (ASan + UBSan) and runs each for a bounded time.
 #   bash fuzz/run_fuzzers.sh [SECONDS_PER_TARGET (default 10)] [TARGET...]
+# TARGET: bvh asf_amc c3d npy csv (the default set), or pipeline (fit, infer, segment, impute and
+# forecast on decoded data sets: fuzz/pipeline_case.h; builds the whole library with clang).
 # Exit: 0 no findings, 1 a finding (crash, sanitizer report, uncaught exception, hang, OOM;
 # the input is kept under $FUZZ_DIR/artifacts), 77 clang++ or libFuzzer is missing (CTest skip).
 # FUZZ_DIR (default build-fuzz/ in the repository) keeps binaries and corpora between runs.
@@ -43,8 +45,21 @@ sources_of() {
   esac
 }
 
+# The whole pipeline needs the whole library: a clang build of the project in its own folder
+# (-DSWITCHDYN_FUZZ=ON instruments every source), incremental between runs.
+build_pipeline() {
+  local binary="$work/bin/fuzz_pipeline" tree="$work/pipeline-build"
+  echo "run_fuzzers: building fuzz_pipeline (the library, instrumented, in $tree)"
+  cmake -S "$root" -B "$tree" -DCMAKE_CXX_COMPILER="$(command -v "$cxx")" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+        -DSWITCHDYN_FUZZ=ON -DSWITCHDYN_BUILD_TESTS=OFF -DSWITCHDYN_PYTHON=OFF > "$work/pipeline-cmake.log" 2>&1 &&
+    cmake --build "$tree" --target fuzz_pipeline -j"$(nproc)" > "$work/pipeline-build.log" 2>&1 &&
+    cp "$tree/fuzz/fuzz_pipeline" "$binary" ||
+    { echo "run_fuzzers: the fuzz_pipeline build failed (logs in $work)"; return 1; }
+}
+
 # Rebuilds a target when any of its sources or the headers are newer than the binary.
 build() {
+  [ "$1" = pipeline ] && { build_pipeline; return; }
   local target="$1" binary="$work/bin/fuzz_$1" srcs
   srcs="$(sources_of "$target")" || { echo "run_fuzzers: unknown target '$target'"; return 1; }
   if [ -x "$binary" ] && [ -z "$(cd "$root" && find fuzz/fuzz_"$target".cc $srcs datasets/*.h -newer "$binary" 2>/dev/null)" ]; then
@@ -92,6 +107,7 @@ seed() {
       for f in "$shared"/c3d/*.c3d; do [ -f "$f" ] && c3d_seed "$f" "$corpus/$(basename "$f")"; done
       [ -f "$shared/c3d/03_rolling.labels.xml" ] && head -c 2000 "$shared/c3d/03_rolling.labels.xml" > "$corpus/labels.xml" ;;
     npy) npy_seed "$corpus/small.npy" ;;
+    pipeline) cp "$root"/fuzz/corpus/pipeline/*.bin "$corpus/" ;;
     csv)
       cp "$root/fuzz/seeds/small_csv.txt" "$corpus/"
       [ -f "$shared/pendulum/test.csv" ] && head -c 2000 "$shared/pendulum/test.csv" > "$corpus/pendulum.csv" ;;
@@ -103,7 +119,7 @@ for target in "${targets[@]}"; do
   if ! build "$target"; then status=1; continue; fi
   seed "$target"
   log="$work/fuzz_$target.log"
-  "$work/bin/fuzz_$target" "$work/corpus/$target" -max_total_time="$seconds" -max_len=16384 -timeout=10 \
+  "$work/bin/fuzz_$target" "$work/corpus/$target" -max_total_time="$seconds" -max_len=16384 -timeout="$([ "$target" = pipeline ] && echo 120 || echo 10)" \
     -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$work/artifacts/${target}-" >"$log" 2>&1
   rc=$?
   runs="$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$')"

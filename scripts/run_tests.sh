@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Installs dependencies, builds, and runs the whole test suite with CTest; then builds again
-# with AddressSanitizer + UndefinedBehaviorSanitizer into build-asan/ and runs the suite there,
-# less its slowest tests (the bounded fuzz run, the browser test and the installed-package
-# consumer, none of which the sanitizers would tell more about). SWITCHDYN_SKIP_SANITIZE=1
+# with AddressSanitizer + UndefinedBehaviorSanitizer into build-asan/ (with clang: also the
+# whole-pipeline libFuzzer target, whose bounded run is one of its tests) and runs the suite
+# there, less its slowest tests (the readers' bounded fuzz run, the browser test and the
+# installed-package consumer, none of which the sanitizers would tell more about). SWITCHDYN_SKIP_SANITIZE=1
 # skips the second build.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -13,7 +14,12 @@ ctest --output-on-failure -j "$(nproc)" --timeout 900
 
 if [ "${SWITCHDYN_SKIP_SANITIZE:-0}" != 1 ]; then
   asan=$root/build-asan
-  cmake -S "$root" -B "$asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSWITCHDYN_SANITIZE=ON >/dev/null
+  # With clang (installed for the fuzz targets) this build is also the instrumented one of the
+  # whole-pipeline libFuzzer target, whose bounded run is a test of this suite (fuzz_pipeline).
+  clang=$(command -v clang++-14 || command -v clang++ || true)
+  compiler=(-DSWITCHDYN_SANITIZE=ON)
+  [ -n "$clang" ] && compiler=(-DCMAKE_CXX_COMPILER="$clang" -DSWITCHDYN_FUZZ=ON)
+  cmake -S "$root" -B "$asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo "${compiler[@]}" >/dev/null
   cmake --build "$asan" -j "$(nproc)"
   cd "$asan"
   # Any report fails the test that triggered it (UBSan does not recover: -fno-sanitize-recover).

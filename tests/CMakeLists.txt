@@ -50,6 +50,12 @@ add_test(NAME cli_hard_kill
                  ${CMAKE_CURRENT_BINARY_DIR}/hard_kill)
 set_tests_properties(cli_hard_kill PROPERTIES TIMEOUT 900)
 
+# Every shared recording, room and root-relative coordinates, 10/30/120 fps: fits at the defaults.
+add_test(NAME cli_real_data_grid
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/real_data_grid_test.sh $<TARGET_FILE:switchdyn_cli>
+                 ${SWITCHDYN_SHARED_DATASETS} ${CMAKE_CURRENT_BINARY_DIR}/real_data_grid)
+set_tests_properties(cli_real_data_grid PROPERTIES TIMEOUT 1800 SKIP_RETURN_CODE 77)
+
 # select, fit --restarts/--init and compare-states end to end.
 add_test(NAME cli_selection
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/selection_test.sh $<TARGET_FILE:switchdyn_cli>

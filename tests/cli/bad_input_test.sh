@@ -125,6 +125,8 @@ fit: states not a number | 2 | --states: expected an integer, got 'two' | fit --
 fit: states 0 | 2 | --states: expected an integer in 1..64, got 0 | fit --data good.csv --states 0 --model bad.sdm
 fit: states absurd | 2 | --states: expected an integer in 1..64, got 100000 | fit --data good.csv --states 100000 --model bad.sdm
 fit: latent 0 | 2 | --latent: expected an integer in 1..256, got 0 | fit --data good.csv --latent 0 --model bad.sdm
+fit: latent past the transition's limit | 2 | its dense per-state solves hold; use --latent 23 or less | fit --data good.csv --latent 64 --model bad.sdm
+fit: latent past the linear transition's limit | 2 | use --latent 63 or less with this transition and these lags | fit --data good.csv --latent 64 --lags 1 --transition linear --model bad.sdm
 fit: fractional integer | 2 | --max-rounds: expected an integer, got '2.5' | fit --data good.csv --max-rounds 2.5 --model bad.sdm
 fit: threads 0 | 2 | --threads: expected an integer in 1..256, got 0 | fit --data good.csv --threads 0 --model bad.sdm
 fit: min-rounds above max-rounds | 2 | --min-rounds: expected an integer in 1..5, got 10 | fit --data good.csv --max-rounds 5 --min-rounds 10 --model bad.sdm

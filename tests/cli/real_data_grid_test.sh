@@ -30,15 +30,44 @@ for entry in "${recordings[@]}"; do
       label="$name $coordinates ${fps}fps"
       tag="${name}_${coordinates}_$fps"
       opts=("${data[@]}" "${extra[@]}" --fps "$fps" --threads 2 --quiet)
-      if ! "$bin" fit "${opts[@]}" --model "$tag.sdm" --max-rounds 4 > "$tag.fit.log" 2>&1; then
-        fail "$label: fit exited $?: $(tail -2 "$tag.fit.log")"; continue
+      "$bin" fit "${opts[@]}" --model "$tag.sdm" --max-rounds 4 > "$tag.fit.log" 2>&1; rc=$?
+      if [ "$name" = pendulum ] && [ "$coordinates" = root-relative ]; then
+        # A table of two angles has no positions to make relative: a clear input error.
+        if [ "$rc" -eq 2 ] && grep -q "root-relative coordinates needs x/y/z position triplets" "$tag.fit.log" && [ ! -e "$tag.sdm" ]; then
+          passed=$((passed + 1))
+        else fail "$label: exit $rc (want 2 and the triplets message)"; fi
+        continue
       fi
-      if ! "$bin" segment "${opts[@]}" --model "$tag.sdm" --out "$tag.segments" > "$tag.segment.log" 2>&1; then
-        fail "$label: segment exited $?: $(tail -2 "$tag.segment.log")"; continue
-      fi
+      [ "$rc" -eq 0 ] || { fail "$label: fit exited $rc: $(tail -2 "$tag.fit.log")"; continue; }
+      "$bin" segment "${opts[@]}" --model "$tag.sdm" --out "$tag.segments" > "$tag.segment.log" 2>&1; rc=$?
+      [ "$rc" -eq 0 ] || { fail "$label: segment exited $rc: $(tail -2 "$tag.segment.log")"; continue; }
       passed=$((passed + 1))
     done
   done
 done
+# The stitched recordings of issue 23 (walk, run and ball pick-up of subjects 35 and 64,
+# root-relative joints in the BVH's units, 30 fps, the T-pose frame dropped), fitted in full at
+# the defaults with S=3, K=5 for seeds 0-9: once, seed 2 collapsed.
+stitch() {  # stitch OUT TRIAL...
+  local out=$1; shift
+  local first=1
+  for trial in "$@"; do
+    "$bin" convert --in "$shared/cmu/$trial.bvh" --out "part_$trial.csv" --root-relative --fps 30 --first-frame 1 > /dev/null 2>&1 ||
+      { fail "convert $trial"; return; }
+    if [ "$first" = 1 ]; then cat "part_$trial.csv" > "$out"; first=0; else tail -n +2 "part_$trial.csv" >> "$out"; fi
+  done
+}
+mkdir -p stitched
+stitch stitched/a.csv 35_01 35_17 64_29
+stitch stitched/b.csv 35_02 64_29 35_23
+for seed in 0 1 2 3 4 5 6 7 8 9; do
+  if "$bin" fit --data stitched --fps 30 --states 3 --latent 5 --seed "$seed" --threads 2 --quiet \
+       --model "stitched_$seed.sdm" > "stitched_$seed.log" 2>&1 && ! grep -q collapsed "stitched_$seed.log"; then
+    passed=$((passed + 1))
+  else
+    fail "stitched walk/run/pick-up, seed $seed: $(tail -2 "stitched_$seed.log")"
+  fi
+done
+
 echo "$passed passed, $failures failed"
 [ "$failures" -eq 0 ]
