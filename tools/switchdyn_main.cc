@@ -5,6 +5,7 @@
 #include <cstring>
 #include <exception>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "solvers/allocator.h"
@@ -106,6 +107,43 @@ file is one sequence named by its file stem. A CSV has a header row of column na
 row per frame; an empty cell or NaN is a missing value.
 )";
 
+// Every command's usage block: the lines from "  switchdyn COMMAND" to the next such line.
+std::vector<std::pair<std::string, std::string>> usage_blocks() {
+  std::string text = kUsage;
+  for (const char* part : {switchdyn::kPlotUsage, switchdyn::kViewUsage, switchdyn::kExportBvhUsage}) text += part;
+  std::vector<std::pair<std::string, std::string>> blocks;
+  size_t at = 0;
+  while (at < text.size()) {
+    size_t end = text.find('\n', at);
+    end = end == std::string::npos ? text.size() : end + 1;
+    const std::string line = text.substr(at, end - at);
+    constexpr const char* kPrefix = "  switchdyn ";
+    if (line.rfind(kPrefix, 0) == 0) {
+      const std::string rest = line.substr(std::strlen(kPrefix));
+      blocks.push_back({rest.substr(0, rest.find(' ')), line});
+    } else if (!blocks.empty() && line.rfind("    ", 0) == 0) {
+      blocks.back().second += line;
+    }
+    at = end;
+  }
+  return blocks;
+}
+
+// `switchdyn COMMAND --help`: that command's usage (and the data options where it reads data);
+// false for an unknown command.
+bool print_command_usage(const std::string& command) {
+  std::string usage;
+  for (const auto& [name, block] : usage_blocks()) {
+    if (name == command) usage += block;
+  }
+  if (usage.empty()) return false;
+  std::printf("usage:\n%s", usage.c_str());
+  if (usage.find("--data") != std::string::npos || usage.find("data options") != std::string::npos) {
+    std::printf("%s%s", kUsageRest, switchdyn::kDataOptionsUsage);
+  }
+  return true;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -122,6 +160,7 @@ int main(int argc, char** argv) {
   const std::vector<std::string> args(argv + 2, argv + argc);
   for (const std::string& arg : args) {
     if (arg == "--help" || arg == "-h") {
+      if (print_command_usage(command)) return 0;
       std::fputs(kUsage, stdout);
       for (const char* part : {switchdyn::kPlotUsage, switchdyn::kViewUsage, switchdyn::kExportBvhUsage, kUsageRest}) {
         std::fputs(part, stdout);

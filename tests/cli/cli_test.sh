@@ -98,4 +98,14 @@ expect_error "not a model" 2 "not a switchdyn model" "$bin" infer --model "$work
 head -c 300 "$work/m.sdm" > "$work/truncated.sdm"
 expect_error "truncated model" 2 "truncated" "$bin" infer --model "$work/truncated.sdm" --data "$test_csv" --out "$work/bad_out"
 
+# COMMAND --help: that command's usage only; --quiet on every command that infers.
+"$bin" impute --help > "$work/impute_help.txt"
+check "impute --help shows impute" grep -q "^  switchdyn impute " "$work/impute_help.txt"
+check "impute --help shows the data options" grep -q -- "--hide-gap" "$work/impute_help.txt"
+check "impute --help shows no other command" test "$(grep -c "^  switchdyn " "$work/impute_help.txt")" -eq 1
+for command in segment forecast impute; do
+  "$bin" "$command" --model "$work/m.sdm" --data "$test_csv" --out "$work/quiet_$command" --quiet > "$work/quiet.log" 2>&1
+  check "$command --quiet succeeds and prints nothing" test ! -s "$work/quiet.log" -a -d "$work/quiet_$command"
+done
+
 report_checks
