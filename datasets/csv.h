@@ -20,7 +20,9 @@ void write_csv(const std::string& path, const std::vector<std::string>& header, 
 // Expands PATHs: a file is taken as it is, a folder gives its *.csv files in name order.
 std::vector<std::string> expand_data_paths(const std::vector<std::string>& paths);
 
-// Writes text to path through a temporary file in the same folder and a rename.
+// Writes text to path through a temporary file in the same folder (".NAME.tmpPID") and a rename,
+// so that path always holds the old complete file or the new one; temporaries that a killed
+// process left beside path are removed first.
 void write_file_atomically(const std::string& path, const std::string& contents);
 
 }  // namespace switchdyn
