@@ -13,12 +13,15 @@ if(SWITCHDYN_FUZZ)
   if(SWITCHDYN_BUILD_TESTS)
     # A bounded run under ASan + UBSan: new inputs grow the corpus in the build folder, seeded
     # by the kept regression inputs; a finding fails the test and its input is kept beside it.
+    # One input may take minutes here (a 3-state fit and five inference runs at -O2 under the
+    # sanitizers, on shared cores: 2 s in a release build took 130 s), so only a hang trips
+    # the per-input timeout.
     set(corpus ${CMAKE_CURRENT_BINARY_DIR}/pipeline_corpus)
     file(MAKE_DIRECTORY ${corpus})
     add_test(NAME fuzz_pipeline
              COMMAND fuzz_pipeline ${corpus} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/pipeline -max_total_time=60
-                     -timeout=120 -rss_limit_mb=6144 -max_len=64 -print_final_stats=1
+                     -timeout=600 -rss_limit_mb=6144 -max_len=64 -print_final_stats=1 -close_fd_mask=3
                      -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/pipeline-)
-    set_tests_properties(fuzz_pipeline PROPERTIES TIMEOUT 600)
+    set_tests_properties(fuzz_pipeline PROPERTIES TIMEOUT 1200)
   endif()
 endif()
