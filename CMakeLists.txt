@@ -9,6 +9,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(SWITCHDYN_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SWITCHDYN_WITH_HDF5 "Read HDF5 tracker files (SLEAP, DeepLabCut .h5) when the HDF5 C library is found" ON)
 option(SWITCHDYN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 set(SWITCHDYN_SHARED_DATASETS "${CMAKE_CURRENT_SOURCE_DIR}/../shared/datasets"
     CACHE PATH "Folder of the reference datasets (read-only, outside the repository)")
@@ -36,6 +37,22 @@ target_include_directories(switchdyn PUBLIC
   $<INSTALL_INTERFACE:include/switchdyn>)
 target_link_libraries(switchdyn PUBLIC Ceres::ceres Eigen3::Eigen)
 target_compile_definitions(switchdyn PRIVATE SWITCHDYN_VERSION="${PROJECT_VERSION}")
+
+# HDF5 (Debian: libhdf5-dev) reads SLEAP analysis files and DeepLabCut's .h5 tables; without it
+# those files are an error that says so and everything else works.
+set(SWITCHDYN_HAVE_HDF5 OFF)
+if(SWITCHDYN_WITH_HDF5)
+  # pkg-config's hdf5.pc (Debian: the serial library); plain paths, so that the exported
+  # targets of the installed package need no imported target of ours.
+  pkg_check_modules(HDF5 hdf5)
+  if(HDF5_FOUND)
+    set(SWITCHDYN_HAVE_HDF5 ON)
+    target_compile_definitions(switchdyn PRIVATE SWITCHDYN_HAVE_HDF5)
+    target_include_directories(switchdyn SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+    target_link_libraries(switchdyn PRIVATE ${HDF5_LINK_LIBRARIES})
+  endif()
+endif()
+message(STATUS "switchdyn: HDF5 tracker files ${SWITCHDYN_HAVE_HDF5}")
 
 add_subdirectory(datasets)
 add_subdirectory(ceres_model)

@@ -13,4 +13,7 @@ target_sources(switchdyn PRIVATE
   motion_file.cc
   hide.cc
   bvh_writer.cc
-  output_folder.cc)
+  output_folder.cc
+  keypoints.cc
+  pickle_columns.cc
+  keypoint_hdf5.cc)

@@ -40,6 +40,16 @@ bool has_xyz_triplets(const std::vector<std::string>& columns) {
   return true;
 }
 
+bool has_xy_pairs(const std::vector<std::string>& columns) {
+  if (columns.empty() || columns.size() % 2 != 0) return false;
+  for (size_t c = 0; c < columns.size(); c += 2) {
+    const std::string& x = columns[c];
+    if (x.size() < 3 || x.compare(x.size() - 2, 2, "_x") != 0) return false;
+    if (columns[c + 1] != x.substr(0, x.size() - 2) + "_y") return false;
+  }
+  return true;
+}
+
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -223,18 +233,21 @@ std::vector<int> kept_parents(const Sequence& s, const std::vector<bool>& keep, 
 
 void select_units(Sequence& s, const PreprocessOptions& o, int dropped_root) {
   const bool triplets = has_xyz_triplets(s.columns);
+  const bool pairs = !triplets && has_xy_pairs(s.columns);  // 2-D keypoints: a point is <name>_x,<name>_y
   const bool skeleton = is_skeleton(s);
+  const int width = triplets ? 3 : pairs ? 2 : 1;
+  std::vector<std::string> units;
+  for (size_t c = 0; c < s.columns.size(); c += width) units.push_back(width > 1 ? triplet_name(s.columns[c]) : s.columns[c]);
   std::vector<bool> keep;
   if (!o.keep.empty()) {
-    keep = named_units(triplets ? triplet_names(s) : s.columns, o.keep, s.source);
+    keep = named_units(units, o.keep, s.source);
     if (dropped_root >= 0) keep[dropped_root] = false;
   } else if (skeleton) {
     keep = default_joints(s, dropped_root);
   } else {
-    keep.assign(triplets ? s.columns.size() / 3 : s.columns.size(), true);
+    keep.assign(units.size(), true);
   }
   if (std::find(keep.begin(), keep.end(), true) == keep.end()) throw InputError(s.source + ": no channels left to keep");
-  const int width = triplets ? 3 : 1;
   std::vector<int> columns;
   std::vector<int> new_index(keep.size(), -1);
   int kept = 0;

@@ -73,5 +73,7 @@ double metres_per_named_unit(const std::string& unit);
 
 // True when columns come as "<name>_x, <name>_y, <name>_z" triplets throughout.
 bool has_xyz_triplets(const std::vector<std::string>& columns);
+// True when columns come as "<name>_x, <name>_y" pairs throughout (2-D keypoints).
+bool has_xy_pairs(const std::vector<std::string>& columns);
 
 }  // namespace switchdyn

@@ -20,6 +20,8 @@ struct Sequence {
   // marker data (C3D) and plain tables.
   std::vector<std::string> joints;
   std::vector<int> joint_parent;
+  // 2-D keypoints in image pixels (DeepLabCut, SLEAP): y grows downwards, as the viewer draws them.
+  bool image_coordinates = false;
 
   int num_frames() const { return static_cast<int>(values.rows()); }
   int num_channels() const { return static_cast<int>(values.cols()); }

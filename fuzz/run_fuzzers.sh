@@ -9,7 +9,7 @@ set -u
 seconds="${1:-10}"
 shift $(( $# > 0 ? 1 : 0 ))
 targets=("$@")
-[ ${#targets[@]} -eq 0 ] && targets=(bvh asf_amc c3d npy csv)
+[ ${#targets[@]} -eq 0 ] && targets=(bvh asf_amc c3d npy csv keypoints_csv keypoints_h5)
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 work="${FUZZ_DIR:-$root/build-fuzz}"
@@ -39,7 +39,16 @@ sources_of() {
     c3d) echo datasets/c3d.cc datasets/text_scan.cc ;;
     npy) echo datasets/npy.cc datasets/text_scan.cc ;;
     csv) echo datasets/csv.cc ;;
+    keypoints_csv) echo datasets/keypoints.cc datasets/pickle_columns.cc datasets/text_scan.cc ;;
+    keypoints_h5) echo datasets/keypoints.cc datasets/keypoint_hdf5.cc datasets/pickle_columns.cc datasets/text_scan.cc ;;
     *) return 1 ;;
+  esac
+}
+
+# Compiler and linker flags a target needs beyond the common ones (HDF5 for keypoints_h5).
+extra_of() {
+  case "$1" in
+    keypoints_h5) echo -DSWITCHDYN_HAVE_HDF5 $(pkg-config --cflags --libs hdf5) ;;
   esac
 }
 
@@ -47,11 +56,15 @@ sources_of() {
 build() {
   local target="$1" binary="$work/bin/fuzz_$1" srcs
   srcs="$(sources_of "$target")" || { echo "run_fuzzers: unknown target '$target'"; return 1; }
+  if [ "$target" = keypoints_h5 ] && ! pkg-config --exists hdf5 2>/dev/null; then
+    echo "run_fuzzers: fuzz_keypoints_h5: no HDF5 (Debian: libhdf5-dev): not built"
+    return 2
+  fi
   if [ -x "$binary" ] && [ -z "$(cd "$root" && find fuzz/fuzz_"$target".cc $srcs datasets/*.h -newer "$binary" 2>/dev/null)" ]; then
     return 0
   fi
   echo "run_fuzzers: building fuzz_$target"
-  (cd "$root" && "$cxx" "${flags[@]}" "fuzz/fuzz_$target.cc" $srcs -o "$binary")
+  (cd "$root" && "$cxx" "${flags[@]}" "fuzz/fuzz_$target.cc" $srcs $(extra_of "$target") -o "$binary")
 }
 
 # The first `frames` frames of a real C3D file, its header's last frame set to match.
@@ -75,6 +88,9 @@ npy_seed() {
     printf '\000\000\000\000\000\000\360\077\000\000\000\000\000\000\000\100\000\000\000\000\000\000\370\177\000\000\000\000\000\000\020\100'; } > "$1"
 }
 
+# Bytes given as decimal numbers, written as they are.
+bytes() { local b; for b in "$@"; do printf "$(printf '\\%03o' "$b")"; done; }
+
 # Seeds: the hand-written files in fuzz/seeds, and small pieces of the shared datasets.
 seed() {
   local target="$1" corpus="$work/corpus/$1"
@@ -95,12 +111,23 @@ seed() {
     csv)
       cp "$root/fuzz/seeds/small_csv.txt" "$corpus/"
       [ -f "$shared/pendulum/test.csv" ] && head -c 2000 "$shared/pendulum/test.csv" > "$corpus/pendulum.csv" ;;
+    keypoints_csv)  # first byte: 0 DeepLabCut, 1 anipose, 2 pickle (fuzz_keypoints_csv.cc)
+      { bytes 0; cat "$root/fuzz/seeds/small_dlc_csv.txt"; } > "$corpus/dlc"
+      { bytes 64; cat "$root/fuzz/seeds/small_dlc_multi_csv.txt"; } > "$corpus/dlc_multi"
+      { bytes 1; cat "$root/fuzz/seeds/small_anipose_csv.txt"; } > "$corpus/anipose"
+      { bytes 2; printf '(lp0\n(Vs\np1\nVa\np2\nVx\np3\ntp4\na(g1\ng2\nVy\np5\ntp6\na.'; } > "$corpus/pickle" ;;
+    keypoints_h5)  # the bytes fuzz_keypoints_h5.cc turns into a SLEAP file and a DeepLabCut table
+      bytes 1 31 3 1 2 2 3 $(seq 110 121) 0  2 0 2 97 98 2 99 100 3  2 1 2 3 $(seq 101 106) 0  1 3 1 102 102 102 3  1 1 2 109 49 > "$corpus/sleap"
+      { bytes 0 1 0 3 2 0 1; head -c 64 /dev/zero; bytes 1
+        printf '(lp0\n(Vs\np1\nVa\np2\nVx\np3\ntp4\na(g1\ng2\nVy\np5\ntp6\na(g1\ng2\nVlikelihood\np7\ntp8\na.'; } > "$corpus/dlc" ;;
   esac
 }
 
 status=0
 for target in "${targets[@]}"; do
-  if ! build "$target"; then status=1; continue; fi
+  build "$target"; built=$?
+  [ $built -eq 2 ] && continue
+  if [ $built -ne 0 ]; then status=1; continue; fi
   seed "$target"
   log="$work/fuzz_$target.log"
   "$work/bin/fuzz_$target" "$work/corpus/$target" -max_total_time="$seconds" -max_len=16384 -timeout=10 \

@@ -60,7 +60,10 @@ ViewerScene scene_skeleton_from(const Sequence& s) {
                      ": the viewer draws x/y/z triplets (<name>_x,_y,_z) or 2-D points (channel pairs); this data has " +
                      std::to_string(s.columns.size()) + " channels");
   }
-  for (size_t c = 0; c < s.columns.size(); c += 2) scene.joints.push_back(s.columns[c] + "," + s.columns[c + 1]);
+  const bool named_pairs = has_xy_pairs(s.columns);  // keypoints: <part>_x,<part>_y
+  for (size_t c = 0; c < s.columns.size(); c += 2) {
+    scene.joints.push_back(named_pairs ? s.columns[c].substr(0, s.columns[c].size() - 2) : s.columns[c] + "," + s.columns[c + 1]);
+  }
   scene.planar = true;
   scene.up_axis = 1;
   return scene;
@@ -70,13 +73,15 @@ RowMatrix viewer_points(const Sequence& reference, const std::vector<std::string
                         const std::string& what) {
   const std::vector<int> index = column_indices(columns, reference.columns, what);
   const bool planar = !has_xyz_triplets(reference.columns);
+  // Image rows grow downwards: drawn with y negated, the animal is upright as in its video.
+  const double y_sign = planar && reference.image_coordinates ? -1.0 : 1.0;
   const long points = planar ? reference.num_channels() / 2 : reference.num_channels() / 3;
   RowMatrix out(values.rows(), 3 * points);
   for (long t = 0; t < values.rows(); ++t) {
     for (long j = 0; j < points; ++j) {
       if (planar) {
         out(t, 3 * j) = values(t, index[2 * j]);
-        out(t, 3 * j + 1) = values(t, index[2 * j + 1]);
+        out(t, 3 * j + 1) = y_sign * values(t, index[2 * j + 1]);
         out(t, 3 * j + 2) = 0.0;
       } else {
         for (int k = 0; k < 3; ++k) out(t, 3 * j + k) = values(t, index[3 * j + k]);

@@ -8,6 +8,8 @@ packages=(
   clang-14 libclang-rt-14-dev   # libFuzzer targets of the readers
   pkg-config libcairo2-dev zlib1g-dev   # figures of `switchdyn plot` (PNG/SVG) and their tests
   chromium chromium-driver      # the viewer's browser test (headless)
+  libhdf5-dev                   # SLEAP and DeepLabCut .h5 files (optional to the build, tested here)
+  python3-h5py python3-pandas python3-tables   # the tracker tests' .h5 files, written as SLEAP and DeepLabCut do
 )
 # Node for the browser test (playwright-core is installed by tests/viz/install_node_deps.sh into
 # the build folder). A Node that came with npm from elsewhere is kept as it is.

@@ -38,6 +38,13 @@ add_test(NAME cli_bad_input
                  ${CMAKE_CURRENT_BINARY_DIR}/bad_input ${CMAKE_SOURCE_DIR}/docs/errors.md)
 set_tests_properties(cli_bad_input PROPERTIES TIMEOUT 600)
 
+# Keypoint-tracker files (DeepLabCut, SLEAP, anipose) read, fitted, segmented and viewed; the
+# .h5 half skipped (exit 77) by a build without HDF5.
+add_test(NAME cli_trackers
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/trackers_test.sh $<TARGET_FILE:switchdyn_cli>
+                 ${CMAKE_CURRENT_BINARY_DIR}/trackers)
+set_tests_properties(cli_trackers PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
+
 # fit --checkpoint / --resume: kill a fit mid-way, resume it, compare with an uninterrupted one.
 add_test(NAME cli_kill_and_resume
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/resume_test.sh $<TARGET_FILE:switchdyn_cli>

@@ -13,6 +13,7 @@ namespace switchdyn {
 const std::set<std::string>& data_valued_options() {
   static const std::set<std::string> options = {"--data", "--skeleton", "--joints", "--up-axis", "--fps", "--resample",
                                                 "--unit", "--scale", "--first-frame", "--last-frame", "--amc-fps",
+                                                "--min-confidence", "--individual",
                                                 "--hide", "--hide-gap", "--hide-gap-frames", "--hide-seed"};
   return options;
 }
@@ -33,14 +34,20 @@ std::set<std::string> with_data_flags(std::set<std::string> own) {
 }
 
 const char* const kDataOptionsUsage = R"(data options (fit, infer, convert):
-  --data PATH...          .bvh .amc .c3d .csv .npy files, or folders of them
+  --data PATH...          .bvh .amc .c3d .csv .npy .h5 files, or folders of them (docs/formats.md);
+                          DeepLabCut and anipose CSVs are told from plain ones by their header
   --skeleton ASF          the skeleton of .amc files
   --joints A,B,...        joints/markers/channels to keep (default: every joint with a bone)
   --root-relative         positions relative to the root (markers: to their centroid)
   --align-heading         rotate each frame so the body faces one way
   --up-axis x|y|z         vertical axis (default y for skeletons, z for markers)
   --fps F                 resample to F frames per second (default: <= 30 fps, printed); for
-                          files that store no rate (.csv, .npy), their rate
+                          files that store no rate (.csv, .npy, tracker files), their rate
+                          (required for DeepLabCut, SLEAP and anipose files)
+  --min-confidence C      tracker points below confidence C are missing (default per format:
+                          DeepLabCut likelihood 0.6, SLEAP score 0, anipose score 0)
+  --individual NAME       of a multi-animal file, read only this individual (default: each
+                          individual is its own sequence, named FILE_NAME)
   --resample decimate|average
   --unit m|cm|mm|in       convert lengths; --scale S multiplies after
   --first-frame N --last-frame N   crop (source frames, inclusive)
@@ -113,6 +120,8 @@ LoadOptions load_options_from(const Arguments& a, double default_fps) {
     throw InputError("--skeleton: " + o.skeleton + ": no such file");
   }
   o.amc_frame_rate = a.number_or("--amc-fps", o.amc_frame_rate, 1e-3, 1e6);
+  o.keypoints.min_confidence = a.number_or("--min-confidence", -1.0, 0.0, 1e9);
+  o.keypoints.individual = a.text_or("--individual", "");
   PreprocessOptions& p = o.preprocess;
   if (a.has("--joints")) p.keep = split_commas(a.text("--joints"));
   p.root_relative = a.has("--root-relative");
@@ -147,9 +156,13 @@ LoadedData load_data(const Arguments& a, double default_fps) {
     const std::string canonical = std::filesystem::weakly_canonical(path, ec).string();
     const auto [it, fresh] = files.emplace(ec ? path : canonical, path);
     if (!fresh) throw InputError("--data: " + path + " is the same file as " + it->second + "; give each file once");
-    PreprocessReport report;
-    data.sequences.push_back(load_motion_file(path, options, &report));
-    if (report.source_rate > 0) std::fprintf(stderr, "%s: %s\n", path.c_str(), report.BriefReport().c_str());
+    std::vector<PreprocessReport> reports;
+    std::vector<Sequence> sequences = load_motion_sequences(path, options, &reports);
+    for (size_t k = 0; k < sequences.size(); ++k) {
+      const std::string what = sequences.size() > 1 ? path + " (" + sequences[k].name + ")" : path;
+      if (reports[k].source_rate > 0) std::fprintf(stderr, "%s: %s\n", what.c_str(), reports[k].BriefReport().c_str());
+      data.sequences.push_back(std::move(sequences[k]));
+    }
   }
   data.originals = data.sequences;
   if (a.has("--hide")) {

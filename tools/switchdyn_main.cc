@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "datasets/errors.h"
+#include "datasets/keypoints.h"
 #include "solvers/allocator.h"
 #include "tools/analysis_commands.h"
 #include "tools/arguments.h"
@@ -106,9 +107,11 @@ usage:
 figures, viewer and BVH export (docs/visualisation.md):
 )";
 constexpr const char* kUsageRest = R"(
-PATH is a motion file (.bvh, .amc with --skeleton, .c3d, .csv, .npy) or a folder of them; each
+PATH is a motion file (.bvh, .amc with --skeleton, .c3d, .csv, .npy, .h5) or a folder of them; each
 file is one sequence named by its file stem. A CSV has a header row of column names and one
-row per frame; an empty cell or NaN is a missing value.
+row per frame; an empty cell or NaN is a missing value. Keypoint trackers' files are read
+directly (docs/formats.md): DeepLabCut .csv/.h5, SLEAP analysis .h5, anipose 3-D .csv; each
+individual of a multi-animal file is a sequence named FILE_INDIVIDUAL.
 )";
 
 }  // namespace
@@ -124,6 +127,11 @@ int main(int argc, char** argv) {
     return argc < 2 ? 2 : 0;
   }
   const std::string command = argv[1];
+  if (command == "--version") {
+    std::printf("switchdyn: reads .bvh .amc .c3d .csv .npy%s\n",
+                switchdyn::hdf5_supported() ? " .h5 (HDF5 tracker files: yes)" : " (HDF5 tracker files: no, built without HDF5)");
+    return 0;
+  }
   const std::vector<std::string> args(argv + 2, argv + argc);
   for (const std::string& arg : args) {
     if (arg == "--help" || arg == "-h") {

@@ -9,7 +9,7 @@ set -u
 bin=$1; work=$2; docs=${3:-}
 rm -rf "$work"; mkdir -p "$work"
 cd "$work" || exit 1
-failures=0; passed=0
+failures=0; passed=0; skipped_h5=0
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 
 # --- Fixtures: small files, each bad in one way. -------------------------------------------
@@ -74,6 +74,48 @@ awk 'NR == 6 { sub(/[0-9]/, "5") } { print }' ck.txt > corrupted_ck.txt
 cmp -s ck.txt corrupted_ck.txt && { echo "fixture: corrupted_ck.txt is not corrupted"; exit 1; }
 sed '1s/ [0-9]*$/ 9/' ck.txt > future_ck.txt
 
+# Keypoint-tracker files, each bad in one way (.h5 ones written with Debian's h5py, below).
+dlc_head='scorer,s,s,s\nbodyparts,nose,nose,nose\ncoords,x,y,likelihood\n'
+printf "${dlc_head}0,1,2,0.9\n1,3,4,0.9\n" > dlc.csv
+printf 'scorer,s,s,s\nbodyparts,nose,nose,nose\ncoordz,x,y,likelihood\n0,1,2,0.9\n' > dlc_no_coords.csv
+printf 'scorer,s,s,s\nbodyparts,nose,nose,nose\n' > dlc_two_rows.csv
+printf 'scorer,s,s,s\nbodyparts,nose,nose,nose\ncoords,x,y,score\n0,1,2,0.9\n' > dlc_bad_coord.csv
+printf 'scorer,s,s,s\nbodyparts,nose,nose\ncoords,x,y,likelihood\n0,1,2,0.9\n' > dlc_short_header.csv
+printf "${dlc_head}0,1,2,0.9\n1,3,4\n" > dlc_short_row.csv
+printf 'scorer,s,s\nbodyparts,nose,nose\ncoords,x,likelihood\n0,1,0.9\n' > dlc_no_y.csv
+printf 'scorer,s,s,s,s\nindividuals,m1,m1,m2,m2\nbodyparts,nose,nose,nose,nose\ncoords,x,y,x,y\n0,1,2,3,4\n1,2,3,4,5\n' > dlc_pair.csv
+printf 'a_x,a_y,a_score,a_error,fnum\n1,2,0.9,1,0\n' > anipose_no_z.csv
+printf 'a_x,a_y,a_z,a_score,fnum\n1,2,3,0.9,0\n1,2,3,0.9,5\n' > anipose_gap.csv
+printf 'not a project\n' > flies.slp
+printf 'not an HDF5 file\n' > text.h5
+mkdir -p twins && cp dlc.csv twins/v1DLC.csv && cp text.h5 twins/v1DLC.h5
+hdf5=0
+"$bin" --version | grep -q 'HDF5 tracker files: yes' && hdf5=1
+if [ "$hdf5" = 1 ]; then
+  /usr/bin/python3 - <<'PY' || { echo "cannot write the .h5 fixtures (Debian: python3-h5py; scripts/install_deps.sh)"; exit 1; }
+import numpy as np, h5py
+def sleap(path, skip=(), nodes=(b"nose", b"tail"), scores_shape=None):
+    tracks = np.zeros((1, 2, 2, 4))  # SLEAP's stored order: (tracks, 2, nodes, frames)
+    with h5py.File(path, "w") as f:
+        if "tracks" not in skip: f["tracks"] = tracks
+        if "node_names" not in skip: f["node_names"] = np.array(nodes)
+        f["point_scores"] = np.ones(scores_shape or (1, 2, 4))
+sleap("sleap_no_names.h5", skip=("node_names",))
+sleap("sleap_three_names.h5", nodes=(b"nose", b"tail", b"ear"))
+sleap("sleap_scores.h5", scores_shape=(1, 2, 5))
+with h5py.File("sleap_3d.h5", "w") as f:
+    f["tracks"] = np.zeros((1, 3, 2, 4))
+    f["node_names"] = np.array([b"nose", b"tail"])
+with h5py.File("neither.h5", "w") as f:
+    f["something"] = np.zeros(3)
+with h5py.File("dlc_names.h5", "w") as f:  # a pandas table whose names do not match its rows
+    g = f.create_group("df_with_missing")
+    g.attrs["pandas_type"] = np.bytes_("frame_table")
+    t = g.create_dataset("table", data=np.zeros(2, dtype=[("index", "<i8"), ("values_block_0", "<f8", (3,))]))
+    t.attrs["values_block_0_kind"] = np.bytes_("(lp0\n(Vs\np1\nVnose\np2\nVx\np3\ntp4\na(g1\ng2\nVy\np5\ntp6\na.")
+PY
+fi
+
 # --- The table. ------------------------------------------------------------------------------
 # case | exit | message fragment | arguments after `switchdyn` (outputs go to bad.sdm, bad_out, bad.csv)
 table=$(cat <<'ROWS'
@@ -94,6 +136,29 @@ data: folder without motion files | 2 | empty_folder: folder holds no motion fil
 data: the same file twice | 2 | --data: good.csv is the same file as good.csv; give each file once | fit --data good.csv good.csv --model bad.sdm
 data: the same file by two paths | 2 | --data: ./good.csv is the same file as good.csv | fit --data good.csv ./good.csv --model bad.sdm
 data: two outputs of one name | 2 | --data: same_name/good.csv and good.csv are both named 'good', and outputs are written per name | infer --model m.sdm --data good.csv same_name --out bad_out
+DeepLabCut: no coords row | 2 | dlc_no_coords.csv:3: DeepLabCut header: expected the row 'coords', found 'coordz' | fit --data dlc_no_coords.csv --fps 30 --model bad.sdm
+DeepLabCut: header of two rows | 2 | dlc_two_rows.csv: DeepLabCut header: expected the row 'coords', found the end of the file | fit --data dlc_two_rows.csv --fps 30 --model bad.sdm
+DeepLabCut: unknown coordinate | 2 | dlc_bad_coord.csv:3: DeepLabCut header: column 4: expected coords x, y, z or likelihood, found 'score' | fit --data dlc_bad_coord.csv --fps 30 --model bad.sdm
+DeepLabCut: header rows of different lengths | 2 | dlc_short_header.csv:2: DeepLabCut header: the row 'bodyparts' has 3 cells, the row 'scorer' 4 | fit --data dlc_short_header.csv --fps 30 --model bad.sdm
+DeepLabCut: a body part without y | 2 | dlc_no_y.csv: body part 'nose' has no y column | fit --data dlc_no_y.csv --fps 30 --model bad.sdm
+DeepLabCut: row shorter than the header | 2 | dlc_short_row.csv:5: expected 4 values (as in the header rows), found 3 | fit --data dlc_short_row.csv --fps 30 --model bad.sdm
+DeepLabCut: no frame rate | 2 | dlc.csv: a DeepLabCut file does not store the video's frame rate; give it with --fps F | fit --data dlc.csv --model bad.sdm
+DeepLabCut: unknown individual | 2 | dlc_pair.csv: --individual: no individual named 'm3' (the file has m1, m2) | fit --data dlc_pair.csv --individual m3 --fps 30 --model bad.sdm
+DeepLabCut: one-sequence command on two individuals | 2 | dlc_pair.csv: holds 2 individuals (dlc_pair_m1, dlc_pair_m2); choose one with --individual NAME | convert --in dlc_pair.csv --fps 30 --out bad.csv
+DeepLabCut: individual of a single-animal file | 2 | dlc.csv: --individual m1: the file holds one unnamed individual | fit --data dlc.csv --individual m1 --fps 30 --model bad.sdm
+data options: --individual of a plain CSV | 2 | good.csv: --individual is for multi-animal tracker files | fit --data good.csv --individual m1 --model bad.sdm
+data options: negative confidence | 2 | --min-confidence: expected a number in [0, 1e+09], got -1 | fit --data dlc.csv --fps 30 --min-confidence -1 --model bad.sdm
+data: a DeepLabCut .h5 beside its .csv | 2 | twins: holds both v1DLC.h5 and v1DLC.csv (DeepLabCut writes one analysis as both) | fit --data twins --fps 30 --model bad.sdm
+anipose: a body part without z | 2 | anipose_no_z.csv:1: anipose header: body part 'a' has no z column | fit --data anipose_no_z.csv --fps 30 --model bad.sdm
+anipose: frames skipped | 2 | anipose_gap.csv:3: column 'fnum': expected frame 1 after frame 0, found 5 | fit --data anipose_gap.csv --fps 30 --model bad.sdm
+SLEAP: a project file | 2 | flies.slp: a SLEAP project file; export an analysis file first | fit --data flies.slp --fps 30 --model bad.sdm
+SLEAP: no node_names | 2 | sleap_no_names.h5: no dataset 'node_names' | fit --data sleap_no_names.h5 --fps 30 --model bad.sdm
+SLEAP: node names and tracks disagree | 2 | sleap_three_names.h5: dataset 'node_names' has 3 names, but 'tracks' has 2 nodes | fit --data sleap_three_names.h5 --fps 30 --model bad.sdm
+SLEAP: point_scores of another shape | 2 | sleap_scores.h5: dataset 'point_scores' has shape (1, 2, 5), expected (1, 2, 4) to match 'tracks' | fit --data sleap_scores.h5 --fps 30 --model bad.sdm
+SLEAP: tracks not 2-D points | 2 | sleap_3d.h5: dataset 'tracks' has shape (1, 3, 2, 4), expected (tracks, 2, nodes, frames) | fit --data sleap_3d.h5 --fps 30 --model bad.sdm
+HDF5: not an HDF5 file | 2 | text.h5: not an HDF5 file (no HDF5 signature) | fit --data text.h5 --fps 30 --model bad.sdm
+HDF5: neither SLEAP nor DeepLabCut | 2 | neither.h5: neither a SLEAP analysis file (no dataset 'tracks') nor a DeepLabCut table | fit --data neither.h5 --fps 30 --model bad.sdm
+DeepLabCut .h5: names and values disagree | 2 | dlc_names.h5: 'df_with_missing/table' names 2 columns, but its rows hold 3 values | fit --data dlc_names.h5 --fps 30 --model bad.sdm
 NPY: unsupported version | 2 | bad_version.npy: byte 6: expected .npy version 1, 2 or 3 | fit --data bad_version.npy --model bad.sdm
 NPY: not an array | 2 | garbage.npy: byte 0: expected the .npy magic | fit --data garbage.npy --model bad.sdm
 BVH: truncated hierarchy | 2 | truncated.bvh:3: expected OFFSET, CHANNELS, JOINT, End Site or '}', found the end of the file | fit --data truncated.bvh --model bad.sdm
@@ -261,6 +326,7 @@ while IFS= read -r row; do
   fragment=$(echo "$row" | awk -F' [|] ' '{print $3}')
   args=$(echo "$row" | awk -F' [|] ' '{print $4}')
   read -r -a argv <<< "$args"
+  if [ "$hdf5" = 0 ] && [[ "$args" == *.h5* ]]; then skipped_h5=$((skipped_h5 + 1)); continue; fi
   timeout 120 "$bin" "${argv[@]}" > out.log 2> err.log < /dev/null; rc=$?
   message=$(grep -v '^fit: round\|^infer: round' err.log)
   lines=$(printf '%s\n' "$message" | grep -c .)
@@ -291,7 +357,9 @@ if "$bin" infer --model m.sdm --data good.csv --out inferred --quiet > /dev/null
 else fail "infer did not move its outputs into place"; fi
 
 # --- The documented table must be this one. --------------------------------------------------
-if [ -n "$docs" ]; then
+if [ "$skipped_h5" -gt 0 ]; then
+  echo "built without HDF5: $skipped_h5 .h5 rows skipped, and with them the comparison with $docs"
+elif [ -n "$docs" ]; then
   begin='<!-- generated table: begin -->'
   end='<!-- generated table: end -->'
   if [ "${SWITCHDYN_WRITE_DOCS:-0}" = 1 ]; then

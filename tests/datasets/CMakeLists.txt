@@ -5,7 +5,14 @@ switchdyn_test(datasets_tests
   npy_test.cc
   preprocess_test.cc
   hide_test.cc
-  motion_file_test.cc)
+  motion_file_test.cc
+  keypoints_test.cc)
+# The keypoint tests write their SLEAP and DeepLabCut .h5 fixtures with the HDF5 C API.
+if(SWITCHDYN_HAVE_HDF5)
+  target_compile_definitions(datasets_tests PRIVATE SWITCHDYN_HAVE_HDF5)
+  target_include_directories(datasets_tests SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+  target_link_libraries(datasets_tests PRIVATE ${HDF5_LINK_LIBRARIES})
+endif()
 
 # The whole suite as one test too, so `ctest -R datasets` selects it (the discovered tests are
 # named by suite, "Bvh.ZeroPoseIsTheSumOfOffsets", without the folder).
