@@ -84,7 +84,7 @@ printf 'scorer,s,s,s\nbodyparts,nose,nose\ncoords,x,y,likelihood\n0,1,2,0.9\n' >
 printf "${dlc_head}0,1,2,0.9\n1,3,4\n" > dlc_short_row.csv
 printf 'scorer,s,s\nbodyparts,nose,nose\ncoords,x,likelihood\n0,1,0.9\n' > dlc_no_y.csv
 printf 'scorer,s,s,s,s\nindividuals,m1,m1,m2,m2\nbodyparts,nose,nose,nose,nose\ncoords,x,y,x,y\n0,1,2,3,4\n1,2,3,4,5\n' > dlc_pair.csv
-printf 'a_x,a_y,a_score,a_error,fnum\n1,2,0.9,1,0\n' > anipose_no_z.csv
+printf 'a_x,a_y,a_z,a_score,b_x,b_y,b_score,fnum\n1,2,3,0.9,1,2,0.9,0\n' > anipose_no_z.csv
 printf 'a_x,a_y,a_z,a_score,fnum\n1,2,3,0.9,0\n1,2,3,0.9,5\n' > anipose_gap.csv
 printf 'not a project\n' > flies.slp
 printf 'not an HDF5 file\n' > text.h5
@@ -149,7 +149,7 @@ DeepLabCut: individual of a single-animal file | 2 | dlc.csv: --individual m1: t
 data options: --individual of a plain CSV | 2 | good.csv: --individual is for multi-animal tracker files | fit --data good.csv --individual m1 --model bad.sdm
 data options: negative confidence | 2 | --min-confidence: expected a number in [0, 1e+09], got -1 | fit --data dlc.csv --fps 30 --min-confidence -1 --model bad.sdm
 data: a DeepLabCut .h5 beside its .csv | 2 | twins: holds both v1DLC.h5 and v1DLC.csv (DeepLabCut writes one analysis as both) | fit --data twins --fps 30 --model bad.sdm
-anipose: a body part without z | 2 | anipose_no_z.csv:1: anipose header: body part 'a' has no z column | fit --data anipose_no_z.csv --fps 30 --model bad.sdm
+anipose: a body part without z | 2 | anipose_no_z.csv:1: anipose header: body part 'b' has no z column | fit --data anipose_no_z.csv --fps 30 --model bad.sdm
 anipose: frames skipped | 2 | anipose_gap.csv:3: column 'fnum': expected frame 1 after frame 0, found 5 | fit --data anipose_gap.csv --fps 30 --model bad.sdm
 SLEAP: a project file | 2 | flies.slp: a SLEAP project file; export an analysis file first | fit --data flies.slp --fps 30 --model bad.sdm
 SLEAP: no node_names | 2 | sleap_no_names.h5: no dataset 'node_names' | fit --data sleap_no_names.h5 --fps 30 --model bad.sdm
