@@ -215,5 +215,24 @@ TEST(Viewer, PageCarriesItsDataInlineAndNeedsNoNetwork) {
   EXPECT_NE(html.find(state_colour(1).hex()), std::string::npos);
 }
 
+TEST(Viewer, ImageKeypointsAreNamedByPartAndDrawnUpright) {
+  Sequence s;
+  s.columns = {"nose_x", "nose_y", "tail_x", "tail_y"};
+  s.values = RowMatrix::Zero(2, 4);
+  s.values << 10, 20, 30, 40, 11, 21, NAN, NAN;
+  s.image_coordinates = true;  // pixels: y grows downwards
+  const ViewerScene scene = scene_skeleton_from(s);
+  EXPECT_TRUE(scene.planar);
+  EXPECT_EQ(scene.joints, (std::vector<std::string>{"nose", "tail"}));
+  const RowMatrix points = viewer_points(s, s.columns, s.values, "s");
+  ASSERT_EQ(points.cols(), 6);
+  EXPECT_EQ(points(0, 0), 10);
+  EXPECT_EQ(points(0, 1), -20);  // drawn with y up
+  EXPECT_EQ(points(0, 2), 0);
+  EXPECT_TRUE(std::isnan(points(1, 4)));
+  s.image_coordinates = false;  // other 2-D data (the pendulum's x, y) as it is
+  EXPECT_EQ(viewer_points(s, s.columns, s.values, "s")(0, 1), 20);
+}
+
 }  // namespace
 }  // namespace switchdyn

@@ -57,6 +57,11 @@ if [ -f "$shared/cmu/35_01.bvh" ]; then
       check "viewer in headless chromium" node "$here/viewer_check.cjs" "$node_dir" "$work/walk.html" "$work/shots"
       check "pendulum viewer" "$bin" view --data "$work/demo/pendulum_test.csv" --model "$work/p.sdm" --infer "$work/p_infer/pendulum_test" --generated "$work/gen.csv" --out "$work/pendulum.html"
       check "pendulum viewer in headless chromium" node "$here/viewer_check.cjs" "$node_dir" "$work/pendulum.html" "$work/shots"
+      # 2-D keypoints: the pendulum as a DeepLabCut file in image pixels (y down), bob and pivot.
+      awk -F, 'NR == 1 { print "scorer,d,d,d,d,d,d"; print "bodyparts,pivot,pivot,pivot,bob,bob,bob"; print "coords,x,y,likelihood,x,y,likelihood"; next }
+        { printf "%d,320,100,1,%.3f,%.3f,0.99\n", NR - 2, 320 + 100 * $1, 100 - 100 * $2 }' "$work/demo/pendulum_test.csv" > "$work/bobDLC.csv"
+      check "keypoint viewer" "$bin" view --data "$work/bobDLC.csv" --fps 30 --states "$work/p_infer/pendulum_test/states.csv" --out "$work/keypoints.html"
+      check "keypoint viewer in headless chromium" node "$here/viewer_check.cjs" "$node_dir" "$work/keypoints.html" "$work/shots"
     elif [ $rc -eq 77 ]; then echo "browser check skipped (no chromium/npm)"; else failures=$((failures + 1)); echo "FAIL: installing the browser test's packages"; fi
   fi
 fi
