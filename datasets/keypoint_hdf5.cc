@@ -359,7 +359,8 @@ std::vector<Sequence> read_pandas_table(const File& f, hid_t group, const std::s
   Handle memory(H5Tcreate(H5T_COMPOUND, width * sizeof(double)), H5Tclose);
   if (!row.valid() || !memory.valid() || H5Tinsert(memory.get(), "values_block_0", 0, row.get()) < 0 ||
       (dims[0] > 0 && H5Dread(table.get(), memory.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) < 0)) {
-    f.fail("dataset '" + where + "': its values cannot be read (damaged?)");
+    f.fail("dataset '" + where + "': its values cannot be read (damaged, or compressed with a filter this HDF5 library lacks, "
+           "such as PyTables' blosc: write it with complib zlib or export the CSV)");
   }
   const ColumnPlace place = [&](size_t c, int) { return f.path() + ": table column " + std::to_string(c + 1); };
   return deeplabcut_sequences(columns, values, f.path(), place, options);
