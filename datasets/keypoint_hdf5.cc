@@ -13,6 +13,7 @@
 
 #include <cstring>
 #include <map>
+#include <mutex>
 #endif
 
 namespace switchdyn {
@@ -55,6 +56,23 @@ class Handle {
   herr_t (*close_)(hid_t);
 };
 
+// While a file is read, HDF5's own printing of its error stack is off (errors are reported
+// here, once); the caller's setting comes back after.
+class QuietErrors {
+ public:
+  QuietErrors() {
+    H5Eget_auto2(H5E_DEFAULT, &function_, &data_);
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  }
+  QuietErrors(const QuietErrors&) = delete;
+  QuietErrors& operator=(const QuietErrors&) = delete;
+  ~QuietErrors() { H5Eset_auto2(H5E_DEFAULT, function_, data_); }
+
+ private:
+  H5E_auto2_t function_ = nullptr;
+  void* data_ = nullptr;
+};
+
 class File {
  public:
   explicit File(const std::string& path) : path_(path), file_(open(path), H5Fclose) {}
@@ -70,7 +88,6 @@ class File {
 
  private:
   static hid_t open(const std::string& path) {
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors are reported here, not printed by the library
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) throw InputError(path + ": no such file");
     if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a folder, expected a file");
@@ -418,6 +435,10 @@ std::vector<Sequence> read_deeplabcut_hdf5(const File& f, const KeypointOptions&
 }  // namespace
 
 std::vector<Sequence> read_keypoint_hdf5(const std::string& path, const KeypointOptions& options) {
+  // Debian's libhdf5 is the serial build, not thread-safe: one file at a time in this process.
+  static std::mutex one_at_a_time;
+  const std::lock_guard<std::mutex> lock(one_at_a_time);
+  const QuietErrors quiet;
   const File f(path);
   if (f.has(f.id(), "tracks")) return read_sleap(f, options);
   return read_deeplabcut_hdf5(f, options);

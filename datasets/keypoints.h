@@ -45,6 +45,8 @@ std::vector<Sequence> parse_anipose_csv(const std::string& text, const std::stri
 
 // A .h5 file: a SLEAP analysis file (dataset "tracks") or a DeepLabCut pandas table. InputError
 // for anything else, and for every .h5 file when this build has no HDF5 (hdf5_supported()).
+// Calls are serialised (the serial libhdf5 is not thread-safe); HDF5's own error printing is
+// off while a file is read.
 std::vector<Sequence> read_keypoint_hdf5(const std::string& path, const KeypointOptions& options);
 bool hdf5_supported();
 
