@@ -11,9 +11,29 @@ endif()
 option(SWITCHDYN_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SWITCHDYN_WITH_HDF5 "Read HDF5 tracker files (SLEAP, DeepLabCut .h5) when the HDF5 C library is found" ON)
 option(SWITCHDYN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# The Python module (python/): AUTO builds it where pybind11 (pybind11-dev) and the interpreter's
+# headers (python3-dev) are found, ON requires them, OFF skips it. Not under the sanitizers (an
+# instrumented module would need libasan preloaded into python3).
+set(SWITCHDYN_PYTHON AUTO CACHE STRING "Build the Python module: AUTO, ON or OFF")
+# Debian's interpreter, whose numpy and pytest are python3-numpy and python3-pytest (not
+# whichever python3 comes first on PATH).
+if(EXISTS /usr/bin/python3)
+  set(SWITCHDYN_PYTHON_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter the module is built for")
+else()
+  set(SWITCHDYN_PYTHON_EXECUTABLE "" CACHE FILEPATH "Python interpreter the module is built for")
+endif()
 set(SWITCHDYN_SHARED_DATASETS "${CMAKE_CURRENT_SOURCE_DIR}/../shared/datasets"
     CACHE PATH "Folder of the reference datasets (read-only, outside the repository)")
 
+option(SWITCHDYN_FUZZ "Build the whole-pipeline libFuzzer target (clang++ only; implies the sanitizers)" OFF)
+
+if(SWITCHDYN_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SWITCHDYN_FUZZ needs clang++ (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+  set(SWITCHDYN_SANITIZE ON)
+endif()
 if(SWITCHDYN_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
@@ -24,6 +44,34 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 # cairo draws the figures of `switchdyn plot` (PNG and SVG); Debian: libcairo2-dev.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(Cairo REQUIRED IMPORTED_TARGET cairo)
+
+set(switchdyn_build_python OFF)
+if(SWITCHDYN_PYTHON STREQUAL "ON" OR (SWITCHDYN_PYTHON STREQUAL "AUTO" AND NOT SWITCHDYN_SANITIZE))
+  if(SWITCHDYN_PYTHON_EXECUTABLE)
+    set(Python3_EXECUTABLE ${SWITCHDYN_PYTHON_EXECUTABLE})
+  endif()
+  if(SWITCHDYN_PYTHON STREQUAL "ON")
+    find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
+    find_package(pybind11 CONFIG REQUIRED)
+  else()
+    find_package(Python3 QUIET COMPONENTS Interpreter Development.Module)
+    if(Python3_FOUND)
+      find_package(pybind11 CONFIG QUIET)
+    endif()
+  endif()
+  if(Python3_FOUND AND pybind11_FOUND)
+    set(switchdyn_build_python ON)
+    # The module links the static library into a shared object.
+    set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+    message(STATUS "switchdyn: building the Python module for ${Python3_EXECUTABLE} (pybind11 ${pybind11_VERSION})")
+  else()
+    message(STATUS "switchdyn: pybind11 (pybind11-dev) or python3-dev not found; the Python module is not built")
+  endif()
+elseif(SWITCHDYN_PYTHON STREQUAL "AUTO")
+  message(STATUS "switchdyn: the Python module is not built under SWITCHDYN_SANITIZE (-DSWITCHDYN_PYTHON=ON forces it)")
+elseif(NOT SWITCHDYN_PYTHON STREQUAL "OFF")
+  message(FATAL_ERROR "SWITCHDYN_PYTHON: expected AUTO, ON or OFF, got '${SWITCHDYN_PYTHON}'")
+endif()
 
 # One library: datasets/ reads and writes data, ceres_model/ holds parameter blocks and
 # cost functors, solvers/ drives fitting, inference and prediction.
@@ -60,10 +108,17 @@ add_subdirectory(solvers)
 add_subdirectory(plots)
 add_subdirectory(tools)
 add_subdirectory(bench)
+if(SWITCHDYN_BUILD_TESTS OR SWITCHDYN_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 if(SWITCHDYN_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+# After enable_testing(): the module's pytest suite is a CTest test.
+if(switchdyn_build_python)
+  add_subdirectory(python)
 endif()
 
 # Installed library with a CMake package config: find_package(switchdyn) then link

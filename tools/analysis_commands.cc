@@ -11,12 +11,14 @@
 #include "datasets/csv.h"
 #include "datasets/errors.h"
 #include "datasets/output_folder.h"
+#include "solvers/apply_model.h"
 #include "solvers/gap_filling.h"
 #include "solvers/generate.h"
 #include "solvers/inference.h"
 #include "solvers/model_io.h"
 #include "solvers/segment.h"
 #include "solvers/value_range.h"
+#include "tools/analysis_options.h"
 #include "tools/arguments.h"
 #include "tools/data_options.h"
 #include "tools/fit_arguments.h"
@@ -29,11 +31,16 @@ namespace {
 
 // A model command's options: its own, the data options, and --model, --seed, --threads.
 std::set<std::string> valued(std::set<std::string> own) {
-  own.insert({"--model", "--seed", "--threads"});
+  own.insert("--model");
+  own.insert(model_command_options().begin(), model_command_options().end());
   return with_data_options(std::move(own));
 }
 
-std::set<std::string> flags(std::set<std::string> own) { return with_data_flags(std::move(own)); }
+// --quiet: only errors are printed (the summaries on stdout are left out).
+std::set<std::string> flags(std::set<std::string> own) {
+  own.insert("--quiet");
+  return with_data_flags(std::move(own));
+}
 
 // Model, data at the model's frame rate, and the data's posteriors.
 struct ModelAndData {
@@ -118,13 +125,13 @@ std::string path_stem(const std::string& path) {
 }  // namespace
 
 int run_segment(const std::vector<std::string>& args) {
-  const Arguments a(args, valued({"--out", "--method", "--min-duration", "--labels", "--boundary-tolerance",
-                                  "--boundary-tolerance-frames"}),
-                    flags({}));
+  std::set<std::string> own = segment_options();
+  own.insert({"--out", "--labels", "--boundary-tolerance", "--boundary-tolerance-frames"});
+  const Arguments a(args, valued(own), flags({}));
   const std::string out = a.text("--out");
-  const std::string method = a.text_or("--method", "marginal");
-  if (method != "marginal" && method != "viterbi") throw UsageError("--method: expected marginal or viterbi, got '" + method + "'");
-  const int min_duration = static_cast<int>(a.integer_or("--min-duration", 1, 1, 1000000));
+  const SegmentSettings settings = segment_settings_from(a);
+  const std::string method = settings.viterbi ? "viterbi" : "marginal";
+  const int min_duration = settings.min_duration;
   if (!a.has("--labels") && (a.has("--boundary-tolerance") || a.has("--boundary-tolerance-frames"))) {
     throw UsageError("--boundary-tolerance scores state changes against labels: give --labels FILE|DIR");
   }
@@ -146,15 +153,14 @@ int run_segment(const std::vector<std::string>& args) {
   std::vector<std::string> names;
   for (size_t n = 0; n < m.posteriors.size(); ++n) {
     const VariationalParams& q = m.posteriors[n];
-    std::vector<int> states = method == "viterbi" ? viterbi_states(m.model.params, q) : most_likely_states(q.state_prob);
-    states = enforce_min_duration(states, q.state_prob, min_duration);
+    std::vector<int> states = segment_states(m.model, q, settings.viterbi, min_duration);
     const std::vector<Segment> segments = segments_from_states(states, q.state_prob);
     const std::string& name = m.data.sequences[n].name;
     const std::string folder = sequence_folder(staged.path(), name);
     write_state_table(folder + "/states.csv", states, q.state_prob);
     write_segments(folder + "/segments.csv", segments);
     write_summary(folder + "/state_summary.csv", summarize_segments({segments}, num_states), frame_rate);
-    std::printf("%s: %zu segments over %d frames\n", name.c_str(), segments.size(), q.num_frames());
+    if (!a.has("--quiet")) std::printf("%s: %zu segments over %d frames\n", name.c_str(), segments.size(), q.num_frames());
     all.push_back(segments);
     all_states.push_back(std::move(states));
     names.push_back(name);
@@ -167,6 +173,7 @@ int run_segment(const std::vector<std::string>& args) {
     write_label_report(staged.path(), report);
   }
   staged.commit();
+  if (a.has("--quiet")) return 0;
   print_state_summary(summary, frame_rate);
   if (a.has("--labels")) print_label_report(report);
   std::printf("outputs written to %s (%s states, minimum duration %d)\n", out.c_str(), method.c_str(), min_duration);
@@ -174,40 +181,33 @@ int run_segment(const std::vector<std::string>& args) {
 }
 
 int run_generate(const std::vector<std::string>& args) {
-  const Arguments a(args, valued({"--out", "--state", "--steps", "--samples"}), flags({}));
+  std::set<std::string> own = generate_options();
+  own.insert("--out");
+  const Arguments a(args, valued(own), flags({}));
   const std::string out = a.text("--out");
   check_output_file(out, "--out");
   const ModelAndData m = load_and_infer(a);
   if (m.data.sequences.size() != 1) throw UsageError("--data must name one seed sequence, got " +
                                                      std::to_string(m.data.sequences.size()));
   const ModelConfig& c = m.model.config();
-  GenerateOptions o;
-  o.steps = static_cast<int>(a.integer_or("--steps", 100, 1, 10000000));
-  o.fixed_state = static_cast<int>(a.integer_or("--state", -1, -1, c.num_states - 1));
-  o.samples = static_cast<int>(a.integer_or("--samples", 0, 0, 100000));
-  o.seed = static_cast<uint64_t>(a.integer_or("--seed", 0, 0, 1L << 62));
-  // Seed with the first max(lags) frames' latents; the state distribution of the last of them.
-  const VariationalParams& q = m.posteriors.front();
+  const GenerateOptions o = generate_options_from(a, c);
   const int lag = c.max_lag();
-  const RowMatrix context = q.mean.topRows(lag);
-  const Eigen::VectorXd last_state = q.state_prob.row(lag - 1).transpose();
-  const GeneratedPaths paths = roll_dynamics(m.model.params, context, last_state, o);
-  const Normalization& norm = m.model.normalization;
+  const GeneratedFrames paths = generate_from(m.model, m.posteriors.front(), o);
   const std::vector<std::string>& columns = m.model.columns;
-  write_csv(out, columns, norm.invert(latents_to_frames(m.model.params, paths.mean_latents)));
+  write_csv(out, columns, paths.frames);
   RowMatrix states(o.steps, 2 + o.samples);
   for (int t = 0; t < o.steps; ++t) {
     states(t, 0) = t;
-    states(t, 1) = paths.mean_states[t];
+    states(t, 1) = paths.states[t];
     for (int i = 0; i < o.samples; ++i) states(t, 2 + i) = paths.sample_states[i][t];
   }
   std::vector<std::string> header{"step", "state"};
   for (int i = 0; i < o.samples; ++i) {
     header.push_back("sample" + std::to_string(i) + "_state");
-    write_csv(path_stem(out) + ".sample" + std::to_string(i) + ".csv", columns,
-              norm.invert(latents_to_frames(m.model.params, paths.sample_latents[i])));
+    write_csv(path_stem(out) + ".sample" + std::to_string(i) + ".csv", columns, paths.samples[i]);
   }
   write_csv(path_stem(out) + ".states.csv", header, states);
+  if (a.has("--quiet")) return 0;
   std::printf("generated %d steps (%s) from the first %d frames of %s: %s", o.steps,
               o.fixed_state >= 0 ? ("state " + std::to_string(o.fixed_state) + " held").c_str() : "states switching",
               lag, m.data.sequences.front().name.c_str(), out.c_str());
@@ -217,12 +217,13 @@ int run_generate(const std::vector<std::string>& args) {
 }
 
 int run_forecast(const std::vector<std::string>& args) {
-  const Arguments a(args, valued({"--out", "--steps", "--samples", "--holdout"}), flags({}));
+  std::set<std::string> own = forecast_options();
+  own.insert("--out");
+  const Arguments a(args, valued(own), flags({}));
   const std::string out = a.text("--out");
-  const int samples = static_cast<int>(a.integer_or("--samples", 200, 2, 1000000));
-  const int holdout = static_cast<int>(a.integer_or("--holdout", 0, 0, 10000000));
+  const ForecastSettings settings = forecast_settings_from(a);
+  const int samples = settings.samples, holdout = settings.holdout, steps = settings.steps;
   const Model model = load_model(a.text("--model"));
-  const int steps = static_cast<int>(a.integer_or("--steps", holdout > 0 ? holdout : 30, 1, 10000000));
   const LoadedData data = load_data(a, model.frame_rate);
   require_distinct_names(data);
   StagedFolder staged(out, "--out");
@@ -230,27 +231,13 @@ int run_forecast(const std::vector<std::string>& args) {
   ErrorSums model_error, persistence_error, velocity_error;
   CalibrationSums calibration;
   for (const Sequence& full : data.sequences) {
-    check_value_range(full);  // the held-out frames too: they are scored in the data's units
-    Sequence context = full;
-    if (holdout > 0) {
-      if (full.num_frames() - holdout < lag + 1) {
-        throw InputError((full.source.empty() ? full.name : full.source) + ": " + std::to_string(full.num_frames()) +
-                         " frames, but --holdout " + std::to_string(holdout) + " with lags up to " + std::to_string(lag) +
-                         " needs at least " + std::to_string(holdout + lag + 1));
-      }
-      context.values = full.values.topRows(full.num_frames() - holdout);
-    }
+    const Sequence context = forecast_context(full, holdout, lag);
     const std::vector<RowMatrix> x = normalise_for_model(model, {context});
     const VariationalParams q = infer_posteriors(model, x, infer_options_from(a)).front();
-    const int frames = q.num_frames();
-    Forecast f = forecast_from(model.params, q.mean.bottomRows(lag), q.state_prob.row(frames - 1).transpose(), steps,
-                               samples, static_cast<uint64_t>(a.integer_or("--seed", 0, 0, 1L << 62)));
-    // Residual carry: what the emission does not represent at the last frame stays (and drifts).
-    carry_forecast_residual(x[0].row(frames - 1), latents_to_frames(model.params, q.mean.bottomRows(1)).row(0),
-                            model.carry_sd, &f);
+    const FrameForecast f = forecast_after(model, x[0], q, steps, samples, settings.seed);
     const std::string folder = sequence_folder(staged.path(), full.name);
-    const RowMatrix forecast_mean = model.normalization.invert(f.mean);
-    const RowMatrix forecast_sd = model.normalization.invert_sd(f.sd);
+    const RowMatrix& forecast_mean = f.mean;
+    const RowMatrix& forecast_sd = f.sd;
     write_csv(folder + "/forecast.csv", model.columns, forecast_mean);
     write_csv(folder + "/forecast_sd.csv", model.columns, forecast_sd);
     if (holdout > 0) {
@@ -269,10 +256,10 @@ int run_forecast(const std::vector<std::string>& args) {
       calibration += calibration_sums(truth, forecast_mean.topRows(truth.rows()), forecast_sd.topRows(truth.rows()), 0);
     }
   }
-  std::printf("forecast %d steps ahead of %zu sequences (%d sampled paths) to %s\n", steps, data.sequences.size(), samples,
+  if (!a.has("--quiet")) std::printf("forecast %d steps ahead of %zu sequences (%d sampled paths) to %s\n", steps, data.sequences.size(), samples,
               out.c_str());
   if (holdout > 0) {
-    std::printf("held-out last %d frames: forecast NRMSE %.3f%%, persistence (last frame held) %.3f%%, constant "
+    if (!a.has("--quiet")) std::printf("held-out last %d frames: forecast NRMSE %.3f%%, persistence (last frame held) %.3f%%, constant "
                 "velocity (last change extrapolated) %.3f%%; %.1f%% of the entries within +-1.96 sd, rms standardised "
                 "error %.2f\n",
                 holdout, model_error.nrmse_percent(), persistence_error.nrmse_percent(), velocity_error.nrmse_percent(),
@@ -290,11 +277,11 @@ int run_forecast(const std::vector<std::string>& args) {
 }
 
 int run_impute(const std::vector<std::string>& args) {
-  const Arguments a(args, valued({"--out", "--imputer"}), flags({}));
+  std::set<std::string> own = impute_options();
+  own.insert("--out");
+  const Arguments a(args, valued(own), flags({}));
   const std::string out = a.text("--out");
-  // The residual spline by default: on the rolling recording's hidden gaps (10 seeds) it beat
-  // the linear residual, the posterior mean alone and cubic splines of the data (docs/results.md).
-  const Imputer imputer = parse_imputer(a.text_or("--imputer", to_string(Imputer::kResidualSpline)));
+  const Imputer imputer = imputer_from(a);
   const std::string imputer_name = to_string(imputer);
   StagedFolder staged(out, "--out");  // before the inference: an unwritable --out fails at once
   const ModelAndData m = load_and_infer(a);
@@ -303,19 +290,11 @@ int run_impute(const std::vector<std::string>& args) {
   long filled_total = 0;
   for (size_t n = 0; n < m.posteriors.size(); ++n) {
     const Sequence& s = m.data.sequences[n];
-    const Prediction recon = reconstruct(m.model.params, m.posteriors[n]);
-    const RowMatrix mean = m.model.normalization.invert(recon.mean);
-    const RowMatrix sd = m.model.normalization.invert_sd(recon.sd);
-    const RowMatrix imputed = impute_missing(s.values, mean, imputer);
-    // The posterior mean's sd is the reconstruction's; a residual imputer's adds the
-    // interpolated residual's error, from the residual's frame-to-frame drift the fit measured
-    // (models of format version 1 have none: the reconstruction's sd then).
-    const auto missing = s.values.array().isNaN();
-    const bool bridge = imputer != Imputer::kPosteriorMean && m.model.carry_sd.size() == sd.cols();
-    const RowMatrix imputed_sd =
-        bridge ? residual_interpolation_sd(s.values, sd, m.model.carry_sd.cwiseProduct(m.model.normalization.scale))
-               : RowMatrix(missing.select(sd, RowMatrix::Zero(sd.rows(), sd.cols())));
-    filled_total += missing.count();
+    const Imputation imputation = impute_from(m.model, s.values, m.posteriors[n], imputer);
+    const RowMatrix& mean = imputation.recon_mean;
+    const RowMatrix& imputed = imputation.mean;
+    const RowMatrix& imputed_sd = imputation.sd;
+    filled_total += s.values.array().isNaN().count();
     const std::string folder = sequence_folder(staged.path(), s.name);
     write_csv(folder + "/imputed.csv", s.columns, imputed);
     write_csv(folder + "/imputed_sd.csv", s.columns, imputed_sd);
@@ -331,7 +310,7 @@ int run_impute(const std::vector<std::string>& args) {
       write_hidden_entries(folder + "/hidden.csv", m.data.originals[n], mask);
     }
   }
-  std::printf("filled %ld missing entries in %zu sequences (%s): %s/NAME/imputed.csv\n", filled_total,
+  if (!a.has("--quiet")) std::printf("filled %ld missing entries in %zu sequences (%s): %s/NAME/imputed.csv\n", filled_total,
               m.data.sequences.size(), imputer_name.c_str(), out.c_str());
   if (!m.data.hidden.empty()) {
     std::vector<std::pair<std::string, const ErrorSums*>> methods;
@@ -343,11 +322,13 @@ int run_impute(const std::vector<std::string>& args) {
     methods.push_back({"linear_interpolation", &linear_error});
     methods.push_back({"cubic_spline", &spline_error});
     const ErrorSums& chosen = imputer_error[std::find(std::begin(kImputers), std::end(kImputers), imputer) - std::begin(kImputers)];
-    std::printf("hidden entries (%ld), RMSE in the data's units (NRMSE %%); imputed_sd: %.1f%% of them within +-1.96 sd, "
-                "rms standardised error %.2f\n",
-                chosen.count, 100.0 * calibration.coverage_95(), calibration.z_rms());
+    if (!a.has("--quiet")) {
+      std::printf("hidden entries (%ld), RMSE in the data's units (NRMSE %%); imputed_sd: %.1f%% of them within +-1.96 sd, "
+                  "rms standardised error %.2f\n",
+                  chosen.count, 100.0 * calibration.coverage_95(), calibration.z_rms());
+    }
     for (const auto& [name, error] : methods) {
-      std::printf("  %-24s %12.6g  (%.4g%%)%s\n", name.c_str(), error->rmse(), error->nrmse_percent(),
+      if (!a.has("--quiet")) std::printf("  %-24s %12.6g  (%.4g%%)%s\n", name.c_str(), error->rmse(), error->nrmse_percent(),
                   error == &chosen ? "  <- imputed.csv" : "");
     }
     // "model" is the imputer that wrote imputed.csv.

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "ceres_model/model_config.h"
+#include "solvers/checkpoint.h"
 #include "solvers/fit.h"
 #include "solvers/restarts.h"
 #include "tools/arguments.h"
@@ -16,10 +17,20 @@ namespace switchdyn {
 const std::set<std::string>& fit_tuning_options();  // --kl-weight, --max-rounds, --init, ...
 const std::set<std::string>& fit_tuning_flags();    // --sampled-reconstruction, --learn-initial-priors
 
+// Everything a fit takes beyond its data and outputs: the tuning options and flags above,
+// --states, --latent, --lags, --seed, --threads, --restarts and --restart-criterion.
+const std::set<std::string>& fit_model_options();
+
 // --states, --latent, --lags, --transition, --switching (defaults: the paper's pendulum model).
 ModelConfig model_config_from(const Arguments& a);
 // The tuning options above, --seed and --threads.
 FitOptions fit_options_from(const Arguments& a);
+
+// --checkpoint FILE, --checkpoint-every N and --resume FILE (fit). Checks that the files can be
+// written, loads the checkpoint to resume into *resume and points options->resume_from at it
+// (resuming checkpoints to the same file unless --checkpoint names another).
+const std::set<std::string>& fit_checkpoint_options();
+void checkpoint_options_from(const Arguments& a, const RestartOptions& restarts, FitOptions* options, FitCheckpoint* resume);
 
 // --restarts and --restart-criterion (fit and select).
 RestartOptions restart_options_from(const Arguments& a);
