@@ -10,6 +10,8 @@ packages=(
   chromium chromium-driver      # the viewer's browser test (headless)
   python3 python3-dev pybind11-dev python3-numpy python3-pytest   # the Python module and its tests
   python3-matplotlib            # docs/python.md's plotting example
+  libhdf5-dev                   # SLEAP and DeepLabCut .h5 files (optional to the build, tested here)
+  python3-h5py python3-pandas python3-tables   # the tracker tests' .h5 files, written as SLEAP and DeepLabCut do
 )
 # Node for the browser test (playwright-core is installed by tests/viz/install_node_deps.sh into
 # the build folder). A Node that came with npm from elsewhere is kept as it is.
