@@ -24,7 +24,8 @@ struct ModelConfig {
   int num_states = 2;             // S
   int latent_dim = 2;             // K
   std::vector<int> lags = {1, 2}; // distinct positive integers, e.g. {1, 2} or {1, 2, 12}
-  TransitionType transition = TransitionType::kGated;  // measured more accurate than kMlp (README)
+  // kGated predicts the pendulums and the CMU recordings better than kMlp (docs/results.md).
+  TransitionType transition = TransitionType::kGated;
   SwitchType switching = SwitchType::kRecurrent;
   // Channels per emission parameter block (3 = one joint's x, y, z): keeps each
   // reconstruction residual touching a few rows of W rather than the whole matrix.

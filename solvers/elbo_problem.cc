@@ -334,8 +334,7 @@ GenerativeProblems::GenerativeProblems(GenerativeParams* params, const std::vect
 }
 
 // Only where the sample is at most half the frames: a sample nearly as large as the data saves
-// little time and adds its noise (the oscillator's 600 frames sampled to 512: full-model test
-// NRMSE 4.81 -> 4.87%, docs/benchmarks.md).
+// little time and adds its noise (docs/design_measurements.md).
 bool GenerativeProblems::samples_frames() const {
   return options_.transition_frames > 0 &&
          static_cast<long>(transition_frames_.size()) > 2L * options_.transition_frames;

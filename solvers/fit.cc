@@ -1,5 +1,9 @@
 #include "solvers/fit.h"
 
+// The round loop, the pre-fits, the stop rules and the numerical safety of fitting and
+// inference. (The measurements behind this file's constants: docs/design_measurements.md,
+// "solvers/fit.cc".)
+
 #include <ceres/solver.h>
 #include <ceres/version.h>
 
@@ -185,9 +189,9 @@ void update_observation_noise(const std::vector<const RowMatrix*>& data, const s
 }
 
 // Carries the Levenberg-Marquardt trust region from one round's solve to the next: a fresh
-// solve starts at a huge radius and would spend its few iterations rejecting steps. (Carrying
-// the radius of the last accepted step instead of the grown one was tried: on the pendulum it
-// ended more fits early in poorer optima, median test NRMSE 0.19% against 0.16%.)
+// solve starts at a huge radius and would spend its few iterations rejecting steps. The radius
+// carried is the one after the solve's last iteration (grown after an accepted step), not the
+// last accepted step's: that smaller radius ends more fits early in poorer optima.
 class TrustRegionMemory : public ceres::IterationCallback {
  public:
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
@@ -252,10 +256,10 @@ void configure_generative_solver(int parameters, ceres::Solver::Options* options
 // The sparse Cholesky of the banded variational solves: CXSparse's simplicial factorisation
 // where this Ceres has it (Ceres 2.1; 2.2 dropped it). CHOLMOD's supernodal factorisation, the
 // default, opens an OpenMP region of a fixed 4 threads for each supernode whatever
-// OMP_NUM_THREADS says, and on these narrow bands that is mostly thread wake-ups (875,000
-// futex calls in one golf-sized round) and page faults. (Eigen's simplicial factorisation
-// was as fast, but Ceres' Eigen path frees memory its inlined Eigen templates allocated
-// differently in this binary: an AddressSanitizer bad-free.)
+// OMP_NUM_THREADS says, and on these narrow bands that is mostly thread wake-ups and page
+// faults. Not Eigen's simplicial factorisation, as fast as CXSparse's: Ceres' Eigen path frees
+// memory that its inlined Eigen templates allocated differently in this binary (an
+// AddressSanitizer bad-free).
 ceres::SparseLinearAlgebraLibraryType banded_sparse_library() {
 #if CERES_VERSION_MAJOR == 2 && CERES_VERSION_MINOR < 2
   if (ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::CX_SPARSE)) return ceres::CX_SPARSE;
@@ -284,10 +288,10 @@ void solve_part(ceres::Problem* problem, int iterations, int num_threads, TrustR
   options.sparse_linear_algebra_library_type = banded_sparse_library();
   if (generative) configure_generative_solver(free_parameters(*problem), &options);
   // Up to `iterations` accepted steps, and at most `iterations` + kExtraTries rejected ones.
-  // With as many rejections as steps only, a fresh noise draw far from the last one could end
-  // a round without a step, and the generative solve then fitted the draw the variational
-  // solve had not absorbed: the ELBO fell by a third in the last round of 2 of 10 pendulum
-  // fits (test NRMSE 0.32% against a 0.15% median). 10 extra tries: median 0.153%, worst 0.176%.
+  // With as many rejections as steps only, a fresh noise draw far from the last one can end a
+  // round without a step, and the generative solve then fits the draw that the variational
+  // solve has not absorbed (the ELBO falls sharply in that round); ten extra tries let the
+  // variational solve find its step.
   constexpr int kExtraTries = 10;
   StopAfterAcceptedSteps stop(iterations);
   options.max_num_iterations = 2 * iterations + kExtraTries;
@@ -427,15 +431,14 @@ bool converged(const std::vector<RoundRecord>& history, const RoundSettings& set
 }
 
 // A round whose ELBO fell by more than kMaxElboDropPerEntry nats per observed entry below the
-// round before: a step that blew a transition up while staying finite (measured: a randomly
-// initialised pendulum fit went from +3 to -3.5e6 per entry in one round, and the convergence
-// rule then saw only a wide window), or in inference a posterior step that did the same (CMU
-// walking test trials, one model, 2 of 16 inference seeds: +1.2 to -3237 per entry, then
-// "converged" there, test NRMSE 0.85-0.90% against 0.70%). Rolled back like a non-finite round.
-// The per-round estimate's own noise is some 0.01-0.1 nats per entry where the model fits, but
-// grows with the ELBO's magnitude where it does not: inference on CMU golf's held-out
-// follow-through starts at -325 nats per entry and moves by up to a third of that from round to
-// round. Hence a collapse is a drop of 5 nats per entry and of twice the last round's magnitude.
+// round before: a step that blew a transition up while staying finite (in training; the
+// convergence rule then sees only a wide window), or in inference a posterior step that did
+// the same (inference then "converges" at the collapsed ELBO, with a worse prediction). Rolled
+// back like a non-finite round. The per-round estimate's own noise is a small fraction of a
+// nat per entry where the model fits, but grows with the ELBO's magnitude where it does not
+// (inference on held-out data unlike the training data can start hundreds of nats per entry
+// below zero and move by a large share of that from round to round). Hence a collapse is a drop of 5 nats per entry and
+// of twice the last round's magnitude.
 constexpr double kMaxElboDropPerEntry = 5.0;
 constexpr double kRollbackRadiusScale = 0.1;  // per consecutive rollback
 bool collapsed(const std::vector<RoundRecord>& history, double elbo_before, const ElboTerms& now) {
@@ -590,8 +593,8 @@ FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vecto
     const bool finite = std::isfinite(terms_now.elbo());
     if (!finite || collapsed(report.history, settings.elbo_before, terms_now)) {
       // Numerical safety: roll back to the last good round and try again with fresh noise and
-      // smaller trust regions (the same radii took the same overlong step again: CMU walking,
-      // S = 1, inference seed 8 collapsed in 5 consecutive rounds).
+      // smaller trust regions (the same radii can take the same overlong step again, round
+      // after round).
       *params = last_good_params;
       *posteriors = last_good_posteriors;
       ++failures;

@@ -46,10 +46,10 @@ enum class Prefit {
 };
 std::string to_string(Prefit prefit);
 Prefit parse_prefit(const std::string& text);  // "none" | "one-state" | "linear"
-// Rounds of each pre-fit unless FitOptions::prefit_rounds says: one-state 15, linear 8 (with 8
-// instead of 15 the linear pre-fit measured better on the pendulum, 0.22% at 0.971 against
-// 0.31% at 0.961, and no worse elsewhere; the one-state pre-fit at 8 was 25-40% faster but
-// less accurate on CMU walking and golf, 0.75 and 0.77% against 0.71 and 0.74%: docs/results.md).
+// Rounds of each pre-fit unless FitOptions::prefit_rounds says: one-state 15, linear 8. The
+// linear pre-fit is short so that the networks are not committed to their linear start; the
+// one-state pre-fit is longer because the states' accuracy on real data needs that start.
+// (The measurements behind this header's defaults: docs/design_measurements.md, "solvers/fit.h".)
 int default_prefit_rounds(Prefit prefit);
 
 // How the fit proper decides how many rounds to run (fit --stop).
@@ -57,9 +57,8 @@ enum class StopRule {
   kElbo,  // the convergence rule on the windowed ELBO (convergence_window, elbo_tolerance)
   // The number of rounds whose model predicts held-out ends of the training sequences best
   // (solvers/validated_rounds.h), then a fit on all of the data for that many rounds. The ELBO
-  // cannot see when the dynamics stop improving or start to overfit: on the pendulum it is flat
-  // from round 20 while the held-out error keeps falling to round 80+, on CMU walking it keeps
-  // rising while the held-out error rises from round 5.
+  // cannot see when the dynamics stop improving or start to overfit: it can stay flat while the
+  // held-out error still falls, and keep rising while the held-out error rises.
   kValidation,
 };
 std::string to_string(StopRule rule);
@@ -80,8 +79,8 @@ struct FitOptions {
   int max_rounds = 150;
   int min_rounds = 12;
   // Accepted Ceres steps per variational sub-solve and round (with at most as many rejected
-  // ones again: a rejected step does not use up the round). 2 reached the ELBO of 3 in about
-  // as many rounds on walking-sized data, at two thirds of the cost.
+  // ones again: a rejected step does not use up the round). Two reach about the ELBO per
+  // round of three, for two thirds of the work.
   int iterations_per_round = 2;
   // Accepted Ceres steps per round of each generative solve (one per state's transition weights,
   // on sampled frames, one per state's switching logits; the emission is closed form); one
@@ -90,21 +89,20 @@ struct FitOptions {
   int state_warmup_rounds = 0;       // first rounds that keep the initial q(s) (see fit.cc)
   // A simpler model fitted in the first prefit_rounds rounds, which the fit proper starts from
   // (see Prefit); the fit proper's convergence rule, min_rounds and max_rounds count its own
-  // rounds only. The one-state pre-fit measured better on CMU walking and golf (docs/results.md).
+  // rounds only. The one-state pre-fit by default: every state starts from dynamics that all
+  // frames trained.
   Prefit prefit = Prefit::kOneState;
   // < 0: the pre-fit's own default (default_prefit_rounds).
   int prefit_rounds = -1;
   // Frames drawn (by q_t(s)) for each state's transition-weight solve per round; 0 = all. An
   // unbiased estimate of the state's KL terms whose cost does not grow with the data (see
-  // GenerativeProblems::sample_transition_frames); data with fewer frames uses them all. On
-  // walking-sized data (10k frames) 1024 reached the final ELBO and test NRMSE of all frames;
-  // 512 the same test NRMSE there in 17% less time, and on the K = 10 workloads 20-30% less
-  // time and half the memory for a test NRMSE 0-0.6% higher (docs/benchmarks.md).
+  // GenerativeProblems::sample_transition_frames); data with fewer frames uses them all. 512
+  // bounds the weight solves' time and memory on long recordings for a prediction about as
+  // good as with every frame.
   int transition_frames = 512;
   // Variational terms of states with q_t(s) below this are left out of the round's solve (see
-  // ElboProblemOptions::min_state_weight); 0 keeps every term. 1e-3 cut the variational CPU
-  // time of golf-sized rounds (S = 4, K = 10) by 30%, but not of walking-sized ones (S = 2),
-  // and moved the test NRMSE of CMU walking from 2.60% to 2.80%: off by default.
+  // ElboProblemOptions::min_state_weight); 0 keeps every term. Off by default: leaving terms
+  // out saves time with four states but not with two, and costs prediction accuracy.
   double min_state_weight = 0.0;
   // > 0, after the one-state pre-fit: each state's transition weights get the prior
   // N(w_shared, sd^2 I) centred on the pre-fit's transition, which every frame trained (partial
@@ -119,9 +117,8 @@ struct FitOptions {
   double segment_duration = 0.0;
   // q(s) of the assigned state in the initial assignment. At the default the first rounds fit
   // every state's network to all frames a little, and with lags {1,2} the states then split
-  // arbitrarily; near 1 (0.999, with state_warmup_rounds 20) the states keep regimes that the
-  // dynamics tell apart (the oscillator's: accuracy 0.98-0.99 against 0.52-0.65) but predict
-  // slightly worse, and on the pendulum much worse (docs/results.md).
+  // arbitrarily; near 1 (e.g. 0.999, with state_warmup_rounds 20) the states keep the regimes
+  // that the dynamics tell apart, at the cost of a worse prediction.
   double initial_state_confidence = 0.9;
   int convergence_window = 6;        // rounds averaged by the convergence rule
   double elbo_tolerance = 1e-4;      // stop when the windowed mean ELBO per entry improves less
@@ -247,11 +244,11 @@ struct FitResult {
 struct InferOptions {
   int max_rounds = 60;
   int min_rounds = 5;
-  int iterations_per_round = 3;  // accepted steps per round (5 gave the same test NRMSE, 45% slower)
+  int iterations_per_round = 3;  // accepted steps per round (more do not improve the prediction)
   double min_state_weight = 0.0;  // as FitOptions::min_state_weight
   StatePosterior state_posterior = kDefaultStatePosterior;  // as FitOptions::state_posterior
-  // Converged when the last 3 rounds gain no more than the 3 before (so at least 6 rounds): the same test
-  // NRMSE as 10 and 5 on the pendulum (10 seeds), CMU and walking-sized data, 30% less time.
+  // Converged when the last 3 rounds gain no more than the 3 before (so at least 6 rounds): a
+  // longer window costs rounds without changing the prediction.
   int convergence_window = 3;
   double elbo_tolerance = 1e-4;
   double kl_weight = 1.0;

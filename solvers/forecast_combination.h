@@ -19,9 +19,9 @@ struct CombinationOptions {
   // Weight of a frame's error one frame later: 0.9 remembers about the last ten frames.
   double discount = 0.9;
   // Weights proportional to the discounted error to the power -exponent. 1 is Bates and
-  // Granger's; it gives a forecaster 2.5 times worse than the best about 14% of the weight,
-  // which cost 11% on the synthetic oscillator (4.80 -> 5.32%) where 2 costs 2% (4.89%), and 2
-  // was as good or better on every other dataset of docs/results.md (measured both, chose 2).
+  // Granger's; it still gives a clearly worse forecaster a noticeable share of the weight, which
+  // costs accuracy where the model is much better than the trivial forecasters; 2 leaves such a
+  // forecaster little. (Measurements: docs/design_measurements.md.)
   double exponent = 2.0;
 };
 
@@ -39,8 +39,8 @@ struct CombinedForecast {
 // is its mean squared error over the entries of the frame that are observed and that every
 // forecaster predicts (finite); frames without one leave the errors as they are. Before any
 // error is measured the combination is the first forecaster (equal weights cost a short
-// sequence dearly: one frame of persistence's error on the pendulum, 20%, tripled the test
-// NRMSE); one whose discounted error is 0 takes all the weight (shared with any other at 0). An entry that some forecaster leaves NaN is combined from
+// sequence dearly: on its first frames a poor forecaster's share of the weight can dominate the
+// whole sequence's error); one whose discounted error is 0 takes all the weight (shared with any other at 0). An entry that some forecaster leaves NaN is combined from
 // the others, reweighted. The sd is that of the weighted mixture of N(forecast_f, sd_f^2):
 // sqrt(sum_f w_f (sd_f^2 + (forecast_f - mean)^2)).
 CombinedForecast combine_forecasts(const RowMatrix& data, const std::vector<const RowMatrix*>& forecasts,

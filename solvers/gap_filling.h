@@ -20,9 +20,8 @@ RowMatrix fill_with_residual_interpolation(const RowMatrix& data, const RowMatri
 // The same with the residual interpolated by a natural cubic spline through every observed
 // residual of the channel: the residual's slope at a gap's edges carries into the gap, as a
 // spline of the data carries the marker's velocity, but on top of what the model reconstructs
-// from the other channels. On the rolling recording's hidden gaps, 10 seeds: 31.6 mm median
-// against 41.0 (linear residual) and 42.6 (spline of the data), better than the data's spline
-// on 7 seeds of 10 (docs/results.md).
+// from the other channels. (Measurements of both and of the baselines:
+// docs/design_measurements.md.)
 RowMatrix fill_with_residual_spline(const RowMatrix& data, const RowMatrix& reconstruction);
 
 // The sd of fill_with_residual_interpolation (and of fill_with_residual_spline, which
@@ -31,8 +30,8 @@ RowMatrix fill_with_residual_spline(const RowMatrix& data, const RowMatrix& reco
 // drifts by steps of sd carry_sd (per channel, the data's units): a Brownian bridge between the
 // gap's observed edges, carry_sd^2 a b / (a + b) at a and b frames from them (carry_sd^2 a
 // beyond the first or last observation). 0 at observed entries; a channel never observed keeps
-// the reconstruction's sd. On the rolling recording's hidden gaps this took the share within
-// +-1.96 sd from 92.0% to 94.1% (z_rms 1.51 -> 1.02).
+// the reconstruction's sd. Without the bridge term the reconstruction's sd alone understates
+// the error in the gaps.
 RowMatrix residual_interpolation_sd(const RowMatrix& data, const RowMatrix& reconstruction_sd,
                                     const Eigen::VectorXd& carry_sd);
 

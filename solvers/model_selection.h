@@ -75,8 +75,7 @@ struct SelectionOptions {
   FitOptions fit;        // seed: the first seed; num_threads: per fit
   InferOptions infer;
   // Fits per setting and split (seeds fit.seed, fit.seed + 1, ...), their scores averaged: with
-  // one, which S wins on the pendulum moved with the seed (the true S = 2 in 3 of 5 seeds; with
-  // 3 in 4 of 5, docs/model_selection.md).
+  // one fit the seed, not the data, can decide which setting wins (docs/model_selection.md).
   int seeds = 3;
   RestartOptions restarts;  // fit_with_restarts per fit (restarts.restarts > 1)
   int jobs = 1;          // fits run at once

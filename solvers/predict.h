@@ -24,9 +24,9 @@ enum class Predictor {
   kResidualCarry,
   kLatent,  // paper §5: x^_t = W z^_t + b
   // kResidualCarry plus the part of its error that the last error predicts: residual-carry's
-  // one-step errors are autocorrelated where the model misses a smooth part of the motion (CMU
-  // walking: lag-1 correlation 0.6-0.7, on the training fit and on held-out trials alike), so
-  // x^_t = carry_t + rho e_{t-1}, rho that of the training fit (Model::error_autocorrelation).
+  // one-step errors are autocorrelated where the model misses a smooth part of the motion, on
+  // the training fit and on held-out data alike, so x^_t = carry_t + rho e_{t-1}, rho that of
+  // the training fit (Model::error_autocorrelation). (Measurements: docs/design_measurements.md.)
   kCorrected,
   // kCorrected combined online with persistence and constant velocity, each frame weighted by
   // the inverse square of each one's discounted error over the frames before it (forecast_combination.h):

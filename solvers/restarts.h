@@ -2,11 +2,10 @@
 // Several independent fits from different seeds, keeping the best: the rounds reach different
 // local optima from different draws. "Best" is by default the lowest one-step prediction error
 // on the training data (inference on it with the model fixed, smoothed protocol, infer's
-// default predictor), not the training ELBO: over 50 fits of each, the ELBO was uncorrelated
-// with the test NRMSE (pendulum -0.07, CMU walking -0.13) where this error correlated 0.93 and
-// 0.57, and keeping the best ELBO left the CMU walking median above a single fit's
-// (docs/model_selection.md). The filtered protocol correlated about as well (0.89, 0.70) at
-// 5-8 times the cost (a window refined at every frame: on CMU golf as long as the fit itself).
+// default predictor), not the training ELBO: across fits of the same data the training ELBO
+// does not follow the test error, while this error does, and the smoothed protocol ranks fits
+// about as well as the filtered one at a fraction of its cost (the filtered protocol refines a
+// window at every frame). (Measurements: docs/model_selection.md.)
 // Restarts whose ELBO is clearly behind early on are stopped there (screening), so that most of
 // the time goes to the promising ones. The report says how much the restarts disagree.
 

@@ -6,7 +6,7 @@
 // inference on the held-out ends (the same smoothed protocol and predictor as `infer`). The
 // count with the lowest error is chosen (the smaller on a tie); the checks stop once `patience`
 // in a row are worse than the best. Costs the first parts' fit up to the last check needed plus
-// the final fit: on the pendulum (which runs to 80) about six times an ELBO-stopped fit.
+// the final fit: several times an ELBO-stopped fit where the chosen count is high.
 
 #include <vector>
 

@@ -196,13 +196,13 @@ std::vector<Variant> variants_for(const DatasetSpec& d) {
   Variant paper_states{"full model, the paper's states (--states-from dynamics)", full};
   paper_states.states_from = StateSource::kDynamics;
   out.push_back(paper_states);
-  // The segmentation-first setting of README (fit --prefit none --initial-state-confidence 0.999 --state-warmup 40).
+  // A segmentation-first setting: fit --prefit none --initial-state-confidence 0.999 --state-warmup 40.
   Variant confident{"full model, confident initial states held 40 rounds", full};
   confident.initial_state_confidence = 0.999;
   confident.state_warmup_rounds = 40;
-  confident.prefit = Prefit::kNone;  // as measured before the pre-fits: its own start, held
+  confident.prefit = Prefit::kNone;  // its own initial assignment, held, not a pre-fit's start
   out.push_back(confident);
-  // The other segmentation-first setting (fit --prefit linear, README).
+  // The other segmentation-first setting: fit --prefit linear.
   Variant linear_prefit{"full model, linear pre-fit", full};
   linear_prefit.prefit = Prefit::kLinear;
   out.push_back(linear_prefit);
