@@ -38,6 +38,13 @@ add_test(NAME cli_bad_input
                  ${CMAKE_CURRENT_BINARY_DIR}/bad_input ${CMAKE_SOURCE_DIR}/docs/errors.md)
 set_tests_properties(cli_bad_input PROPERTIES TIMEOUT 600)
 
+# docs/cli.md is regenerated from `switchdyn --help` and every `switchdyn COMMAND --help`
+# (scripts/make_cli_docs.sh) and must be identical to the committed file.
+add_test(NAME cli_docs
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_docs_test.sh $<TARGET_FILE:switchdyn_cli>
+                 ${CMAKE_CURRENT_BINARY_DIR}/cli_docs ${CMAKE_SOURCE_DIR}/docs/cli.md)
+set_tests_properties(cli_docs PROPERTIES TIMEOUT 60)
+
 # fit --checkpoint / --resume: kill a fit mid-way, resume it, compare with an uninterrupted one.
 add_test(NAME cli_kill_and_resume
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/resume_test.sh $<TARGET_FILE:switchdyn_cli>

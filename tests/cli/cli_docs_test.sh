@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# docs/cli.md must be what scripts/make_cli_docs.sh writes from this binary's help: regenerates
+# it into WORK and fails with the difference when the committed file has drifted.
+#   cli_docs_test.sh BIN WORK DOCS
+set -euo pipefail
+
+bin=$1
+work=$2
+docs=$3
+script="$(cd "$(dirname "$0")/../.." && pwd)/scripts/make_cli_docs.sh"
+
+mkdir -p "$work"
+generated="$work/cli.md"
+bash "$script" "$bin" "$generated"
+if diff -u "$docs" "$generated" > "$work/cli.diff"; then
+  echo "$docs matches '$bin --help' and every 'COMMAND --help'"
+  exit 0
+fi
+echo "FAIL: $docs is out of date; regenerate it with: scripts/make_cli_docs.sh BIN $docs" >&2
+cat "$work/cli.diff" >&2
+exit 1
