@@ -45,6 +45,13 @@ add_test(NAME cli_trackers
                  ${CMAKE_CURRENT_BINARY_DIR}/trackers)
 set_tests_properties(cli_trackers PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 
+# docs/cli.md is regenerated from `switchdyn --help` and every `switchdyn COMMAND --help`
+# (scripts/make_cli_docs.sh) and must be identical to the committed file.
+add_test(NAME cli_docs
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_docs_test.sh $<TARGET_FILE:switchdyn_cli>
+                 ${CMAKE_CURRENT_BINARY_DIR}/cli_docs ${CMAKE_SOURCE_DIR}/docs/cli.md)
+set_tests_properties(cli_docs PROPERTIES TIMEOUT 60)
+
 # fit --checkpoint / --resume: kill a fit mid-way, resume it, compare with an uninterrupted one.
 add_test(NAME cli_kill_and_resume
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/resume_test.sh $<TARGET_FILE:switchdyn_cli>
