@@ -231,9 +231,6 @@ int run_demo(const std::vector<std::string>& args) {
       const std::vector<int> states = most_likely_states(run.sequences[0].posterior.state_prob);
       std::printf("segmentation accuracy vs swing direction: %.3f (0.5 is chance)\n",
                   matched_accuracy(states, truth, config.num_states, 2));
-      std::printf("  the defaults favour prediction: with lags {1,2} one network follows both directions, so the\n"
-                  "  states need not; on such simulations `fit --lags 1` follows them (0.960 median over 10 seeds,\n"
-                  "  predicting at 0.47%% against the defaults' 0.04%%: docs/results.md)\n");
     }
   }
   std::printf("outputs written to %s (model.sdm, smoothed/, filtered/)\n", out.c_str());

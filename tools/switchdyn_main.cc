@@ -39,7 +39,7 @@ usage:
                   --stop: when the fit proper ends: the ELBO's convergence rule (elbo, default),
                   or after the number of rounds (of 5, 10, 20, 40, 80) whose model best predicts
                   the held-out last 15% of each training sequence, refitted on all of it
-                  (validation: on the pendulum 0.17 -> 0.14% test NRMSE, ~6x the fit time;
+                  (validation: several times the fit time, measured in docs/results.md;
                   --max-rounds caps the checks)
                   --checkpoint: the full fit state every N rounds (default 10) and on
                   SIGINT/SIGTERM (exit 130/143); --resume continues it to the same model
