@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include "datasets/errors.h"
+#include "datasets/text_scan.h"
 
 namespace switchdyn {
 namespace fs = std::filesystem;
@@ -105,23 +106,6 @@ std::string trim(const std::string& s) {
 
 bool is_blank(const std::string& line) { return trim(line).empty(); }
 
-// A cell as it may be shown in a message: control and non-ASCII bytes as \xNN, at most 40 bytes.
-std::string shown(const std::string& text) {
-  std::string out;
-  for (size_t i = 0; i < text.size() && i < 40; ++i) {
-    const unsigned char c = static_cast<unsigned char>(text[i]);
-    if (c >= 0x20 && c < 0x7f) {
-      out.push_back(static_cast<char>(c));
-    } else {
-      char hex[8];
-      std::snprintf(hex, sizeof hex, "\\x%02x", c);
-      out += hex;
-    }
-  }
-  if (text.size() > 40) out += "...";
-  return out;
-}
-
 // A CSV is text: a NUL byte means a binary file given a .csv name.
 void reject_binary(const std::string& text, const std::string& path) {
   const size_t nul = text.find('\0');
@@ -139,10 +123,10 @@ double parse_cell(const std::string& raw, const std::string& path, long line, co
   errno = 0;
   const double value = std::strtod(cell.c_str(), &end);
   if (end == cell.c_str() || *end != '\0') {
-    throw InputError(located(path, line, "column '" + shown(column) + "': expected a number, found '" + shown(cell) + "'"));
+    throw InputError(located(path, line, "column '" + shown_cell(column) + "': expected a number, found '" + shown_cell(cell) + "'"));
   }
   if (!std::isfinite(value)) {
-    throw InputError(located(path, line, "column '" + shown(column) + "': value '" + shown(cell) +
+    throw InputError(located(path, line, "column '" + shown_cell(column) + "': value '" + shown_cell(cell) +
                                              "' is not finite (write missing values as an empty cell or NaN)"));
   }
   return value;

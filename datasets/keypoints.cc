@@ -22,51 +22,6 @@ constexpr long kMaxFrames = 100000000;
 
 std::string stem_of(const std::string& file) { return std::filesystem::path(file).stem().string(); }
 
-// A cell as it may be shown in a message: printable ASCII, at most 40 bytes.
-std::string shown(std::string_view text) {
-  std::string out;
-  for (size_t i = 0; i < text.size() && i < 40; ++i) {
-    const unsigned char c = static_cast<unsigned char>(text[i]);
-    if (c >= 0x20 && c < 0x7f) {
-      out.push_back(static_cast<char>(c));
-    } else {
-      char hex[8];
-      std::snprintf(hex, sizeof hex, "\\x%02x", c);
-      out += hex;
-    }
-  }
-  if (text.size() > 40) out += "...";
-  return out;
-}
-
-// Cells of one CSV line; a cell in double quotes may hold commas ("" is a quote), as pandas
-// writes a name with a comma in it.
-std::vector<std::string> csv_cells(std::string_view line) {
-  std::vector<std::string> cells(1);
-  bool quoted = false;
-  for (size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
-        cells.back().push_back('"');
-        ++i;
-      } else if (c == '"') {
-        quoted = false;
-      } else {
-        cells.back().push_back(c);
-      }
-    } else if (c == '"') {
-      quoted = true;
-    } else if (c == ',') {
-      cells.emplace_back();
-    } else {
-      cells.back().push_back(c);
-    }
-  }
-  for (std::string& cell : cells) cell = std::string(trim_view(cell));
-  return cells;
-}
-
 // The non-blank lines of a text file, with their numbers. A NUL byte means binary data.
 std::vector<TextLine> csv_lines(const std::string& text, const std::string& file) {
   const size_t nul = text.find('\0');
@@ -86,10 +41,10 @@ double cell_value(const std::string& cell, const std::string& file, long line, c
   errno = 0;
   const double value = std::strtod(cell.c_str(), &end);
   if (end == cell.c_str() || *end != '\0') {
-    throw InputError(located(file, line, "column " + column + ": expected a number, found '" + shown(cell) + "'"));
+    throw InputError(located(file, line, "column " + column + ": expected a number, found '" + shown_cell(cell) + "'"));
   }
   if (!std::isfinite(value)) {
-    throw InputError(located(file, line, "column " + column + ": value '" + shown(cell) + "' is not finite (write missing values as an empty cell or NaN)"));
+    throw InputError(located(file, line, "column " + column + ": value '" + shown_cell(cell) + "' is not finite (write missing values as an empty cell or NaN)"));
   }
   return value;
 }
@@ -104,7 +59,7 @@ struct PartColumns {
 int axis_of(const std::string& coord) { return coord == "x" ? 0 : coord == "y" ? 1 : coord == "z" ? 2 : -1; }
 
 std::string where(const PartColumns& p) {
-  return "body part '" + shown(p.part) + "'" + (p.individual.empty() ? "" : " of individual '" + shown(p.individual) + "'");
+  return "body part '" + shown_cell(p.part) + "'" + (p.individual.empty() ? "" : " of individual '" + shown_cell(p.individual) + "'");
 }
 
 // Checks the parts' columns and builds the tracks' layout: every part has x and y, all or none z.
@@ -175,7 +130,7 @@ std::vector<long> consecutive(long n) {
 }
 
 std::string column_label(const PartColumns& p, const std::string& coord) {
-  return "'" + shown(p.individual.empty() ? p.part : p.individual + "/" + p.part) + " " + coord + "'";
+  return "'" + shown_cell(p.individual.empty() ? p.part : p.individual + "/" + p.part) + " " + coord + "'";
 }
 
 // The body parts of DeepLabCut's columns (value columns only, index columns left out), and
@@ -192,7 +147,7 @@ std::vector<PartColumns> deeplabcut_parts(const std::vector<DeepLabCutColumn>& c
     if (named && column.individual.empty()) throw InputError(place(c, 1) + " names no individual");
     const int axis = axis_of(column.coord);
     if (axis < 0 && column.coord != "likelihood") {
-      throw InputError(place(c, 3) + ": expected coords x, y, z or likelihood, found '" + shown(column.coord) + "'");
+      throw InputError(place(c, 3) + ": expected coords x, y, z or likelihood, found '" + shown_cell(column.coord) + "'");
     }
     const auto [it, fresh] = part_of.emplace(std::make_pair(column.individual, column.part), parts.size());
     if (fresh) {
@@ -202,7 +157,7 @@ std::vector<PartColumns> deeplabcut_parts(const std::vector<DeepLabCutColumn>& c
     }
     PartColumns& p = parts[it->second];
     long& slot = axis >= 0 ? p.axis[axis] : p.score;
-    if (slot >= 0) throw InputError(place(c, 3) + ": " + where(p) + " has '" + shown(column.coord) + "' twice");
+    if (slot >= 0) throw InputError(place(c, 3) + ": " + where(p) + " has '" + shown_cell(column.coord) + "' twice");
     slot = static_cast<long>(c);
   }
   if (labels) {
@@ -240,7 +195,7 @@ std::vector<Sequence> keypoint_sequences(const KeypointTable& table, const Keypo
   const double threshold = options.min_confidence >= 0 ? options.min_confidence : default_min_confidence(table.format);
   const bool named = table.tracks.size() > 1 || !table.tracks.front().individual.empty();
   if (!options.individual.empty() && !named) {
-    throw InputError(table.file + ": --individual " + shown(options.individual) + ": the file holds one unnamed individual (give no --individual)");
+    throw InputError(table.file + ": --individual " + shown_cell(options.individual) + ": the file holds one unnamed individual (give no --individual)");
   }
   std::vector<Sequence> out;
   std::string names;
@@ -268,7 +223,7 @@ std::vector<Sequence> keypoint_sequences(const KeypointTable& table, const Keypo
     out.push_back(std::move(s));
   }
   if (out.empty()) {
-    throw InputError(table.file + ": --individual: no individual named '" + shown(options.individual) + "' (the file has " + names + ")");
+    throw InputError(table.file + ": --individual: no individual named '" + shown_cell(options.individual) + "' (the file has " + names + ")");
   }
   return out;
 }
@@ -277,7 +232,7 @@ bool looks_like_deeplabcut_csv(const std::string& text) {
   int row = 0;
   for (const TextLine& line : split_text_lines(text)) {
     if (trim_view(line.text).empty()) continue;
-    const std::string cell = csv_cells(line.text).front();
+    const std::string cell = split_csv_cells(line.text).front();
     if (row == 0 && cell != "scorer") return false;
     if (row == 1) return cell == "bodyparts" || cell == "individuals";
     ++row;
@@ -289,7 +244,7 @@ bool looks_like_anipose_csv(const std::string& text) {
   std::vector<std::string> header;
   for (const TextLine& line : split_text_lines(text)) {
     if (trim_view(line.text).empty()) continue;
-    header = csv_cells(line.text);
+    header = split_csv_cells(line.text);
     break;
   }
   std::map<std::string, int> has;
@@ -311,18 +266,18 @@ std::vector<Sequence> parse_deeplabcut_csv(const std::string& text, const std::s
   static const char* const kRows[] = {"scorer", "individuals", "bodyparts", "coords"};
   size_t next = 0;
   for (int level = 0; level < 4; ++level) {
-    if (level == 1 && (next >= lines.size() || csv_cells(lines[next].text).front() != "individuals")) {
+    if (level == 1 && (next >= lines.size() || split_csv_cells(lines[next].text).front() != "individuals")) {
       header.emplace_back();  // single-animal: no individuals row
       continue;
     }
     if (next >= lines.size()) {
       throw InputError(file + ": DeepLabCut header: expected the row '" + kRows[level] + "', found the end of the file");
     }
-    std::vector<std::string> cells = csv_cells(lines[next].text);
+    std::vector<std::string> cells = split_csv_cells(lines[next].text);
     if (cells.front() != kRows[level]) {
       throw InputError(located(file, lines[next].number, std::string("DeepLabCut header: expected the row '") + kRows[level] +
                                                          (level == 2 && header[1].empty() ? "' (or 'individuals')" : "'") +
-                                                         ", found '" + shown(cells.front()) + "'"));
+                                                         ", found '" + shown_cell(cells.front()) + "'"));
     }
     if (!header.empty() && !header.front().empty() && cells.size() != header.front().size()) {
       throw InputError(located(file, lines[next].number, "DeepLabCut header: the row '" + std::string(kRows[level]) + "' has " +
@@ -348,7 +303,7 @@ std::vector<Sequence> parse_deeplabcut_csv(const std::string& text, const std::s
   const int dims = check_parts(parts, file);
   std::vector<std::vector<double>> rows;
   for (size_t i = next; i < lines.size(); ++i) {
-    const std::vector<std::string> cells = csv_cells(lines[i].text);
+    const std::vector<std::string> cells = split_csv_cells(lines[i].text);
     if (cells.size() != width) {
       throw InputError(located(file, lines[i].number, "expected " + std::to_string(width) + " values (as in the header rows), found " +
                                                           std::to_string(cells.size())));
@@ -375,12 +330,12 @@ std::vector<Sequence> deeplabcut_sequences(const std::vector<DeepLabCutColumn>& 
 std::vector<Sequence> parse_anipose_csv(const std::string& text, const std::string& file, const KeypointOptions& options) {
   const std::vector<TextLine> lines = csv_lines(text, file);
   if (lines.empty()) throw InputError(file + ": empty file, expected anipose's header row");
-  const std::vector<std::string> header = csv_cells(lines[0].text);
+  const std::vector<std::string> header = split_csv_cells(lines[0].text);
   const long header_line = lines[0].number;
   std::map<std::string, long> column;
   for (size_t c = 0; c < header.size(); ++c) {
     if (!column.emplace(header[c], static_cast<long>(c)).second) {
-      throw InputError(located(file, header_line, "anipose header: column '" + shown(header[c]) + "' appears twice"));
+      throw InputError(located(file, header_line, "anipose header: column '" + shown_cell(header[c]) + "' appears twice"));
     }
   }
   const auto find = [&](const std::string& name) {
@@ -411,17 +366,17 @@ std::vector<Sequence> parse_anipose_csv(const std::string& text, const std::stri
   std::vector<long> frame_of_row;
   long first_frame = 0, last_frame = -1;
   for (size_t i = 1; i < lines.size(); ++i) {
-    const std::vector<std::string> cells = csv_cells(lines[i].text);
+    const std::vector<std::string> cells = split_csv_cells(lines[i].text);
     if (cells.size() != header.size()) {
       throw InputError(located(file, lines[i].number, "expected " + std::to_string(header.size()) + " values (as in the header), found " +
                                                           std::to_string(cells.size())));
     }
     std::vector<double> row(header.size());
-    for (size_t c = 0; c < header.size(); ++c) row[c] = cell_value(cells[c], file, lines[i].number, "'" + shown(header[c]) + "'");
+    for (size_t c = 0; c < header.size(); ++c) row[c] = cell_value(cells[c], file, lines[i].number, "'" + shown_cell(header[c]) + "'");
     const double f = row[fnum];
     if (!(f == std::floor(f)) || f < 0 || f > kMaxFrames) {
       throw InputError(located(file, lines[i].number, "column 'fnum': expected a frame number in 0.." + std::to_string(kMaxFrames) +
-                                                          ", found '" + shown(cells[fnum]) + "'"));
+                                                          ", found '" + shown_cell(cells[fnum]) + "'"));
     }
     const long frame = static_cast<long>(f);
     if (rows.empty()) first_frame = frame;

@@ -35,6 +35,14 @@ bool parse_number(std::string_view word, double* value);
 // Parses a number or throws InputError "file:line: expected <what>, found '<word>'".
 double expect_number(std::string_view word, const std::string& file, long line, const std::string& what);
 
+// The cells of one CSV line: a cell in double quotes may hold commas ("" is a quote, as pandas
+// writes a name with a comma in it); carriage returns outside quotes are dropped and every
+// cell is trimmed of whitespace.
+std::vector<std::string> split_csv_cells(std::string_view line);
+
+// A cell as it may be shown in a message: control and non-ASCII bytes as \xNN, at most 40 bytes.
+std::string shown_cell(std::string_view text);
+
 // Lower-cases ASCII.
 std::string lower_ascii(std::string_view s);
 

@@ -40,7 +40,7 @@ sources_of() {
     asf_amc) echo datasets/asf_amc.cc datasets/text_scan.cc ;;
     c3d) echo datasets/c3d.cc datasets/text_scan.cc ;;
     npy) echo datasets/npy.cc datasets/text_scan.cc ;;
-    csv) echo datasets/csv.cc ;;
+    csv) echo datasets/csv.cc datasets/text_scan.cc ;;
     keypoints_csv) echo datasets/keypoints.cc datasets/pickle_columns.cc datasets/text_scan.cc ;;
     keypoints_h5) echo datasets/keypoints.cc datasets/keypoint_hdf5.cc datasets/pickle_columns.cc datasets/text_scan.cc ;;
     *) return 1 ;;

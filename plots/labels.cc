@@ -6,38 +6,10 @@
 #include <sstream>
 
 #include "datasets/errors.h"
+#include "datasets/text_scan.h"
 
 namespace switchdyn {
 namespace {
-
-std::vector<std::string> split_csv_line(const std::string& line) {
-  std::vector<std::string> cells(1);
-  bool quoted = false;
-  for (size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
-        cells.back() += '"';
-        ++i;
-      } else if (c == '"') {
-        quoted = false;
-      } else {
-        cells.back() += c;
-      }
-    } else if (c == '"') {
-      quoted = true;
-    } else if (c == ',') {
-      cells.emplace_back();
-    } else if (c != '\r') {
-      cells.back() += c;
-    }
-  }
-  for (std::string& cell : cells) {
-    const size_t a = cell.find_first_not_of(" \t"), b = cell.find_last_not_of(" \t");
-    cell = a == std::string::npos ? "" : cell.substr(a, b - a + 1);
-  }
-  return cells;
-}
 
 double number_cell(const std::string& cell, const std::string& path, long line, const std::string& column) {
   char* end = nullptr;
@@ -55,7 +27,7 @@ std::vector<std::string> read_frame_labels(const std::string& path, int num_fram
   if (!in) throw InputError(path + ": no such file or it cannot be read");
   std::string line;
   if (!std::getline(in, line)) throw InputError(path + ": is empty (expected a header row)");
-  const std::vector<std::string> header = split_csv_line(line);
+  const std::vector<std::string> header = split_csv_cells(line);
   auto find = [&](const std::string& name) {
     const auto it = std::find(header.begin(), header.end(), name);
     return it == header.end() ? -1 : static_cast<int>(it - header.begin());
@@ -77,7 +49,7 @@ std::vector<std::string> read_frame_labels(const std::string& path, int num_fram
   std::vector<std::string> labels(std::max(0, num_frames));
   for (long number = 2; std::getline(in, line); ++number) {
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    const std::vector<std::string> cells = split_csv_line(line);
+    const std::vector<std::string> cells = split_csv_cells(line);
     const int needed = std::max({label, frame, start, end}) + 1;
     if (static_cast<int>(cells.size()) < needed) {
       throw InputError(located(path, number, "expected " + std::to_string(needed) + " cells, found " + std::to_string(cells.size())));
