@@ -21,7 +21,9 @@ struct ChannelSpread {
 
 ChannelSpread channel_spread(const std::vector<RowMatrix>& filled, long c) {
   double sum = 0.0, count = 0.0, squares = 0.0;
+  // (A sequence without frames is skipped: a column of an empty matrix offsets a null pointer.)
   for (const RowMatrix& f : filled) {
+    if (f.rows() == 0) continue;
     const auto finite = f.col(c).array().isFinite();
     sum += finite.select(f.col(c).array(), 0.0).sum();
     count += finite.cast<double>().sum();
@@ -29,6 +31,7 @@ ChannelSpread channel_spread(const std::vector<RowMatrix>& filled, long c) {
   ChannelSpread spread;
   spread.mean = count > 0.0 ? sum / count : std::nan("");
   for (const RowMatrix& f : filled) {
+    if (f.rows() == 0) continue;
     const auto finite = f.col(c).array().isFinite();
     squares += finite.select(f.col(c).array() - spread.mean, 0.0).square().sum();
   }
@@ -57,6 +60,7 @@ StackedFrames standardized_frames(const std::vector<const RowMatrix*>& sequences
   }
   out.values.resize(out.begin.back(), static_cast<long>(kept.size()));
   for (size_t i = 0; i < filled.size(); ++i) {
+    if (filled[i].rows() == 0) continue;
     for (size_t k = 0; k < kept.size(); ++k) {
       const long c = kept[k];
       auto column = out.values.col(k).segment(out.begin[i], filled[i].rows());

@@ -358,7 +358,7 @@ TEST(Metrics, ConstantVelocityExtrapolatesTheLastTwoObservedValues) {
 // the allocator is glibc's, the setting must take (it once compiled to a silent no-op).
 TEST(Allocator, RetainFreedMemoryTakesEffectOnGlibc) {
   EXPECT_EQ(retain_freed_memory(), kGlibcAllocator);
-#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__)
+#if defined(__GLIBC__) && !defined(SWITCHDYN_SANITIZER_ALLOCATOR)
   EXPECT_TRUE(kGlibcAllocator) << "a glibc build without AddressSanitizer";
 #endif
 }
