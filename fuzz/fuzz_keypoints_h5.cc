@@ -16,6 +16,7 @@
 
 #include "datasets/errors.h"
 #include "datasets/keypoints.h"
+#include "tests/datasets/keypoint_fixtures.h"
 
 namespace {
 
@@ -98,19 +99,6 @@ void strings(hid_t where, const char* name, Bytes& in) {
   H5Tclose(type);
 }
 
-void string_attribute(hid_t object, const char* name, const std::string& value) {
-  const hid_t type = H5Tcopy(H5T_C_S1);
-  H5Tset_size(type, std::max<size_t>(value.size(), 1));
-  const hid_t space = H5Screate(H5S_SCALAR);
-  const hid_t attribute = H5Acreate2(object, name, type, space, H5P_DEFAULT, H5P_DEFAULT);
-  std::string padded = value;
-  padded.resize(std::max<size_t>(value.size(), 1), '\0');
-  H5Awrite(attribute, type, padded.data());
-  H5Aclose(attribute);
-  H5Sclose(space);
-  H5Tclose(type);
-}
-
 void sleap(hid_t file, Bytes& in) {
   const uint8_t present = in.byte();
   if (present & 1) numbers(file, "tracks", in, 5);
@@ -123,7 +111,7 @@ void sleap(hid_t file, Bytes& in) {
 void deeplabcut(hid_t file, Bytes& in) {
   const hid_t group = H5Gcreate2(file, (in.byte() & 1) ? "df_with_missing" : "other", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
   static const char* const kTypes[] = {"frame_table", "frame", "series"};
-  string_attribute(group, "pandas_type", kTypes[in.byte() % 3]);
+  switchdyn::fixtures::write_string_attribute(group, "pandas_type", kTypes[in.byte() % 3]);
   const hsize_t width = in.byte() % 7, rows = in.byte() % 5;
   const hid_t row = width ? H5Tarray_create2(element_type(in.byte()), 1, &width) : H5Tcopy(H5T_IEEE_F64LE);
   const size_t row_size = H5Tget_size(row);
@@ -135,7 +123,7 @@ void deeplabcut(hid_t file, Bytes& in) {
   const hid_t space = H5Screate_simple(1, &rows, nullptr);
   const hid_t dataset = H5Dcreate2(group, "table", type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
   if (rows) H5Dwrite(dataset, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, raw.data());
-  if (in.byte() & 7) string_attribute(dataset, "values_block_0_kind", in.rest());
+  if (in.byte() & 7) switchdyn::fixtures::write_string_attribute(dataset, "values_block_0_kind", in.rest());
   H5Dclose(dataset);
   H5Sclose(space);
   H5Tclose(type);

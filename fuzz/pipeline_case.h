@@ -35,7 +35,7 @@ struct PipelineCase {
   // Ordinary data: sines, random walks or noise of unit scale, no spikes, at most scattered gaps.
   bool ordinary() const;
 
-  std::string describe() const;  // one line: sequences, frames, channels, model shape, `shape`
+  std::string describe() const;  // one line: sequences, frames, channels, model shape, what was drawn
 };
 
 // Every input decodes to a case: the bytes choose the shape (sequences of 1..3 of length
