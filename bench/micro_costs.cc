@@ -15,8 +15,8 @@
 #include "ceres_model/reconstruction_cost.h"
 #include "ceres_model/transition.h"
 #include "datasets/motion_file.h"
-#include "solvers/elbo.h"
-#include "solvers/state_posterior.h"
+#include "solvers/variational/elbo.h"
+#include "solvers/variational/state_posterior.h"
 
 namespace switchdyn {
 namespace {

@@ -18,9 +18,9 @@
 #include "datasets/csv.h"
 #include "datasets/switching_linear.h"
 #include "datasets/switching_oscillator.h"
-#include "solvers/allocator.h"
-#include "solvers/model_selection.h"
-#include "solvers/normalization.h"
+#include "solvers/runtime/allocator.h"
+#include "solvers/train/model_selection.h"
+#include "solvers/model/normalization.h"
 
 using namespace switchdyn;
 
@@ -73,7 +73,7 @@ Model true_linear_model(const SwitchingLinearOptions& o, const Sequence& data) {
 }
 
 int main(int argc, char** argv) {
-  switchdyn::retain_freed_memory();  // solvers/allocator.h: every solve reallocates
+  switchdyn::retain_freed_memory();  // solvers/runtime/allocator.h: every solve reallocates
   if (argc < 2) {
     std::fprintf(stderr, "usage: %s OUT_DIR [SEEDS] [JOBS] [linear|oscillator] [RESTARTS] [gated|linear|mlp] [FRAMES] [FITS] [one-state|linear|none]\n", argv[0]);
     return 2;

@@ -25,8 +25,8 @@
 #include <vector>
 
 #include "bench/workloads.h"
-#include "solvers/allocator.h"
-#include "solvers/inference.h"
+#include "solvers/runtime/allocator.h"
+#include "solvers/infer/inference.h"
 
 #ifndef SWITCHDYN_SHARED_DATASETS
 #define SWITCHDYN_SHARED_DATASETS "../shared/datasets"
@@ -251,7 +251,7 @@ std::vector<Measurement> successful_runs(const RunSpec& spec, int reps) {
 
 int main(int argc, char** argv) {
   using namespace switchdyn::bench;
-  switchdyn::retain_freed_memory();  // solvers/allocator.h: every solve reallocates
+  switchdyn::retain_freed_memory();  // solvers/runtime/allocator.h: every solve reallocates
   std::vector<std::string> workloads = {"pendulum", "walking-sized", "salsa-sized", "golf-sized", "cmu-walking", "cmu-golf"};
   std::vector<int> threads = {1, 2};
   int reps = 3;

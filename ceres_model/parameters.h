@@ -49,7 +49,7 @@ struct VariationalParams {
   // [s' * S, s' * S + S) hold q(s_t | s_{t-1} = s'). Empty under the mean-field posterior,
   // where q(s_t | s_{t-1}) is q(s_t) itself (see state_given_previous()).
   RowMatrix state_transition;
-  // T x S log evidence of each state at each frame from the model's state layer (solvers/ar_hmm.h),
+  // T x S log evidence of each state at each frame from the model's state layer (solvers/train/ar_hmm.h),
   // fixed by the data; when present, q(s) weighs it instead of the transition densities. Not a
   // Ceres block.
   RowMatrix state_evidence;

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "solvers/model.h"
+#include "solvers/model/model.h"
 
 namespace switchdyn {
 

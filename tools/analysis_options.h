@@ -7,9 +7,9 @@
 #include <string>
 
 #include "ceres_model/model_config.h"
-#include "solvers/gap_filling.h"
-#include "solvers/generate.h"
-#include "solvers/predict.h"
+#include "solvers/evaluate/gap_filling.h"
+#include "solvers/infer/generate.h"
+#include "solvers/infer/predict.h"
 #include "tools/arguments.h"
 
 namespace switchdyn {

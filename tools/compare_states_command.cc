@@ -1,7 +1,7 @@
 // switchdyn compare-states: aligns the state labels of two fits. Either two models inferred on
 // the same data (two seeds, or two subjects' models on one subject's motion), or two `infer`
 // output folders of the same sequences. States are matched one-to-one by how much their
-// posteriors overlap (Hungarian assignment, solvers/state_matching.h).
+// posteriors overlap (Hungarian assignment, solvers/evaluate/state_matching.h).
 
 #include <cstdio>
 #include <map>
@@ -11,9 +11,9 @@
 #include "datasets/errors.h"
 #include "datasets/output_folder.h"
 #include "plots/motion_inputs.h"
-#include "solvers/fit.h"
-#include "solvers/model_io.h"
-#include "solvers/state_matching.h"
+#include "solvers/train/fit.h"
+#include "solvers/model/model_io.h"
+#include "solvers/evaluate/state_matching.h"
 #include "tools/arguments.h"
 #include "tools/data_options.h"
 #include "tools/selection_commands.h"

@@ -16,11 +16,11 @@
 #include "datasets/pendulum.h"
 #include "datasets/switching_linear.h"
 #include "datasets/switching_oscillator.h"
-#include "solvers/baseline_segmenters.h"
-#include "solvers/gap_filling.h"
-#include "solvers/label_scoring.h"
-#include "solvers/inference.h"
-#include "solvers/segment.h"
+#include "solvers/evaluate/baseline_segmenters.h"
+#include "solvers/evaluate/gap_filling.h"
+#include "solvers/evaluate/label_scoring.h"
+#include "solvers/infer/inference.h"
+#include "solvers/infer/segment.h"
 #include "tools/arguments.h"
 #include "tools/progress.h"
 
@@ -168,7 +168,7 @@ Split load_split(const DatasetSpec& d) {
   return split;
 }
 
-// The classical segmenters switchdyn's states are measured against (solvers/baseline_segmenters.h).
+// The classical segmenters switchdyn's states are measured against (solvers/evaluate/baseline_segmenters.h).
 const struct {
   const char* name;
   StatePaths (*segment)(const std::vector<const RowMatrix*>&, const BaselineOptions&);

@@ -3,7 +3,7 @@
 #include <algorithm>
 
 #include "datasets/output_folder.h"
-#include "solvers/initialize.h"
+#include "solvers/train/initialize.h"
 
 namespace switchdyn {
 

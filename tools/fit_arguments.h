@@ -6,9 +6,9 @@
 #include <string>
 
 #include "ceres_model/model_config.h"
-#include "solvers/checkpoint.h"
-#include "solvers/fit.h"
-#include "solvers/restarts.h"
+#include "solvers/train/checkpoint.h"
+#include "solvers/train/fit.h"
+#include "solvers/train/restarts.h"
 #include "tools/arguments.h"
 
 namespace switchdyn {

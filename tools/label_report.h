@@ -1,14 +1,14 @@
 #pragma once
 // segment --labels: which labels file goes with which sequence, the boundary tolerance in frames,
 // and the scores printed and written (label_scores.json, confusion.csv). The scores themselves are
-// solvers/label_scoring.h.
+// solvers/evaluate/label_scoring.h.
 
 #include <string>
 #include <vector>
 
 #include "datasets/frame_labels.h"
 #include "datasets/sequence.h"
-#include "solvers/label_scoring.h"
+#include "solvers/evaluate/label_scoring.h"
 #include "tools/arguments.h"
 
 namespace switchdyn {

@@ -14,7 +14,7 @@
 #include "plots/flow_field.h"
 #include "plots/labels.h"
 #include "plots/motion_inputs.h"
-#include "solvers/model_io.h"
+#include "solvers/model/model_io.h"
 #include "tools/arguments.h"
 #include "tools/data_options.h"
 #include "tools/viz_commands.h"

@@ -9,7 +9,7 @@
 #include <memory>
 #include <string>
 
-#include "solvers/elbo.h"
+#include "solvers/variational/elbo.h"
 
 namespace switchdyn {
 

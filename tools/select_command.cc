@@ -8,7 +8,7 @@
 #include "datasets/errors.h"
 #include "datasets/output_folder.h"
 #include "plots/selection_figure.h"
-#include "solvers/model_selection.h"
+#include "solvers/train/model_selection.h"
 #include "tools/arguments.h"
 #include "tools/data_options.h"
 #include "tools/fit_arguments.h"

@@ -4,8 +4,8 @@
 #include <vector>
 
 #include "ceres_model/parameters.h"
-#include "solvers/metrics.h"
-#include "solvers/segment.h"
+#include "solvers/evaluate/metrics.h"
+#include "solvers/infer/segment.h"
 
 namespace switchdyn {
 

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "datasets/keypoints.h"
-#include "solvers/allocator.h"
+#include "solvers/runtime/allocator.h"
 #include "tools/cli.h"
 #include "tools/data_options.h"
 #include "tools/viz_commands.h"
@@ -150,7 +150,7 @@ bool print_command_usage(const std::string& command) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  switchdyn::retain_freed_memory();  // solvers/allocator.h: every solve reallocates
+  switchdyn::retain_freed_memory();  // solvers/runtime/allocator.h: every solve reallocates
   if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "help")) {
     std::fputs(kUsage, argc < 2 ? stderr : stdout);
     for (const char* part : {switchdyn::kPlotUsage, switchdyn::kViewUsage, switchdyn::kExportBvhUsage, kUsageRest}) {

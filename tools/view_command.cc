@@ -13,7 +13,7 @@
 #include "datasets/errors.h"
 #include "plots/motion_inputs.h"
 #include "plots/viewer_page.h"
-#include "solvers/model_io.h"
+#include "solvers/model/model_io.h"
 #include "tools/arguments.h"
 #include "tools/data_options.h"
 #include "tools/viz_commands.h"

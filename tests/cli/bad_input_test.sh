@@ -33,7 +33,7 @@ head -3 good.csv > tiny_model.csv
 printf 'x,y\n,\nNaN,\n,NaN\n' > all_missing.csv
 printf 'x,y\n1,\n2,\n3,\n4,\n' > missing_channel.csv
 printf 'x\n1\n2\n3\n' > three_frames.csv
-# Finite but extreme values (the supported range: solvers/value_range.h).
+# Finite but extreme values (the supported range: solvers/model/value_range.h).
 printf 'a,b\n1e200,1\n2,-1e200\n1,2\n3,4\n5,6\n7,8\n' > spike.csv
 awk 'BEGIN { print "a,b"; for (t = 0; t < 40; t++) printf "1e300,%.4f\n", sin(t*0.3) }' > huge_constant.csv
 awk 'BEGIN { print "a,b"; for (t = 0; t < 40; t++) printf "%.4fe-200,%.4fe-200\n", sin(t*0.3), cos(t*0.3) }' > tiny_units.csv

@@ -2,8 +2,8 @@
 #include <cstdio>
 
 #include <switchdyn/datasets/pendulum.h>
-#include <switchdyn/solvers/fit.h>
-#include <switchdyn/solvers/inference.h>
+#include <switchdyn/solvers/train/fit.h>
+#include <switchdyn/solvers/infer/inference.h>
 
 int main() {
   switchdyn::PendulumOptions pendulum;

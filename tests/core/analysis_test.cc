@@ -11,12 +11,12 @@
 #include "datasets/pendulum.h"
 #include "datasets/switching_linear.h"
 #include "datasets/switching_oscillator.h"
-#include "solvers/gap_filling.h"
-#include "solvers/generate.h"
-#include "solvers/inference.h"
-#include "solvers/initialize.h"
-#include "solvers/segment.h"
-#include "solvers/state_posterior.h"
+#include "solvers/evaluate/gap_filling.h"
+#include "solvers/infer/generate.h"
+#include "solvers/infer/inference.h"
+#include "solvers/train/initialize.h"
+#include "solvers/infer/segment.h"
+#include "solvers/variational/state_posterior.h"
 
 namespace switchdyn {
 namespace {

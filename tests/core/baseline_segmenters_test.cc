@@ -13,8 +13,8 @@
 #include "datasets/errors.h"
 #include "datasets/switching_linear.h"
 #include "datasets/switching_oscillator.h"
-#include "solvers/baseline_segmenters.h"
-#include "solvers/hmm_chain.h"
+#include "solvers/evaluate/baseline_segmenters.h"
+#include "solvers/variational/hmm_chain.h"
 
 namespace switchdyn {
 namespace {

@@ -1,10 +1,10 @@
-// The online combination of one-step forecasts (solvers/forecast_combination.h).
+// The online combination of one-step forecasts (solvers/infer/forecast_combination.h).
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "solvers/forecast_combination.h"
+#include "solvers/infer/forecast_combination.h"
 
 namespace switchdyn {
 namespace {

@@ -8,7 +8,7 @@
 
 #include <ceres/solver.h>
 
-#include "solvers/elbo_problem.h"
+#include "solvers/variational/elbo_problem.h"
 
 namespace switchdyn {
 namespace {

@@ -1,6 +1,6 @@
 // Scores of a segmentation against per-frame labels, and reading the labels files.
 
-#include "solvers/label_scoring.h"
+#include "solvers/evaluate/label_scoring.h"
 
 #include <gtest/gtest.h>
 
@@ -12,7 +12,7 @@
 
 #include "datasets/errors.h"
 #include "datasets/frame_labels.h"
-#include "solvers/metrics.h"
+#include "solvers/evaluate/metrics.h"
 
 namespace switchdyn {
 namespace {

@@ -9,8 +9,8 @@
 #include <filesystem>
 
 #include "datasets/motion_file.h"
-#include "solvers/data_splits.h"
-#include "solvers/inference.h"
+#include "solvers/train/data_splits.h"
+#include "solvers/infer/inference.h"
 
 namespace switchdyn {
 namespace {

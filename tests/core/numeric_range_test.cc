@@ -1,4 +1,4 @@
-// Data of extreme but finite magnitude: inside the supported range (solvers/value_range.h) a fit
+// Data of extreme but finite magnitude: inside the supported range (solvers/model/value_range.h) a fit
 // is the same in any units; outside it the data is rejected, naming the file, channel and frame.
 
 #include <gtest/gtest.h>
@@ -9,10 +9,10 @@
 
 #include "datasets/errors.h"
 #include "datasets/pendulum.h"
-#include "solvers/fit.h"
-#include "solvers/inference.h"
-#include "solvers/normalization.h"
-#include "solvers/value_range.h"
+#include "solvers/train/fit.h"
+#include "solvers/infer/inference.h"
+#include "solvers/model/normalization.h"
+#include "solvers/model/value_range.h"
 
 namespace switchdyn {
 namespace {

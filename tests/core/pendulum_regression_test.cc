@@ -11,9 +11,9 @@
 
 #include "datasets/csv.h"
 #include "datasets/pendulum.h"
-#include "solvers/metrics.h"
-#include "solvers/inference.h"
-#include "solvers/initialize.h"
+#include "solvers/evaluate/metrics.h"
+#include "solvers/infer/inference.h"
+#include "solvers/train/initialize.h"
 
 namespace switchdyn {
 namespace {

@@ -5,10 +5,10 @@
 #include <filesystem>
 
 #include "datasets/motion_file.h"
-#include "solvers/baseline_segmenters.h"
-#include "solvers/inference.h"
-#include "solvers/label_scoring.h"
-#include "solvers/metrics.h"
+#include "solvers/evaluate/baseline_segmenters.h"
+#include "solvers/infer/inference.h"
+#include "solvers/evaluate/label_scoring.h"
+#include "solvers/evaluate/metrics.h"
 
 namespace switchdyn {
 namespace {

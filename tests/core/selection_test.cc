@@ -13,12 +13,12 @@
 #include "datasets/pendulum.h"
 #include "datasets/switching_linear.h"
 #include "datasets/switching_oscillator.h"
-#include "solvers/data_splits.h"
-#include "solvers/metrics.h"
-#include "solvers/model_selection.h"
-#include "solvers/predict.h"
-#include "solvers/restarts.h"
-#include "solvers/state_matching.h"
+#include "solvers/train/data_splits.h"
+#include "solvers/evaluate/metrics.h"
+#include "solvers/train/model_selection.h"
+#include "solvers/infer/predict.h"
+#include "solvers/train/restarts.h"
+#include "solvers/evaluate/state_matching.h"
 
 namespace switchdyn {
 namespace {

@@ -1,4 +1,4 @@
-// The state layer (solvers/ar_hmm.h): its fit, its evidence, and its place in the model file.
+// The state layer (solvers/train/ar_hmm.h): its fit, its evidence, and its place in the model file.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,11 +7,11 @@
 #include "datasets/errors.h"
 #include "datasets/pendulum.h"
 #include "datasets/switching_linear.h"
-#include "solvers/ar_hmm.h"
-#include "solvers/fit.h"
-#include "solvers/metrics.h"
-#include "solvers/model_io.h"
-#include "solvers/segment.h"
+#include "solvers/train/ar_hmm.h"
+#include "solvers/train/fit.h"
+#include "solvers/evaluate/metrics.h"
+#include "solvers/model/model_io.h"
+#include "solvers/infer/segment.h"
 
 namespace switchdyn {
 namespace {

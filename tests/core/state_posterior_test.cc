@@ -6,8 +6,8 @@
 #include <random>
 
 #include "datasets/errors.h"
-#include "solvers/elbo.h"
-#include "solvers/state_posterior.h"
+#include "solvers/variational/elbo.h"
+#include "solvers/variational/state_posterior.h"
 
 namespace switchdyn {
 namespace {

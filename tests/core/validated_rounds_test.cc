@@ -1,4 +1,4 @@
-// fit --stop validation (solvers/validated_rounds.h): the split into first parts and held-out
+// fit --stop validation (solvers/train/validated_rounds.h): the split into first parts and held-out
 // ends, the checks' bookkeeping, and that on the authors' pendulum the rounds it chooses predict
 // the test half better than the ELBO's convergence rule.
 
@@ -11,9 +11,9 @@
 
 #include "datasets/csv.h"
 #include "datasets/errors.h"
-#include "solvers/inference.h"
-#include "solvers/restarts.h"
-#include "solvers/validated_rounds.h"
+#include "solvers/infer/inference.h"
+#include "solvers/train/restarts.h"
+#include "solvers/train/validated_rounds.h"
 
 namespace switchdyn {
 namespace {

@@ -9,7 +9,7 @@
 #include <filesystem>
 
 #include "datasets/motion_file.h"
-#include "solvers/inference.h"
+#include "solvers/infer/inference.h"
 
 namespace switchdyn {
 namespace {

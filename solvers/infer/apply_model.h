@@ -1,0 +1,57 @@
+#pragma once
+// What the commands that apply a fitted model compute for one sequence (segment, generate,
+// forecast, impute), in the data's units: the CLI writes it to files, the Python module hands it
+// to numpy. Inference itself is infer_posteriors / run_inference (solvers/train/fit.h, inference.h).
+
+#include <cstdint>
+#include <vector>
+
+#include "ceres_model/parameters.h"
+#include "datasets/sequence.h"
+#include "solvers/train/fit.h"
+#include "solvers/evaluate/gap_filling.h"
+#include "solvers/infer/generate.h"
+#include "solvers/model/model.h"
+
+namespace switchdyn {
+
+// Each frame's state: the most likely under q(s) or the Viterbi path, then segments shorter than
+// min_duration frames merged into their neighbours (enforce_min_duration).
+std::vector<int> segment_states(const Model& model, const VariationalParams& posterior, bool viterbi, int min_duration);
+
+// The dynamics rolled forward from the first max(lags) frames' latents and the state
+// distribution of the last of them (roll_dynamics).
+struct GeneratedFrames {
+  RowMatrix frames;                  // steps x D, the mean path, data units
+  std::vector<int> states;           // of the mean path
+  std::vector<RowMatrix> samples;    // per sampled path, steps x D
+  std::vector<std::vector<int>> sample_states;
+};
+GeneratedFrames generate_from(const Model& model, const VariationalParams& posterior, const GenerateOptions& options);
+
+// The context of a forecast: the sequence less its last `holdout` frames (0: all of it), after
+// checking the value range of every frame (the held-out ones are scored); InputError when fewer
+// than max(lags) + 1 frames would remain.
+Sequence forecast_context(const Sequence& full, int holdout, int max_lag);
+
+// The next `steps` frames after a context (its normalised frames and posterior): forecast_from
+// from the last max(lags) latents, with the residual of the context's last frame carried
+// (carry_forecast_residual); mean and sd in data units.
+struct FrameForecast {
+  RowMatrix mean, sd;  // steps x D
+  std::vector<int> states;
+};
+FrameForecast forecast_after(const Model& model, const RowMatrix& normalised_context, const VariationalParams& posterior,
+                             int steps, int samples, uint64_t seed);
+
+// The missing entries of `values` filled by the imputer from the posterior's reconstruction, and
+// their sd: the reconstruction's, and for a residual imputer the interpolated residual's drift
+// beside it (models of format version 1 record none: the reconstruction's alone); 0 where observed.
+struct Imputation {
+  RowMatrix mean;          // the imputed data (the reconstruction mean alone: recon_mean)
+  RowMatrix recon_mean;    // W m_t + b, data units
+  RowMatrix sd;
+};
+Imputation impute_from(const Model& model, const RowMatrix& values, const VariationalParams& posterior, Imputer imputer);
+
+}  // namespace switchdyn
