@@ -11,7 +11,11 @@ target_sources(switchdyn PRIVATE
   train/fit.cc
   train/initialize.cc
   train/model_selection.cc
+  train/prefit.cc
   train/restarts.cc
+  train/round_solver.cc
+  train/rounds.cc
+  train/stop_rules.cc
   train/validated_rounds.cc
   variational/elbo.cc
   variational/elbo_problem.cc
@@ -21,6 +25,7 @@ target_sources(switchdyn PRIVATE
   infer/forecast_combination.cc
   infer/generate.cc
   infer/inference.cc
+  infer/posterior_inference.cc
   infer/predict.cc
   infer/segment.cc
   evaluate/baseline_segmenters.cc

@@ -1,0 +1,133 @@
+// How one round's sub-problems are solved: Levenberg-Marquardt with the trust region carried
+// from round to round, a budget of accepted steps, sparse normal Cholesky on the banded
+// variational problems and a dense or conjugate-gradient step on the generative ones.
+#ifndef SWITCHDYN_SOLVERS_TRAIN_ROUND_SOLVER_H_
+#define SWITCHDYN_SOLVERS_TRAIN_ROUND_SOLVER_H_
+
+#include <ceres/iteration_callback.h>
+#include <ceres/problem.h>
+
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "solvers/runtime/parallel.h"
+#include "solvers/train/rounds.h"
+#include "solvers/variational/elbo_problem.h"
+
+namespace switchdyn {
+
+// Carries the Levenberg-Marquardt trust region from one round's solve to the next: a fresh
+// solve starts at a huge radius and would spend its few iterations rejecting steps. The radius
+// carried is the one after the solve's last iteration (grown after an accepted step), not the
+// last accepted step's: that smaller radius ends more fits early in poorer optima.
+class TrustRegionMemory : public ceres::IterationCallback {
+ public:
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
+    radius_ = summary.trust_region_radius;
+    return ceres::SOLVER_CONTINUE;
+  }
+  double radius() const { return radius_; }
+  void set_radius(double radius) { radius_ = radius; }
+
+ private:
+  double radius_ = 1e4;  // Ceres' default initial radius
+};
+
+struct SolveMemory {
+  TrustRegionMemory variational, generative;
+};
+
+// Up to `iterations` accepted Levenberg-Marquardt steps on *problem, from the radius *memory
+// carried; the banded sparse Cholesky, or with `generative` the generative solves' linear
+// solver. The solve's times are added to *times.
+void solve_part(ceres::Problem* problem, int iterations, int num_threads, TrustRegionMemory* memory,
+                SolveTimes* times, bool generative = false);
+void solve_part(ceres::Problem* problem, const RoundSettings& settings, TrustRegionMemory* memory, SolveTimes* times);
+
+// The problem options a round's settings ask for.
+ElboProblemOptions elbo_problem_options(const RoundSettings& settings);
+
+// The alternating rounds as independent problems (see VariationalProblem and
+// GenerativeProblems): per-sequence variational solves, in parallel; then the closed-form
+// emission and per-state transition and switching solves, in parallel.
+class SplitSolver {
+ public:
+  SplitSolver(GenerativeParams* params, const std::vector<SequenceTerms>& terms, const RoundSettings& settings)
+      : params_(params), terms_(terms), settings_(settings) {
+    const ElboProblemOptions options = elbo_problem_options(settings);
+    std::vector<long> frames;
+    for (const SequenceTerms& t : terms) {
+      variational_.push_back(std::make_unique<VariationalProblem>(params, t, options));
+      frames.push_back(variational_.back()->num_frames());
+    }
+    variational_order_ = biggest_first(frames);
+    variational_memory_.resize(variational_.size());
+    variational_times_.resize(variational_.size());
+    if (settings.train) {
+      generative_ = std::make_unique<GenerativeProblems>(params, terms, options);
+      generative_memory_.resize(generative_->size());
+      generative_times_.resize(generative_->size());
+    }
+  }
+
+  void solve_variational() {
+    parallel_for(static_cast<int>(variational_.size()), settings_.num_threads, [&](int i) {
+      const int n = variational_order_[i];
+      variational_[n]->refresh_emission();
+      variational_[n]->prepare_round();
+      solve_part(&variational_[n]->problem(), settings_.iterations, 1, &variational_memory_[n], &variational_times_[n]);
+    });
+  }
+
+  // Every solve's times so far (each sub-problem keeps its own: they are solved in parallel).
+  SolverTimes times() const {
+    SolverTimes out;
+    for (const SolveTimes& t : variational_times_) out.variational += t;
+    for (const SolveTimes& t : generative_times_) out.generative += t;
+    return out;
+  }
+
+  // The trust-region radii of every sub-problem, for checkpoints.
+  std::vector<double> radii() const {
+    std::vector<double> out;
+    for (const TrustRegionMemory& m : variational_memory_) out.push_back(m.radius());
+    for (const TrustRegionMemory& m : generative_memory_) out.push_back(m.radius());
+    return out;
+  }
+  // Restores radii(); false when the count does not match this problem's.
+  bool set_radii(const std::vector<double>& radii, size_t offset) {
+    if (radii.size() != offset + variational_memory_.size() + generative_memory_.size()) return false;
+    for (TrustRegionMemory& m : variational_memory_) m.set_radius(radii[offset++]);
+    for (TrustRegionMemory& m : generative_memory_) m.set_radius(radii[offset++]);
+    return true;
+  }
+
+  void solve_generative(std::mt19937_64* rng) {
+    solve_emission(terms_, params_);
+    generative_->sample_transition_frames(rng);
+    std::vector<long> blocks;
+    for (int i = 0; i < generative_->size(); ++i) blocks.push_back(generative_->num_residual_blocks(i));
+    const std::vector<int> order = biggest_first(blocks);
+    parallel_for(generative_->size(), settings_.num_threads, [&](int i) {
+      const int n = order[i];
+      if (generative_->num_residual_blocks(n) == 0) return;  // a sampled state that holds no frame yet
+      solve_part(&generative_->problem(n), settings_.generative_iterations, 1, &generative_memory_[n],
+                 &generative_times_[n], true);
+    });
+  }
+
+ private:
+  GenerativeParams* params_;
+  std::vector<SequenceTerms> terms_;
+  RoundSettings settings_;
+  std::vector<std::unique_ptr<VariationalProblem>> variational_;
+  std::unique_ptr<GenerativeProblems> generative_;
+  std::vector<int> variational_order_;
+  std::vector<TrustRegionMemory> variational_memory_, generative_memory_;
+  std::vector<SolveTimes> variational_times_, generative_times_;
+};
+
+}  // namespace switchdyn
+
+#endif  // SWITCHDYN_SOLVERS_TRAIN_ROUND_SOLVER_H_
