@@ -316,8 +316,8 @@ PipelineOutcome run_pipeline_case(const PipelineCase& c, const std::string& dir_
   const int fit = runner.run("fit", "fit",
                              with({"--model", "@m.sdm", "--states", std::to_string(c.states), "--latent",
                                    std::to_string(c.latent), "--lags", c.lags, "--transition", c.transition,
-                                   "--switching", c.switching, "--seed", std::to_string(c.seed % 1000),
-                                   "--max-rounds", "2", "--prefit-rounds", "1", "--fps", "30"}),
+                                   "--advanced", "switching=" + c.switching, "prefit-rounds=1", "--seed", std::to_string(c.seed % 1000),
+                                   "--max-rounds", "2", "--fps", "30"}),
                              "m.sdm");
   if (fit != 0) return runner.outcome();
   const std::vector<std::string> model = {"--model", "@m.sdm", "--fps", "30"};

@@ -169,12 +169,13 @@ std::set<std::string> fit_valued_options() {
 
 PyModel fit(const std::vector<PySequence>& input, const Tokens& tokens, py::object progress) {
   const Arguments a(tokens, fit_valued_options(), fit_tuning_flags());
-  const ModelConfig config = model_config_from(a);
+  ModelConfig config = model_config_from(a);
   FitOptions options = fit_options_from(a);
   const RestartOptions restarts = restart_options_from(a);
   FitCheckpoint resume;
   checkpoint_options_from(a, restarts, &options, &resume);
   const std::vector<Sequence> sequences = to_sequences(input);
+  const std::string latent_note = latent_dim_from_data(a, sequences, options, &config);
   // After each round, with the GIL: Python's signal handlers run (Ctrl-C raises
   // KeyboardInterrupt there), then the progress callback; an exception from either ends the fit
   // and reaches the caller. With a checkpoint file, a KeyboardInterrupt is held instead and the
@@ -215,6 +216,7 @@ PyModel fit(const std::vector<PySequence>& input, const Tokens& tokens, py::obje
     throw py::error_already_set();
   }
   PyModel out{std::move(result.model), fit_report_dict(result.report)};
+  if (!latent_note.empty()) out.report["latent_choice"] = latent_note;
   if (restarts.restarts > 1) out.report["restarts"] = restart_report.BriefReport();
   return out;
 }

@@ -28,7 +28,7 @@ row "gated, lags {1,2}, corrected predictor (infer's default)" corrected smoothe
 row "gated, lags {1,2}, filtered protocol" latent filtered --lags 1,2
 row "Table 1 network (mlp), lags {1,2}" latent smoothed --transition mlp --lags 1,2
 row "linear switching dynamics (rSLDS-like), lags {1,2}" latent smoothed --transition linear --lags 1,2
-row "linear, non-recurrent (SLDS-like), lags {1,2}" latent smoothed --transition linear --switching nonrecurrent --lags 1,2
+row "linear, non-recurrent (SLDS-like), lags {1,2}" latent smoothed --transition linear --advanced switching=nonrecurrent --lags 1,2
 row "gated, S=1 (no switching), lags {1,2}" latent smoothed --states 1 --lags 1,2
 row "gated, lags {1}" latent smoothed --lags 1
 row "Table 1 network (mlp), lags {1}" latent smoothed --transition mlp --lags 1

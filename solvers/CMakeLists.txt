@@ -10,6 +10,7 @@ target_sources(switchdyn PRIVATE
   train/data_splits.cc
   train/fit.cc
   train/initialize.cc
+  train/latent_size.cc
   train/model_selection.cc
   train/prefit.cc
   train/restarts.cc

@@ -8,7 +8,7 @@ const std::set<std::string>& model_command_options() {
 }
 
 const std::set<std::string>& inference_options() {
-  static const std::set<std::string> options = {"--protocol", "--predictor", "--seed", "--threads", "--state-posterior"};
+  static const std::set<std::string> options = {"--protocol", "--predictor", "--seed", "--threads", "--advanced"};
   return options;
 }
 

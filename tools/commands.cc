@@ -85,7 +85,7 @@ void print_inference_summary(const InferenceRun& run) {
 int run_fit(const std::vector<std::string>& args) {
   const Arguments a(args, with_data_options(fit_command_options()), with_data_flags(fit_command_flags()));
   const std::string model_path = a.text("--model");
-  const ModelConfig config = model_config_from(a);
+  ModelConfig config = model_config_from(a);
   FitOptions options = fit_options_from(a);
   if (a.has("--verbose") && a.has("--quiet")) throw UsageError("--verbose and --quiet cannot be given together");
   // Checked before the fit, so that an overnight run cannot end in an unwritable path.
@@ -102,6 +102,8 @@ int run_fit(const std::vector<std::string>& args) {
   FitCheckpoint resume;
   checkpoint_options_from(a, restarts, &options, &resume);
   const std::vector<Sequence> sequences = load_data(a).sequences;
+  const std::string latent_note = latent_dim_from_data(a, sequences, options, &config);
+  if (!latent_note.empty()) std::printf("fit: %s\n", latent_note.c_str());
   // With a checkpoint, SIGINT/SIGTERM end the round in progress, write the checkpoint and exit.
   if (!options.checkpoint_path.empty()) {
     options.interrupt = &g_stop_signal;

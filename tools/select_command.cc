@@ -153,7 +153,7 @@ SelectionFigure selection_figure(const SelectionResult& result, Criterion decidi
 int run_select(const std::vector<std::string>& args) {
   std::set<std::string> options = fit_tuning_options();
   options.insert({"--states", "--latent", "--lags", "--folds", "--holdout", "--seeds", "--seed", "--restarts",
-                  "--restart-criterion", "--threads", "--criterion", "--out", "--title"});
+                  "--threads", "--criterion", "--out", "--title"});
   std::set<std::string> flags = fit_tuning_flags();
   flags.insert("--quiet");
   const Arguments a(args, with_data_options(options), with_data_flags(flags));
@@ -168,7 +168,7 @@ int run_select(const std::vector<std::string>& args) {
   const Criterion criterion = parse_criterion(a.text_or("--criterion", "predictive"));
   ModelConfig base;
   if (a.has("--transition")) base.transition = parse_transition_type(a.text("--transition"));
-  if (a.has("--switching")) base.switching = parse_switch_type(a.text("--switching"));
+  base.switching = switching_from(a);
   const std::vector<ModelConfig> grid = selection_grid(base, states, latent, lags);
 
   SelectionOptions selection;

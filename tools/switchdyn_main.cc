@@ -1,7 +1,10 @@
 // switchdyn: the command-line tool. Dispatches to a subcommand and reports errors once:
 // exit 2 for bad usage or input, 1 for failures at run time.
 
+#include <glog/logging.h>
+
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <string>
@@ -10,55 +13,70 @@
 
 #include "datasets/keypoints.h"
 #include "solvers/runtime/allocator.h"
+#include "tools/arguments.h"
 #include "tools/cli.h"
 #include "tools/data_options.h"
+#include "tools/fit_arguments.h"
 #include "tools/viz_commands.h"
 
 namespace {
+
+constexpr const char* kOverview = R"(switchdyn: switching dynamical latent models of 3D skeletal motion
+
+usage: switchdyn COMMAND [options]      (switchdyn COMMAND --help: that command's options)
+
+fit a model and apply it:
+  switchdyn fit         fit a model to motion files: .bvh .amc .c3d .csv .npy, tracker files
+  switchdyn segment     motion states per frame, the segments, per-state summaries
+  switchdyn infer       posteriors, one-step predictions with sd, scores beside the baselines
+  switchdyn impute      fill missing entries (marker gaps), with sd
+  switchdyn forecast    forecasts with sd from the end of each sequence
+  switchdyn generate    motion rolled out by the learned dynamics, of one state or switching
+choose and compare models:
+  switchdyn select      fit a grid of states, latent sizes and lags; recommend by held-out scores
+  switchdyn compare-states   match the states of two fits one-to-one
+  switchdyn experiment  the paper's tables: full model, ablations, baselines, over seeds
+data, figures and viewer:
+  switchdyn convert     a motion file's coordinates as CSV
+  switchdyn plot        figures: segmentation, prediction, ELBO, flow field, generated motion
+  switchdyn view        a browser page: the skeleton coloured by its states
+  switchdyn export-bvh  positions back onto a skeleton as BVH
+  switchdyn demo        simulate a pendulum, fit it, predict it (no data needed)
+
+Common options: --seed N, --threads N and --quiet behave alike on every command that fits or
+infers; the data options (--fps, --root-relative, --joints, ...) on every command that reads
+data; --v N raises the verbosity of glog, Ceres' logger (to stderr). Reference: docs/cli.md
+(every option), docs/advanced.md, docs/formats.md.
+)";
 
 constexpr const char* kUsage = R"(switchdyn: switching dynamical latent models of 3D skeletal motion
 
 usage:
   switchdyn fit   --data PATH [PATH...] --model OUT [--states S] [--latent K] [--lags 1,2]
-                  [--transition mlp|gated|linear] [--switching recurrent|nonrecurrent]
-                  [--seed N] [--threads N] [--kl-weight B] [--max-rounds N] [--min-rounds N]
-                  [--iterations N] [--window N] [--tolerance T] [--min-obs-sd SD] [--strategy alternating|joint]
-                  [--state-warmup N] [--initial-state-confidence P] [--prefit one-state|linear|none]
-                  [--prefit-rounds N] [--transition-frames N] [--min-state-weight W] [--state-prior-sd SD]
-                  [--state-posterior chain|filtered] [--states-from data|dynamics] [--segment-duration SECONDS]
-                  [--normalize channel-mean|global|channel|none] [--sampled-reconstruction]
-                  [--learn-initial-priors] [--history FILE.csv] [--verbose | --quiet]
-                  [--checkpoint FILE [--checkpoint-every N]] [--resume FILE]
-                  [--init pca|random] [--restarts N [--restart-criterion prediction|elbo]]
-                  [--stop elbo|validation] [--generative-iterations N]
-                  --states-from: the motion states from an AR-HMM on the data's principal
-                  coordinates, fitted first (data, default), or the paper's q(s) from the deep
-                  prior's transition densities (dynamics)
+                  [--transition gated|mlp|linear] [--segment-duration SECONDS]
+                  [--seed N] [--threads N] [--max-rounds N] [--min-rounds N] [--stop elbo|validation]
+                  [--restarts N] [--checkpoint FILE [--checkpoint-every N]] [--resume FILE]
+                  [--history FILE.csv] [--verbose | --quiet] [--advanced KEY=VALUE ...]
+                  --states: motion states (default 2)
+                  --latent: latent dimensions (default: from the data, the principal components
+                  that explain 95% of the variance, 2 to 10; printed)
+                  --lags: the latents' lags of the dynamics (default 1,2)
+                  --transition: the state dynamics' network: the authors' code's gated variant
+                  (gated, default), the paper's MLP (mlp), or linear
                   --segment-duration: the expected length of a segment in seconds (a sticky
                   prior on the states' transitions; default: the data decide)
-                  --stop: when the fit proper ends: the ELBO's convergence rule (elbo, default),
-                  or after the number of rounds (of 5, 10, 20, 40, 80) whose model best predicts
-                  the held-out last 15% of each training sequence, refitted on all of it
-                  (validation: several times the fit time, measured in docs/results.md;
-                  --max-rounds caps the checks)
-                  --checkpoint: the full fit state every N rounds (default 10) and on
-                  SIGINT/SIGTERM (exit 130/143); --resume continues it to the same model
+                  --max-rounds, --min-rounds: bounds on the fitting rounds (150, 12)
+                  --stop: when the fit ends: the ELBO's convergence rule (elbo, default), or the
+                  number of rounds whose model best predicts the held-out last 15% of each
+                  training sequence, refitted on all of it (validation; several times slower)
                   --restarts: N fits from seeds seed + i*1000003, poor ones (by ELBO) stopped at
                   round 20; kept: the lowest one-step NRMSE on the training data
-                  (prediction, default), or the best training ELBO; prints their spread and
-                  state agreement
-                  --iterations: accepted steps per round (2); --transition-frames: frames drawn
-                  by q(s) for each state's transition-weight step (512, drawn where the data
-                  have more than twice as many; 0 = all)
-                  --state-posterior: q(s) as a Markov chain by forward-backward (chain, default)
-                  or independent frames by the paper's forward sweep, eq. 7 (filtered)
-                  --prefit: the first --prefit-rounds rounds (one-state 15, linear 8) fit a simpler model that the fit
-                  starts from: one state, copied into every state (default), or each transition's
-                  linear part, planted into the network (states that the linear model finds)
-                  --state-prior-sd: after the one-state pre-fit, each state's transition weights
-                  get the prior N(shared weights, SD^2) (default 1; 0 = none)
+                  --checkpoint: the full fit state every N rounds (default 10) and on
+                  SIGINT/SIGTERM (exit 130/143); --resume continues it to the same model
+                  --advanced: the paper's ablations and solver settings (`switchdyn fit
+                  --advanced help`, docs/advanced.md)
   switchdyn infer --model MODEL --data PATH [PATH...] --out DIR [--protocol smoothed|filtered]
-                  [--predictor corrected|combined|residual-carry|latent] [--state-posterior chain|filtered]
+                  [--predictor corrected|combined|residual-carry|latent] [--advanced state-posterior=chain|filtered]
                   [--seed N] [--threads N] [--quiet]
                   --protocol filtered also writes each frame's one-step predictive log density
                   (NAME/log_density.csv)
@@ -84,7 +102,7 @@ usage:
                   posterior's widened by the residual's drift); with --hide, score every imputer
                   beside linear interpolation and cubic splines of the data
   switchdyn select --data PATH... --out DIR [--states 1..8] [--latent 2,5,10] [--lags 1,2 [1 ...]]
-                  [--folds N | --holdout F] [--seeds N] [--restarts N] [--restart-criterion C] [--threads N]
+                  [--folds N | --holdout F] [--seeds N] [--restarts N] [--threads N]
                   [--criterion predictive|elbo|nrmse|bic] [--title T] [fit options]
                   fit the grid on each split (N folds, default 5; or the last F held out), score
                   the held-out one-step predictive log-likelihood (default), held-out ELBO/frame,
@@ -147,16 +165,42 @@ bool print_command_usage(const std::string& command) {
   return true;
 }
 
+// glog, the logger of Ceres (and of any Google library a pipeline links): its messages go to
+// stderr, never to log files a command-line run would leave behind; `--v N` raises the
+// verbosity of its VLOG(N) messages and `--logtostderr` is accepted as Google's tools accept it.
+// Both are taken out of the command's arguments, valid with every command.
+std::vector<std::string> apply_logging_options(std::vector<std::string> args) {
+  FLAGS_logtostderr = true;
+  std::vector<std::string> rest;
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& arg = args[i];
+    std::string level;
+    if (arg == "--logtostderr") continue;
+    if (arg == "--v") {
+      if (i + 1 == args.size()) throw switchdyn::UsageError("--v: needs a verbosity level, e.g. --v 1");
+      level = args[++i];
+    } else if (arg.rfind("--v=", 0) == 0) {
+      level = arg.substr(4);
+    } else {
+      rest.push_back(arg);
+      continue;
+    }
+    char* end = nullptr;
+    const long v = std::strtol(level.c_str(), &end, 10);
+    if (level.empty() || *end != '\0' || v < 0 || v > 10) {
+      throw switchdyn::UsageError("--v: expected a verbosity level 0..10, got '" + level + "'");
+    }
+    FLAGS_v = static_cast<int>(v);
+  }
+  return rest;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   switchdyn::retain_freed_memory();  // solvers/runtime/allocator.h: every solve reallocates
   if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "help")) {
-    std::fputs(kUsage, argc < 2 ? stderr : stdout);
-    for (const char* part : {switchdyn::kPlotUsage, switchdyn::kViewUsage, switchdyn::kExportBvhUsage, kUsageRest}) {
-      std::fputs(part, argc < 2 ? stderr : stdout);
-    }
-    std::fputs(switchdyn::kDataOptionsUsage, argc < 2 ? stderr : stdout);
+    std::fputs(kOverview, argc < 2 ? stderr : stdout);
     return argc < 2 ? 2 : 0;
   }
   const std::string command = argv[1];
@@ -165,15 +209,22 @@ int main(int argc, char** argv) {
                 switchdyn::hdf5_supported() ? " .h5 (HDF5 tracker files: yes)" : " (HDF5 tracker files: no, built without HDF5)");
     return 0;
   }
-  const std::vector<std::string> args(argv + 2, argv + argc);
-  for (const std::string& arg : args) {
-    if (arg == "--help" || arg == "-h") {
+  google::InitGoogleLogging(argv[0]);
+  std::vector<std::string> args;
+  try {
+    args = apply_logging_options(std::vector<std::string>(argv + 2, argv + argc));
+  } catch (const switchdyn::UsageError& e) {
+    std::fprintf(stderr, "switchdyn %s: %s\n", command.c_str(), e.what());
+    return 2;
+  }
+  for (size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--help" || args[i] == "-h") {
       if (print_command_usage(command)) return 0;
-      std::fputs(kUsage, stdout);
-      for (const char* part : {switchdyn::kPlotUsage, switchdyn::kViewUsage, switchdyn::kExportBvhUsage, kUsageRest}) {
-        std::fputs(part, stdout);
-      }
-      std::fputs(switchdyn::kDataOptionsUsage, stdout);
+      std::fputs(kOverview, stdout);
+      return 0;
+    }
+    if (args[i] == "--advanced" && i + 1 < args.size() && args[i + 1] == "help") {
+      switchdyn::print_advanced_settings();
       return 0;
     }
   }

@@ -8,8 +8,9 @@ The same library as the ``switchdyn`` command-line tool, with numpy arrays in an
     result = model.infer([motion])                      # result[0].states, .prediction, ...
     model.save("walk.sdm")                              # the CLI's model file
 
-Every keyword option is the CLI's option of the same name in snake_case (``kl_weight`` is
-``--kl-weight``); it is parsed and validated by the CLI's own code, so the defaults, the accepted
+Every keyword option is the CLI's option of the same name in snake_case (``max_rounds`` is
+``--max-rounds``; ``advanced={"kl_weight": 0.5}`` is ``--advanced kl-weight=0.5``); it is parsed
+and validated by the CLI's own code, so the defaults, the accepted
 values and the error messages are the CLI's. A bad value raises ValueError with the CLI's
 message, an unknown keyword TypeError. See docs/python.md for the whole API.
 """
@@ -55,8 +56,25 @@ def _value_text(function, key, value):
     raise TypeError(f"{function}(): {key}: expected a number, a string or a list of them, got {type(value).__name__}")
 
 
+def _advanced_items(function, settings):
+    """advanced={"kl_weight": 0.5, "sampled_reconstruction": True} as the CLI's
+    ``--advanced kl-weight=0.5 sampled-reconstruction`` (docs/advanced.md)."""
+    if not isinstance(settings, dict):
+        raise TypeError(f"{function}(): advanced: expected a dict of settings, got {type(settings).__name__}")
+    items = []
+    for key, value in settings.items():
+        name = str(key).replace("_", "-")
+        if value is True:
+            items.append(name)
+        elif value is False or value is None:
+            continue
+        else:
+            items.append(name + "=" + _value_text(function, "advanced " + str(key), value))
+    return items
+
+
 def _tokens(function, options):
-    """Keyword options as the CLI's tokens ("--kl-weight=0.5"); None means the CLI's default."""
+    """Keyword options as the CLI's tokens ("--max-rounds=20"); None means the CLI's default."""
     valued, flags = _switchdyn.option_names[function]
     tokens = []
     for key, value in options.items():
@@ -65,6 +83,9 @@ def _tokens(function, options):
             raise TypeError(f"{function}() got an unexpected keyword argument '{key}' "
                             f"(accepted: {', '.join(option_names(function))})")
         if value is None:
+            continue
+        if name == "--advanced":
+            tokens += ["--advanced"] + _advanced_items(function, value)
             continue
         if name in flags:
             if not isinstance(value, (bool, np.bool_)):
@@ -319,8 +340,9 @@ def fit(sequences, states=None, latent=None, lags=None, seed=None, threads=None,
 
 def _fit_doc():
     d = _switchdyn.fit_defaults()
-    defaults = (f"states={d['states']}, latent={d['latent']}, lags={tuple(d['lags'])}, seed={d['seed']}, "
-                f"threads={d['threads']}")
+    defaults = (f"states={d['states']}, latent from the data (the principal components that explain 95% of "
+                f"the variance, 2 to 10; model.report['latent_choice'] says why), lags={tuple(d['lags'])}, "
+                f"seed={d['seed']}, threads={d['threads']}")
     names = [n for n in option_names("fit") if n not in ("states", "latent", "lags", "seed", "threads")]
     listed = textwrap.fill(", ".join(names), width=88, initial_indent=" " * 8, subsequent_indent=" " * 8).strip()
     return fit.__doc__ % {"defaults": defaults, "options": listed}
@@ -379,7 +401,7 @@ class Model:
         """The model file's contents, as :meth:`save` writes them."""
         return self._impl.serialize()
 
-    def infer(self, sequences, protocol=None, predictor=None, seed=None, threads=None, state_posterior=None):
+    def infer(self, sequences, protocol=None, predictor=None, seed=None, threads=None, advanced=None):
         """Inference on new data, as ``switchdyn infer``; returns :class:`Results`, one per sequence:
 
         ``prediction``, ``prediction_sd`` (one-step-ahead, T x D, the data's units),
@@ -389,11 +411,12 @@ class Model:
         sequence's scores) and ``name``; ``results.metrics`` is the whole metrics.json as a dict.
 
         protocol: "smoothed" (default) or "filtered"; predictor: "corrected" (default),
-        "residual-carry", "latent", ...; seed, threads, state_posterior as the CLI's options.
+        "residual-carry", "latent", ...; seed, threads as the CLI's options; advanced={"state_posterior":
+        "filtered"} as ``--advanced state-posterior=filtered``.
         The arrays equal what ``switchdyn infer`` writes to DIR/NAME/*.csv."""
         motions = self._motions(sequences, "infer")
         tokens = _tokens("infer", dict(protocol=protocol, predictor=predictor, seed=seed, threads=threads,
-                                       state_posterior=state_posterior))
+                                       advanced=advanced))
         dicts, metrics_text = self._impl.infer(_handover(motions), tokens)
         metrics = json.loads(metrics_text)
         for d in dicts:

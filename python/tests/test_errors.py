@@ -41,10 +41,10 @@ def test_unknown_option_is_a_type_error(train):
 
 
 @pytest.mark.parametrize("python_options, cli_options", [
-    ({"kl_weight": -1}, ["--kl-weight", "-1"]),
+    ({"advanced": {"kl_weight": -1}}, ["--advanced", "kl-weight=-1"]),
+    ({"advanced": {"prefit": "two"}}, ["--advanced", "prefit=two"]),
     ({"states": 0}, ["--states", "0"]),
     ({"lags": (2, 2)}, ["--lags", "2,2"]),
-    ({"strategy": "newton"}, ["--strategy", "newton"]),
     ({"max_rounds": 2.5}, ["--max-rounds", "2.5"]),
 ])
 def test_bad_values_raise_the_clis_message(train, demo, tmp_path, python_options, cli_options):
@@ -57,10 +57,12 @@ def test_bad_values_raise_the_clis_message(train, demo, tmp_path, python_options
 
 
 def test_switches_and_values_are_checked(train):
-    with pytest.raises(TypeError, match="learn_initial_priors is a switch"):
-        switchdyn.fit([train], learn_initial_priors=1)
-    with pytest.raises(TypeError, match="kl_weight takes a value"):
-        switchdyn.fit([train], kl_weight=True)
+    with pytest.raises(ValueError, match="learn-initial-priors: a switch"):
+        switchdyn.fit([train], advanced={"learn_initial_priors": 1})
+    with pytest.raises(ValueError, match="kl-weight: needs a value"):
+        switchdyn.fit([train], advanced={"kl_weight": True})
+    with pytest.raises(TypeError, match="advanced: expected a dict"):
+        switchdyn.fit([train], advanced="kl-weight=0.5")
     with pytest.raises(TypeError, match="expected a list of arrays"):
         switchdyn.fit(42)
     with pytest.raises(ValueError, match="no sequences given"):

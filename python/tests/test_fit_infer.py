@@ -19,7 +19,7 @@ def data(demo):
 @pytest.fixture(scope="module")
 def cli_model(data, workdir):
     path = os.path.join(workdir, "cli.sdm")
-    run_cli("fit", "--data", data[0], "--model", path, "--seed", 3, "--kl-weight", 0.5, "--lags", "1,2",
+    run_cli("fit", "--data", data[0], "--model", path, "--seed", 3, "--advanced", "kl-weight=0.5", "--lags", "1,2",
             "--max-rounds", 40, "--quiet")
     return path
 
@@ -31,13 +31,13 @@ def read_bytes(path):
 
 def test_fit_writes_the_clis_model_file(data, cli_model, tmp_path):
     train = switchdyn.read_motion(data[0])
-    model = switchdyn.fit([train], seed=3, kl_weight=0.5, lags=(1, 2), max_rounds=40)
+    model = switchdyn.fit([train], seed=3, advanced={"kl_weight": 0.5}, lags=(1, 2), max_rounds=40)
     model.save(tmp_path / "py.sdm")
     assert read_bytes(tmp_path / "py.sdm") == read_bytes(cli_model)
     assert model.to_bytes() == read_bytes(cli_model)
     # A plain array with the CSV's column names is the same data.
     header, values = read_csv(data[0])
-    again = switchdyn.fit(values, columns=header, seed=3, kl_weight=0.5, max_rounds=40)
+    again = switchdyn.fit(values, columns=header, seed=3, advanced={"kl_weight": 0.5}, max_rounds=40)
     assert again.to_bytes() == read_bytes(cli_model)
     assert model.report["rounds"] >= 1 and model.report["history"].shape == (model.report["rounds"], 4)
 
@@ -48,16 +48,16 @@ def test_defaults_are_the_clis(data, tmp_path):
     model = switchdyn.fit([data[0]], max_rounds=15)  # a path is read as --data reads it
     assert model.to_bytes() == read_bytes(path)
     assert (model.states, model.latent, model.lags) == (2, 2, (1, 2))
-    assert "states=2" in switchdyn.fit.__doc__ and "kl_weight" in switchdyn.fit.__doc__
+    assert "states=2" in switchdyn.fit.__doc__ and "advanced" in switchdyn.fit.__doc__
 
 
 def test_flags_and_other_seeds_change_the_model(data, cli_model):
     train = switchdyn.read_motion(data[0])
-    other = switchdyn.fit([train], seed=4, kl_weight=0.5, max_rounds=40)
+    other = switchdyn.fit([train], seed=4, advanced={"kl_weight": 0.5}, max_rounds=40)
     assert other.to_bytes() != read_bytes(cli_model)
-    flagged = switchdyn.fit([train], seed=3, kl_weight=0.5, max_rounds=40, learn_initial_priors=True)
+    flagged = switchdyn.fit([train], seed=3, max_rounds=40, advanced={"kl_weight": 0.5, "learn_initial_priors": True})
     assert "learn_initial_priors=1" in flagged.fit_options and flagged.to_bytes() != read_bytes(cli_model)
-    unflagged = switchdyn.fit([train], seed=3, kl_weight=0.5, max_rounds=40, learn_initial_priors=False)
+    unflagged = switchdyn.fit([train], seed=3, max_rounds=40, advanced={"kl_weight": 0.5, "learn_initial_priors": False})
     assert unflagged.to_bytes() == read_bytes(cli_model)  # False leaves the switch out
 
 

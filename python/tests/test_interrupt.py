@@ -81,7 +81,7 @@ CHECKPOINTED = r"""
 import sys, switchdyn
 checkpoint, out = sys.argv[1], sys.argv[2]
 data = switchdyn.simulate_pendulum(frames=400)
-options = dict(seed=7, max_rounds=150, min_rounds=150, prefit_rounds=5)
+options = dict(seed=7, max_rounds=150, min_rounds=150, advanced={"prefit_rounds": 5})
 def progress(round_, elbo, seconds):
     print("round", round_, flush=True)
 try:

@@ -195,20 +195,21 @@ fit: latent past the linear transition's limit | 2 | use --latent 63 or less wit
 fit: fractional integer | 2 | --max-rounds: expected an integer, got '2.5' | fit --data good.csv --max-rounds 2.5 --model bad.sdm
 fit: threads 0 | 2 | --threads: expected an integer in 1..256, got 0 | fit --data good.csv --threads 0 --model bad.sdm
 fit: min-rounds above max-rounds | 2 | --min-rounds: expected an integer in 1..5, got 10 | fit --data good.csv --max-rounds 5 --min-rounds 10 --model bad.sdm
-fit: initial state confidence of 1 | 2 | --initial-state-confidence: expected a number in [0.5, 0.9999], got 1 | fit --data good.csv --initial-state-confidence 1 --model bad.sdm
-fit: negative pre-fit rounds | 2 | --prefit-rounds: expected an integer in 0..1000000, got -2 | fit --data good.csv --prefit-rounds -2 --model bad.sdm
-fit: unknown pre-fit | 2 | --prefit: expected none, one-state or linear, got 'two-state' | fit --data good.csv --prefit two-state --model bad.sdm
-fit: negative transition frames | 2 | --transition-frames: expected an integer in 0..100000000, got -5 | fit --data good.csv --transition-frames -5 --model bad.sdm
-fit: state weight above one half | 2 | --min-state-weight: expected a number in [0, 0.5], got 0.9 | fit --data good.csv --min-state-weight 0.9 --model bad.sdm
-fit: negative KL weight | 2 | --kl-weight: expected a number in [1e-09, 1e+06], got -1 | fit --data good.csv --kl-weight -1 --model bad.sdm
-fit: NaN tolerance | 2 | --tolerance: expected a number, got 'nan' | fit --data good.csv --tolerance nan --model bad.sdm
-fit: infinite tolerance | 2 | --tolerance: expected a number, got 'inf' | fit --data good.csv --tolerance inf --model bad.sdm
+fit: negative pre-fit rounds | 2 | --advanced prefit-rounds: expected an integer in 0..1000000, got -2 | fit --data good.csv --advanced prefit-rounds=-2 --model bad.sdm
+fit: unknown pre-fit | 2 | --advanced prefit: expected none, one-state or linear, got 'two-state' | fit --data good.csv --advanced prefit=two-state --model bad.sdm
+fit: negative KL weight | 2 | --advanced kl-weight: expected a number in [1e-09, 1e+06], got -1 | fit --data good.csv --advanced kl-weight=-1 --model bad.sdm
+fit: NaN tolerance | 2 | --advanced tolerance: expected a number, got 'nan' | fit --data good.csv --advanced tolerance=nan --model bad.sdm
+fit: infinite tolerance | 2 | --advanced tolerance: expected a number, got 'inf' | fit --data good.csv --advanced tolerance=inf --model bad.sdm
 fit: negative seed | 2 | --seed: expected an integer in 0.. | fit --data good.csv --seed -1 --model bad.sdm
-fit: zero noise floor | 2 | --min-obs-sd: expected a number in [1e-08, 1000], got 0 | fit --data good.csv --min-obs-sd 0 --model bad.sdm
+fit: zero noise floor | 2 | --advanced min-obs-sd: expected a number in [1e-08, 1000], got 0 | fit --data good.csv --advanced min-obs-sd=0 --model bad.sdm
 fit: unknown transition | 2 | --transition: expected mlp, gated or linear, got 'foo' | fit --data good.csv --transition foo --model bad.sdm
-fit: unknown switching | 2 | --switching: expected recurrent or nonrecurrent, got 'foo' | fit --data good.csv --switching foo --model bad.sdm
-fit: unknown normalisation | 2 | --normalize: expected channel-mean, global, channel or none, got 'foo' | fit --data good.csv --normalize foo --model bad.sdm
-fit: unknown strategy | 2 | --strategy: expected alternating or joint, got 'foo' | fit --data good.csv --strategy foo --model bad.sdm
+fit: unknown switching | 2 | --advanced switching: expected recurrent or nonrecurrent, got 'foo' | fit --data good.csv --advanced switching=foo --model bad.sdm
+fit: unknown normalisation | 2 | --advanced normalize: expected channel-mean, global, channel or none, got 'foo' | fit --data good.csv --advanced normalize=foo --model bad.sdm
+fit: an unknown advanced setting | 2 | --advanced: unknown setting 'foo' | fit --data good.csv --advanced foo=1 --model bad.sdm
+fit: an advanced switch given a value | 2 | --advanced sampled-reconstruction: a switch, it takes no value | fit --data good.csv --advanced sampled-reconstruction=1 --model bad.sdm
+fit: an advanced setting without its value | 2 | --advanced kl-weight: needs a value, as kl-weight=B | fit --data good.csv --advanced kl-weight --model bad.sdm
+fit: an advanced setting given twice | 2 | --advanced kl-weight given twice | fit --data good.csv --advanced kl-weight=1 kl-weight=2 --model bad.sdm
+fit: a removed experiment option | 2 | unknown option --strategy | fit --data good.csv --strategy joint --model bad.sdm
 fit: --verbose with --quiet | 2 | --verbose and --quiet cannot be given together | fit --data good.csv --verbose --quiet --model bad.sdm
 fit: model in a missing folder | 2 | --model: no_dir/bad.sdm: the folder no_dir does not exist | fit --data good.csv --model no_dir/bad.sdm
 fit: model path is a folder | 2 | --model: empty_folder is a folder, expected a file name | fit --data good.csv --model empty_folder
@@ -218,7 +219,7 @@ checkpoint: corrupted byte | 2 | corrupted_ck.txt: checksum mismatch: the checkp
 checkpoint: future format version | 2 | future_ck.txt:1: checkpoint format version 9 is newer than this switchdyn reads | fit --data good.csv --max-rounds 3 --min-rounds 3 --model bad.sdm --resume future_ck.txt
 checkpoint: missing file | 2 | nope.txt: no such checkpoint file | fit --data good.csv --model bad.sdm --resume nope.txt
 checkpoint: not a checkpoint | 2 | good.csv:1: not a switchdyn checkpoint | fit --data good.csv --model bad.sdm --resume good.csv
-checkpoint: resumed with other options | 2 | --resume: the checkpoint is of another fit: its options are 'max_rounds=3 | fit --data good.csv --max-rounds 3 --min-rounds 3 --kl-weight 0.5 --model bad.sdm --resume ck.txt
+checkpoint: resumed with other options | 2 | --resume: the checkpoint is of another fit: its options are 'max_rounds=3 | fit --data good.csv --max-rounds 3 --min-rounds 3 --advanced kl-weight=0.5 --model bad.sdm --resume ck.txt
 checkpoint: resumed with other states | 2 | --resume: the checkpoint is of another fit: it has S=2 K=2 lags {1,2} gated, this fit S=3 | fit --data good.csv --max-rounds 3 --min-rounds 3 --states 3 --model bad.sdm --resume ck.txt
 checkpoint: resumed on other data | 2 | --resume: the checkpoint is of another fit: it was fitted on 1 sequences of 80 frames, the data has 1 of 40 | fit --data forty.csv --max-rounds 3 --min-rounds 3 --model bad.sdm --resume ck.txt
 checkpoint: --checkpoint-every alone | 2 | --checkpoint-every needs --checkpoint FILE | fit --data good.csv --checkpoint-every 5 --model bad.sdm
@@ -235,7 +236,7 @@ options: unknown command | 2 | unknown command 'frobnicate' | frobnicate
 data options: fps 0 | 2 | --fps: expected a number in [1e-06, 1e+07], got 0 | fit --data good.csv --fps 0 --model bad.sdm
 fit: segment duration without a frame rate | 2 | good.csv: --segment-duration is in seconds, but the data has no frame rate (give it with --fps) | fit --data good.csv --segment-duration 1 --model bad.sdm
 fit: negative segment duration | 2 | --segment-duration: expected a number in | fit --data good.csv --segment-duration -1 --model bad.sdm
-fit: unknown state source | 2 | --states-from: expected data or dynamics, got 'labels' | fit --data good.csv --states-from labels --model bad.sdm
+fit: unknown state source | 2 | --advanced states-from: expected data or dynamics, got 'labels' | fit --data good.csv --advanced states-from=labels --model bad.sdm
 data options: scale 0 | 2 | --scale: expected a number in [1e-12, 1e+12], got 0 | fit --data good.csv --scale 0 --model bad.sdm
 data options: unknown unit | 2 | --unit: expected m, cm, mm or in, found 'parsec' | fit --data good.csv --unit parsec --model bad.sdm
 data options: unit of a unitless file | 2 | good.csv: --unit: the file does not say its length unit | fit --data good.csv --unit cm --model bad.sdm
@@ -290,12 +291,13 @@ experiment: missing config | 2 | nope.cfg: cannot open the experiment config | e
 plot: missing infer folder | 2 | nope: no such file or folder | plot all --model m.sdm --infer nope --data good.csv --out bad_out
 fit: restarts 0 | 2 | --restarts: expected an integer in 1..1000, got 0 | fit --data good.csv --restarts 0 --model bad.sdm
 fit: restarts with a checkpoint | 2 | --restarts cannot be combined with --checkpoint or --resume | fit --data good.csv --restarts 3 --checkpoint bad.csv --model bad.sdm
-fit: unknown restart criterion | 2 | --restart-criterion: expected prediction or elbo, got 'best' | fit --data good.csv --restarts 2 --restart-criterion best --model bad.sdm
+fit: unknown restart criterion | 2 | --advanced restart-criterion: expected prediction or elbo, got 'best' | fit --data good.csv --restarts 2 --advanced restart-criterion=best --model bad.sdm
 fit: unknown stop rule | 2 | --stop: expected elbo or validation, got 'never' | fit --data good.csv --stop never --model bad.sdm
 fit: too short to hold out an end | 2 | --stop validation: no training sequence is long enough to hold out its last 15% | fit --data three_frames.csv --stop validation --model bad.sdm
-fit: unknown initialisation | 2 | --init: expected pca or random, got 'foo' | fit --data good.csv --init foo --model bad.sdm
-fit: unknown state posterior | 2 | --state-posterior: expected chain or filtered, got 'smoothed' | fit --data good.csv --state-posterior smoothed --model bad.sdm
-infer: unknown state posterior | 2 | --state-posterior: expected chain or filtered, got 'x' | infer --model m.sdm --data good.csv --out bad_out --state-posterior x
+fit: unknown initialisation | 2 | --advanced init: expected pca or random, got 'foo' | fit --data good.csv --advanced init=foo --model bad.sdm
+fit: unknown state posterior | 2 | --advanced state-posterior: expected chain or filtered, got 'smoothed' | fit --data good.csv --advanced state-posterior=smoothed --model bad.sdm
+infer: unknown state posterior | 2 | --advanced state-posterior: expected chain or filtered, got 'x' | infer --model m.sdm --data good.csv --out bad_out --advanced state-posterior=x
+infer: a setting of fit only | 2 | --advanced: unknown setting 'kl-weight' (settings here: state-posterior | infer --model m.sdm --data good.csv --out bad_out --advanced kl-weight=1
 select: missing --out | 2 | missing required option --out | select --data good.csv
 select: states range reversed | 2 | --states: expected integers in 1..64 such as 1..4 or 2,5,10, got '3..1' | select --data good.csv --states 3..1 --out bad_out
 select: a state count twice | 2 | --states: a value is listed twice in '1..3,2' | select --data good.csv --states 1..3,2 --out bad_out

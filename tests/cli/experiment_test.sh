@@ -52,8 +52,8 @@ cli_nrmse() {  # cli_nrmse KEY FIT_ARGS...
 check "the full model's row is fit + infer's" test "$(first_number 'full model (gated')" = "$(cli_nrmse prediction_nrmse)"
 check "the full model's combined column is infer's" \
   test "$(second_number 'full model (gated')" = "$(cli_nrmse combined_prediction_nrmse)"
-check "the paper's states' row is fit --states-from dynamics'" \
-  test "$(first_number "full model, the paper's states")" = "$(cli_nrmse prediction_nrmse --states-from dynamics)"
+check "the paper's states' row is fit --advanced states-from=dynamics'" \
+  test "$(first_number "full model, the paper's states")" = "$(cli_nrmse prediction_nrmse --advanced states-from=dynamics)"
 check "the S = 1 row is fit --states 1's" test "$(first_number 'w/o switching')" = "$(cli_nrmse prediction_nrmse --states 1)"
 check "the LDS row is fit --states 1 --transition linear's" \
   test "$(first_number 'linear, one state')" = "$(cli_nrmse prediction_nrmse --states 1 --transition linear)"

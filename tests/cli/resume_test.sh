@@ -15,7 +15,7 @@ ok() { passed=$((passed + 1)); }
 awk 'BEGIN { print "a_x,a_y,a_z,b_x,b_y,b_z";
   for (t = 0; t < 2000; t++) { s = (int(t / 150) % 2) ? 0.35 : 0.2;
     printf "%.5f,%.5f,%.5f,%.5f,%.5f,%.5f\n", sin(t*s), cos(t*s), 0.1*sin(t*0.01), sin(t*s+1), cos(t*s+1), 0.2*cos(t*0.02) } }' > walk.csv
-opts=(--data walk.csv --states 2 --latent 3 --lags 1,2 --seed 7 --threads 1 --max-rounds 40 --min-rounds 40 --prefit-rounds 15 --quiet)
+opts=(--data walk.csv --states 2 --latent 3 --lags 1,2 --seed 7 --threads 1 --max-rounds 40 --min-rounds 40 --quiet)
 
 "$bin" fit "${opts[@]}" --model straight.sdm > straight.log 2>&1 || { fail "uninterrupted fit"; cat straight.log; }
 
@@ -81,7 +81,7 @@ expect "truncated checkpoint" "the checkpoint is truncated" "${opts[@]}" --model
 expect "corrupted checkpoint" "checksum mismatch: the checkpoint is corrupted" "${opts[@]}" --model bad.sdm --resume corrupted.txt
 expect "future checkpoint" "checkpoint format version 9 is newer" "${opts[@]}" --model bad.sdm --resume future.txt
 expect "missing checkpoint" "nope.txt: no such checkpoint file" "${opts[@]}" --model bad.sdm --resume nope.txt
-expect "other options" "--resume: the checkpoint is of another fit: its options are" "${opts[@]/--seed/--kl-weight}" --seed 7 --model bad.sdm --resume every.txt
+expect "other options" "--resume: the checkpoint is of another fit: its options are" "${opts[@]}" --advanced kl-weight=0.5 --model bad.sdm --resume every.txt
 expect "other states" "--resume: the checkpoint is of another fit: it has S=2" --data walk.csv --states 3 --latent 3 --lags 1,2 --seed 7 --max-rounds 40 --min-rounds 40 --quiet --model bad.sdm --resume every.txt
 expect "checkpoint-every alone" "--checkpoint-every needs --checkpoint FILE" "${opts[@]}" --model bad.sdm --checkpoint-every 3
 [ -e bad.sdm ] && fail "a refused resume wrote a model"

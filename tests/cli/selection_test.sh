@@ -29,15 +29,15 @@ check "select on sequences as folds" "$bin" select --data "$train" "$test_csv" -
 check "select --criterion nrmse" "$bin" select --data "$train" --states 1,2 --holdout 0.3 --criterion nrmse $quick --out sel_nrmse --quiet
 check "the nrmse recommendation is marked" grep -q "nrmse" sel_nrmse/selection.csv
 check "select takes the fit flags its usage names" "$bin" select --data "$train" --states 2 --holdout 0.3 \
-  --learn-initial-priors --sampled-reconstruction $quick --out sel_flags --quiet
+  --advanced learn-initial-priors sampled-reconstruction $quick --out sel_flags --quiet
 
 # fit --restarts and --init.
 check "fit --restarts 3" "$bin" fit --data "$train" --restarts 3 $quick --model r.sdm --quiet
 cp last.log restarts.log
 check "restarts reported" grep -q "^restarts: 3 restarts (.*ELBO spread .*state agreement with the kept fit:" restarts.log
-check "fit --init random" "$bin" fit --data "$train" --init random --seed 1 $quick --model random.sdm --quiet
+check "fit --advanced init=random" "$bin" fit --data "$train" --advanced init=random --seed 1 $quick --model random.sdm --quiet
 check "the model records init=random" grep -q "init=random" random.sdm
-check "fit --init pca (default) records nothing" bash -c "! grep -q 'init=' r.sdm"
+check "fit with init=pca (default) records nothing" bash -c "! grep -q 'init=' r.sdm"
 
 # compare-states: a model against itself agrees fully; two folders of one inference too.
 check "compare-states a model with itself" "$bin" compare-states --models r.sdm r.sdm --data "$test_csv" --out same.csv
