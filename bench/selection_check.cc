@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <string>
 
+#include "ceres_model/transition.h"
 #include "datasets/csv.h"
 #include "datasets/switching_linear.h"
 #include "datasets/switching_oscillator.h"

@@ -2,7 +2,11 @@
 
 #include <algorithm>
 
+#include "ceres_model/transition.h"
+
 namespace switchdyn {
+
+TransitionLayout GenerativeParams::layout() const { return TransitionLayout(config); }
 
 GenerativeParams GenerativeParams::zeros(const ModelConfig& config, int num_channels) {
   GenerativeParams p;

@@ -7,10 +7,11 @@
 #include <vector>
 
 #include "ceres_model/model_config.h"
-#include "ceres_model/transition.h"
 #include "datasets/sequence.h"
 
 namespace switchdyn {
+
+class TransitionLayout;  // ceres_model/transition.h
 
 struct GenerativeParams {
   ModelConfig config;
@@ -37,7 +38,7 @@ struct GenerativeParams {
   Eigen::MatrixXd emission_matrix() const;  // W, D x K
   Eigen::VectorXd emission_bias() const;    // b, D
   void set_emission(const Eigen::MatrixXd& w, const Eigen::VectorXd& b);
-  TransitionLayout layout() const { return TransitionLayout(config); }
+  TransitionLayout layout() const;
 };
 
 // Mean-field posterior of one sequence: q(z_t) = N(mean_t, diag exp(2 log_sd_t)) and q(s_t).

@@ -1,6 +1,7 @@
 #include <cmath>
 
 #include "ceres_model/gaussian_kl_cost.h"
+#include "ceres_model/transition.h"
 #include "ceres_model/transition_derivatives.h"
 
 namespace switchdyn {

@@ -6,15 +6,10 @@
 
 #include "solvers/evaluate/metrics.h"
 #include "solvers/infer/predict.h"
-#include "solvers/infer/segment.h"
 #include "solvers/model/value_range.h"
+#include "solvers/variational/state_posterior.h"
 
 namespace switchdyn {
-
-std::vector<int> segment_states(const Model& model, const VariationalParams& q, bool viterbi, int min_duration) {
-  std::vector<int> states = viterbi ? viterbi_states(model.params, q) : most_likely_states(q.state_prob);
-  return enforce_min_duration(std::move(states), q.state_prob, min_duration);
-}
 
 GeneratedFrames generate_from(const Model& model, const VariationalParams& q, const GenerateOptions& options) {
   const int lag = model.config().max_lag();

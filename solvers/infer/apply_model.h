@@ -1,7 +1,8 @@
 #pragma once
-// What the commands that apply a fitted model compute for one sequence (segment, generate,
-// forecast, impute), in the data's units: the CLI writes it to files, the Python module hands it
-// to numpy. Inference itself is infer_posteriors / run_inference (solvers/train/fit.h, inference.h).
+// What the commands that apply a fitted model compute for one sequence (generate, forecast,
+// impute), in the data's units: the CLI writes it to files, the Python module hands it to numpy.
+// Inference itself is infer_posteriors / run_inference (solvers/train/fit.h, inference.h), the
+// segmentation segment_states (segment.h).
 
 #include <cstdint>
 #include <vector>
@@ -14,10 +15,6 @@
 #include "solvers/model/model.h"
 
 namespace switchdyn {
-
-// Each frame's state: the most likely under q(s) or the Viterbi path, then segments shorter than
-// min_duration frames merged into their neighbours (enforce_min_duration).
-std::vector<int> segment_states(const Model& model, const VariationalParams& posterior, bool viterbi, int min_duration);
 
 // The dynamics rolled forward from the first max(lags) frames' latents and the state
 // distribution of the last of them (roll_dynamics).

@@ -4,6 +4,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "ceres_model/transition.h"
 #include "solvers/variational/state_posterior.h"
 
 namespace switchdyn {

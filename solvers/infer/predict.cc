@@ -6,6 +6,7 @@
 #include <limits>
 #include <vector>
 
+#include "ceres_model/transition.h"
 #include "datasets/errors.h"
 #include "solvers/train/initialize.h"
 #include "solvers/variational/state_posterior.h"

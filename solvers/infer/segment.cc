@@ -4,7 +4,10 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <utility>
 
+#include "solvers/evaluate/metrics.h"
+#include "solvers/model/model.h"
 #include "solvers/variational/state_posterior.h"
 
 namespace switchdyn {
@@ -79,6 +82,11 @@ std::vector<int> enforce_min_duration(std::vector<int> states, const RowMatrix& 
     }
     for (int t = run.start; t <= run.end; ++t) states[t] = target;
   }
+}
+
+std::vector<int> segment_states(const Model& model, const VariationalParams& q, bool viterbi, int min_duration) {
+  std::vector<int> states = viterbi ? viterbi_states(model.params, q) : most_likely_states(q.state_prob);
+  return enforce_min_duration(std::move(states), q.state_prob, min_duration);
 }
 
 namespace {

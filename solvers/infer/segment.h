@@ -9,6 +9,8 @@
 
 namespace switchdyn {
 
+struct Model;  // solvers/model/model.h
+
 enum class SegmentMethod {
   kMarginal,  // argmax_s q(s_t) per frame (eq. 7)
   kViterbi,   // argmax over state sequences of p(s_0) prod p(s_t | s_{t-1}, m_{t-1}) N(m_t; mu_s, sd_s^2)
@@ -36,6 +38,10 @@ std::vector<int> viterbi_states(const GenerativeParams& params, const Variationa
 // Runs shorter than min_duration frames are absorbed by a neighbouring segment (the one whose
 // state has the higher mean posterior over the run), shortest first, until none is left.
 std::vector<int> enforce_min_duration(std::vector<int> states, const RowMatrix& state_prob, int min_duration);
+
+// Each frame's state: the most likely under q(s) or the Viterbi path, then segments shorter than
+// min_duration frames merged into their neighbours (enforce_min_duration).
+std::vector<int> segment_states(const Model& model, const VariationalParams& posterior, bool viterbi, int min_duration);
 
 std::vector<Segment> segments_from_states(const std::vector<int>& states, const RowMatrix& state_prob);
 std::vector<StateSummary> summarize_segments(const std::vector<std::vector<Segment>>& segments, int num_states);

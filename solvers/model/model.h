@@ -6,8 +6,8 @@
 #include <vector>
 
 #include "ceres_model/parameters.h"
-#include "solvers/train/ar_hmm.h"
 #include "solvers/model/normalization.h"
+#include "solvers/model/state_layer.h"
 
 namespace switchdyn {
 

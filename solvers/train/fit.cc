@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "datasets/errors.h"
+#include "solvers/train/ar_hmm.h"
 #include "solvers/train/checkpoint.h"
 #include "solvers/train/initialize.h"
 #include "solvers/train/prefit.h"

@@ -13,11 +13,11 @@
 #include "ceres_model/model_config.h"
 #include "ceres_model/parameters.h"
 #include "datasets/sequence.h"
-#include "solvers/variational/elbo.h"
-#include "solvers/train/initialize.h"
 #include "solvers/model/model.h"
 #include "solvers/model/normalization.h"
-#include "solvers/variational/state_posterior.h"
+#include "solvers/train/initialization_method.h"
+#include "solvers/variational/elbo_terms.h"
+#include "solvers/variational/state_posterior_family.h"
 
 namespace switchdyn {
 
@@ -30,6 +30,7 @@ std::string to_string(SolveStrategy strategy);
 SolveStrategy parse_solve_strategy(const std::string& text);
 
 struct FitCheckpoint;
+struct ArHmmFit;  // solvers/train/ar_hmm.h
 
 // The model fitted first (fit --prefit): its rounds are numbered 1..prefit_rounds in reports
 // and checkpoints, the fit proper's after them.

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "ceres_model/transition.h"
 #include "datasets/errors.h"
 #include "solvers/evaluate/gap_filling.h"
 #include "solvers/model/normalization.h"

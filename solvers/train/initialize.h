@@ -16,15 +16,9 @@
 #include <vector>
 
 #include "ceres_model/parameters.h"
+#include "solvers/train/initialization_method.h"
 
 namespace switchdyn {
-
-enum class InitializationMethod {
-  kPca,     // PCA emission, clustered latent increments, hard EM over per-state regressions
-  kRandom,  // random emission and per-frame random states
-};
-std::string to_string(InitializationMethod method);
-InitializationMethod parse_initialization_method(const std::string& text);  // "pca" or "random"
 
 struct InitializationOptions {
   InitializationMethod method = InitializationMethod::kPca;

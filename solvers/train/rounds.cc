@@ -10,6 +10,7 @@
 #include "solvers/runtime/parallel.h"
 #include "solvers/train/round_solver.h"
 #include "solvers/train/stop_rules.h"
+#include "solvers/variational/elbo.h"
 #include "solvers/variational/elbo_problem.h"
 #include "solvers/variational/state_posterior.h"
 

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "datasets/errors.h"
+#include "solvers/train/ar_hmm.h"
 #include "solvers/train/restarts.h"
 
 namespace switchdyn {

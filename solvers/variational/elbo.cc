@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "ceres_model/kl_terms.h"
+#include "ceres_model/transition.h"
 #include "solvers/variational/state_posterior.h"
 
 namespace switchdyn {

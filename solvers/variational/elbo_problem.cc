@@ -12,6 +12,7 @@
 #include "ceres_model/gaussian_prior_cost.h"
 #include "ceres_model/reconstruction_cost.h"
 #include "ceres_model/stacked_cost.h"
+#include "ceres_model/transition.h"
 
 namespace switchdyn {
 

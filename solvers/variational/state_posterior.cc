@@ -3,6 +3,7 @@
 #include <cmath>
 #include <vector>
 
+#include "ceres_model/transition.h"
 #include "datasets/errors.h"
 
 namespace switchdyn {

@@ -3,25 +3,10 @@
 
 #include <Eigen/Core>
 
-#include <string>
-
 #include "ceres_model/parameters.h"
+#include "solvers/variational/state_posterior_family.h"
 
 namespace switchdyn {
-
-// The family of q(s_{1:T}).
-enum class StatePosterior {
-  // eq. 7 of the paper: independent q(s_t), each from a forward sweep (below).
-  kFiltered,
-  // A Markov chain q(s_{1:T}) = q(s_0) prod_t q(s_t | s_{t-1}): the optimum of the ELBO over
-  // every distribution of the state path given q(z) and the noise draw (forward-backward with
-  // the same per-frame factors as eq. 7). Each frame's state then also weighs the frames after
-  // it, so a regime is assigned from the whole of its run, not from its first frames alone.
-  kChain,
-};
-constexpr StatePosterior kDefaultStatePosterior = StatePosterior::kChain;
-std::string to_string(StatePosterior family);
-StatePosterior parse_state_posterior(const std::string& text);  // "filtered" or "chain"; InputError otherwise
 
 // Row s' holds p(s_t = . | s_{t-1} = s', z_{t-1} = z_prev) (eq. 2, or softmax(c_{s'}) when
 // non-recurrent).

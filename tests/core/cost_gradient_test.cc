@@ -11,6 +11,7 @@
 #include "ceres_model/gaussian_kl_cost.h"
 #include "ceres_model/reconstruction_cost.h"
 #include "ceres_model/stacked_cost.h"
+#include "ceres_model/transition.h"
 
 namespace switchdyn {
 namespace {

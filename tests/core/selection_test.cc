@@ -10,6 +10,7 @@
 #include <numeric>
 #include <random>
 
+#include "ceres_model/transition.h"
 #include "datasets/pendulum.h"
 #include "datasets/switching_linear.h"
 #include "datasets/switching_oscillator.h"

@@ -5,6 +5,7 @@
 #include <Eigen/Dense>
 #include <random>
 
+#include "ceres_model/transition.h"
 #include "datasets/errors.h"
 #include "solvers/variational/elbo.h"
 #include "solvers/variational/state_posterior.h"
