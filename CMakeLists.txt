@@ -81,6 +81,7 @@ target_compile_features(switchdyn PUBLIC cxx_std_17)
 target_compile_options(switchdyn PRIVATE -Wall -Wextra)
 target_include_directories(switchdyn PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>
   $<INSTALL_INTERFACE:include/switchdyn>)
 target_link_libraries(switchdyn PUBLIC Ceres::ceres Eigen3::Eigen)
@@ -125,12 +126,38 @@ if(switchdyn_build_python)
 endif()
 
 # Installed library with a CMake package config: find_package(switchdyn) then link
-# switchdyn::switchdyn. Headers keep their folder, under include/switchdyn/.
+# switchdyn::switchdyn and include <switchdyn/switchdyn.h> (docs/api.md).
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-foreach(dir datasets ceres_model solvers)
-  install(DIRECTORY ${dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/switchdyn/${dir}
-          FILES_MATCHING PATTERN "*.h")
+# The public API: the umbrella header and exactly the headers it includes, directly or not;
+# every other header is internal and not installed. A header added here, or an include added to
+# one of these, must keep the set closed: the test installed_headers_self_contained compiles
+# each installed header alone against an installed copy and fails on an include left out.
+set(switchdyn_public_headers
+  ceres_model/model_config.h
+  ceres_model/parameters.h
+  datasets/errors.h
+  datasets/hide.h
+  datasets/keypoints.h
+  datasets/motion_file.h
+  datasets/preprocess.h
+  datasets/sequence.h
+  solvers/evaluate/metrics.h
+  solvers/infer/inference.h
+  solvers/infer/predict.h
+  solvers/infer/segment.h
+  solvers/model/model.h
+  solvers/model/model_io.h
+  solvers/model/normalization.h
+  solvers/model/state_layer.h
+  solvers/train/fit.h
+  solvers/train/initialization_method.h
+  solvers/variational/elbo_terms.h
+  solvers/variational/state_posterior_family.h)
+install(FILES include/switchdyn/switchdyn.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/switchdyn)
+foreach(header ${switchdyn_public_headers})
+  get_filename_component(dir ${header} DIRECTORY)
+  install(FILES ${header} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/switchdyn/${dir})
 endforeach()
 install(TARGETS switchdyn EXPORT switchdynTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

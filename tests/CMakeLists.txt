@@ -26,6 +26,15 @@ add_test(NAME installed_package_consumer
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
 set_tests_properties(installed_package_consumer PROPERTIES TIMEOUT 600)
 
+# Every installed header compiles alone against an installed copy (and nothing else of the
+# source tree): none includes a header that is not installed.
+add_test(NAME installed_headers_self_contained
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/installed_headers
+                 -DCXX=${CMAKE_CXX_COMPILER}
+                 "-DINCLUDE_DIRS=$<JOIN:$<TARGET_PROPERTY:Eigen3::Eigen,INTERFACE_INCLUDE_DIRECTORIES>;$<TARGET_PROPERTY:Ceres::ceres,INTERFACE_INCLUDE_DIRECTORIES>,|>"
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check_installed_headers.cmake)
+set_tests_properties(installed_headers_self_contained PROPERTIES TIMEOUT 600)
+
 # The CLI end to end: demo, fit, infer and their error contract.
 add_test(NAME cli_end_to_end
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:switchdyn_cli>
