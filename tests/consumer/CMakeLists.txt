@@ -1,4 +1,5 @@
-# A tiny downstream project: finds the installed switchdyn package and fits a model.
+# A tiny downstream project: finds the installed switchdyn package and, through its umbrella
+# header alone, reads, fits, infers, segments, saves and reloads.
 cmake_minimum_required(VERSION 3.16)
 project(switchdyn_consumer LANGUAGES CXX)
 find_package(switchdyn 0.1 REQUIRED)
