@@ -13,3 +13,13 @@
 #include "solvers/infer/segment.h"    // segment_states, segments_from_states, summarize_segments
 #include "solvers/model/model.h"      // Model: what a fit learnt
 #include "solvers/model/model_io.h"   // save_model, load_model
+
+namespace switchdyn {
+
+// For a host program that fits or infers often, called once at start (as the CLI does): keeps
+// memory freed by one Ceres solve for the next instead of returning it to the system, a
+// process-wide malloc setting the library itself never makes; whether it took effect (false
+// without glibc's allocator). Defined with the runtime internals (solvers/runtime/allocator.h).
+bool retain_freed_memory();
+
+}  // namespace switchdyn

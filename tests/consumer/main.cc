@@ -35,6 +35,7 @@ int fail(const char* what) {
 int main(int argc, char** argv) {
   if (argc != 2) return fail("usage: consumer FOLDER");
   const std::string folder = argv[1];
+  switchdyn::retain_freed_memory();  // what it returns depends on the C library
   try {
     if (!write_motion_csv(folder + "/motion.csv")) return fail("cannot write motion.csv in the folder given");
     const switchdyn::Sequence data = switchdyn::load_motion_file(folder + "/motion.csv", switchdyn::LoadOptions());
