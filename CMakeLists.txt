@@ -130,9 +130,9 @@ endif()
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 # The public API: the umbrella header and exactly the headers it includes, directly or not;
-# every other header is internal and not installed. A header added here, or an include added to
-# one of these, must keep the set closed: the test installed_headers_self_contained compiles
-# each installed header alone against an installed copy and fails on an include left out.
+# every other header is internal and not installed. The test installed_headers_self_contained
+# keeps the list exact: it compiles each installed header alone against an installed copy (an
+# include of a header left out fails) and fails on an installed header the umbrella does not reach.
 set(switchdyn_public_headers
   ceres_model/model_config.h
   ceres_model/parameters.h

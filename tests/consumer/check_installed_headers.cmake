@@ -1,7 +1,9 @@
+cmake_minimum_required(VERSION 3.16)  # list(POP_FRONT), if(IN_LIST)
 # Installs the built library into a scratch prefix, then compiles each installed header on its
 # own (-fsyntax-only) with the prefix's include folders and the dependencies' (Eigen, Ceres) as
 # the only search paths: a header that includes one that was not installed, or that is not
-# self-contained, fails. Invoked by CTest with -DBUILD_DIR, -DWORK_DIR, -DCXX and -DINCLUDE_DIRS
+# self-contained, fails; so does an installed header that the umbrella does not include,
+# directly or not (the installed set is exactly the umbrella's closure). Invoked by CTest with -DBUILD_DIR, -DWORK_DIR, -DCXX and -DINCLUDE_DIRS
 # (the dependencies' include folders, separated by |).
 file(REMOVE_RECURSE ${WORK_DIR})
 execute_process(COMMAND ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${WORK_DIR}/prefix
@@ -15,6 +17,37 @@ list(LENGTH headers count)
 if(NOT EXISTS ${include_root}/switchdyn/switchdyn.h)
   message(FATAL_ERROR "the umbrella header switchdyn/switchdyn.h was not installed")
 endif()
+# The headers the umbrella reaches through #include "..." (resolved as the compiler does here:
+# beside the including header, then under include/switchdyn/).
+set(reached switchdyn/switchdyn.h)
+set(pending switchdyn/switchdyn.h)
+while(pending)
+  list(POP_FRONT pending header)
+  file(STRINGS ${include_root}/${header} lines REGEX "^[ \t]*#[ \t]*include[ \t]*\"")
+  get_filename_component(header_dir ${header} DIRECTORY)
+  foreach(line ${lines})
+    string(REGEX REPLACE "^[^\"]*\"([^\"]+)\".*$" "\\1" included "${line}")
+    if(EXISTS ${include_root}/${header_dir}/${included})
+      set(found ${header_dir}/${included})
+    else()
+      set(found switchdyn/${included})
+    endif()
+    if(EXISTS ${include_root}/${found} AND NOT found IN_LIST reached)
+      list(APPEND reached ${found})
+      list(APPEND pending ${found})
+    endif()
+  endforeach()
+endwhile()
+set(unreached "")
+foreach(header ${headers})
+  if(NOT header IN_LIST reached)
+    list(APPEND unreached ${header})
+  endif()
+endforeach()
+if(unreached)
+  message(FATAL_ERROR "installed but not included by switchdyn/switchdyn.h, directly or not: ${unreached}")
+endif()
+
 set(flags -std=c++17 -fsyntax-only -I${include_root} -I${include_root}/switchdyn)
 string(REPLACE "|" ";" dependency_dirs "${INCLUDE_DIRS}")
 foreach(dir ${dependency_dirs})
