@@ -41,6 +41,9 @@ endif()
 
 find_package(Ceres REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
+# nlohmann's JSON (Debian: nlohmann-json3-dev) writes metrics.json and label_scores.json; header
+# only, and used by no installed header, so the installed package does not depend on it.
+find_package(nlohmann_json 3.2 REQUIRED)
 # cairo draws the figures of `switchdyn plot` (PNG and SVG); Debian: libcairo2-dev.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(Cairo REQUIRED IMPORTED_TARGET cairo)
@@ -84,7 +87,7 @@ target_include_directories(switchdyn PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>
   $<INSTALL_INTERFACE:include/switchdyn>)
-target_link_libraries(switchdyn PUBLIC Ceres::ceres Eigen3::Eigen)
+target_link_libraries(switchdyn PUBLIC Ceres::ceres Eigen3::Eigen $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 target_compile_definitions(switchdyn PRIVATE SWITCHDYN_VERSION="${PROJECT_VERSION}")
 
 # HDF5 (Debian: libhdf5-dev) reads SLEAP analysis files and DeepLabCut's .h5 tables; without it

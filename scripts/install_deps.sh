@@ -5,6 +5,7 @@ set -euo pipefail
 packages=(
   build-essential cmake
   libceres-dev libeigen3-dev libgoogle-glog-dev libgflags-dev libgtest-dev libbenchmark-dev
+  nlohmann-json3-dev            # the JSON files the commands write
   clang-14 libclang-rt-14-dev   # libFuzzer targets of the readers
   pkg-config libcairo2-dev zlib1g-dev   # figures of `switchdyn plot` (PNG/SVG) and their tests
   chromium chromium-driver      # the viewer's browser test (headless)

@@ -8,6 +8,7 @@
 
 #include "datasets/csv.h"
 #include "datasets/errors.h"
+#include "datasets/json_output.h"
 
 namespace switchdyn {
 namespace fs = std::filesystem;
@@ -30,44 +31,20 @@ std::string labels_path_for(const std::string& option, const Sequence& sequence,
   return option;
 }
 
-// JSON by hand, as the other commands write metrics.json: NaN becomes null.
-std::string json_number(double value) {
-  if (!std::isfinite(value)) return "null";
-  std::ostringstream out;
-  out << value;
-  return out.str();
-}
-
-std::string json_string(const std::string& text) {
-  std::string out = "\"";
-  for (const char c : text) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char escaped[8];
-      std::snprintf(escaped, sizeof escaped, "\\u%04x", c);
-      out += escaped;
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
-}
-
-std::string json_scores(const LabelScores& s, const std::vector<std::string>& label_names) {
-  std::ostringstream out;
-  out << "{\"scored_frames\": " << s.scored_frames << ", \"matched_accuracy\": " << json_number(s.matched_accuracy)
-      << ", \"nmi\": " << json_number(s.nmi) << ", \"boundary_precision\": " << json_number(s.boundaries.precision)
-      << ", \"boundary_recall\": " << json_number(s.boundaries.recall) << ", \"boundary_f1\": " << json_number(s.boundaries.f1)
-      << ", \"predicted_boundaries\": " << s.boundaries.predicted << ", \"true_boundaries\": " << s.boundaries.actual
-      << ", \"boundary_hits\": " << s.boundaries.hits << ", \"label_of_state\": [";
-  for (size_t k = 0; k < s.label_of_state.size(); ++k) {
-    const int label = s.label_of_state[k];
-    out << (k ? ", " : "") << (label >= 0 ? json_string(label_names[label]) : "null");
-  }
-  out << "]}";
-  return out.str();
+// One segmentation's scores; a score that is undefined (NaN) is written as null.
+Json scores_json(const LabelScores& s, const std::vector<std::string>& label_names) {
+  Json label_of_state = Json::array();
+  for (const int label : s.label_of_state) label_of_state.push_back(label >= 0 ? Json(label_names[label]) : Json(nullptr));
+  return {{"scored_frames", s.scored_frames},
+          {"matched_accuracy", s.matched_accuracy},
+          {"nmi", s.nmi},
+          {"boundary_precision", s.boundaries.precision},
+          {"boundary_recall", s.boundaries.recall},
+          {"boundary_f1", s.boundaries.f1},
+          {"predicted_boundaries", s.boundaries.predicted},
+          {"true_boundaries", s.boundaries.actual},
+          {"boundary_hits", s.boundaries.hits},
+          {"label_of_state", label_of_state}};
 }
 
 std::string matched_name(const LabelReport& r, int state) {
@@ -124,18 +101,16 @@ LabelReport score_label_report(const std::vector<std::vector<int>>& states, cons
 }
 
 void write_label_report(const std::string& folder, const LabelReport& r) {
-  std::ostringstream json;
-  json << "{\"labels\": [";
-  for (size_t l = 0; l < r.label_names.size(); ++l) json << (l ? ", " : "") << json_string(r.label_names[l]);
-  json << "], \"boundary_tolerance_frames\": " << r.tolerance_frames
-       << ", \"boundary_tolerance_seconds\": " << json_number(r.frame_rate > 0 ? r.tolerance_frames / r.frame_rate : std::nan(""))
-       << ",\n \"overall\": " << json_scores(r.overall, r.label_names) << ",\n \"sequences\": [";
+  Json sequences = Json::array();
   for (size_t n = 0; n < r.per_sequence.size(); ++n) {
-    json << (n ? ",\n  " : "\n  ") << "{\"name\": " << json_string(r.sequence_names[n])
-         << ", \"scores\": " << json_scores(r.per_sequence[n], r.label_names) << "}";
+    sequences.push_back({{"name", r.sequence_names[n]}, {"scores", scores_json(r.per_sequence[n], r.label_names)}});
   }
-  json << "]}\n";
-  write_file_atomically((fs::path(folder) / "label_scores.json").string(), json.str());
+  const Json json = {{"labels", r.label_names},
+                     {"boundary_tolerance_frames", r.tolerance_frames},
+                     {"boundary_tolerance_seconds", r.frame_rate > 0 ? r.tolerance_frames / r.frame_rate : std::nan("")},
+                     {"overall", scores_json(r.overall, r.label_names)},
+                     {"sequences", sequences}};
+  write_file_atomically((fs::path(folder) / "label_scores.json").string(), json_text(json));
 
   std::vector<std::string> header{"state"};
   header.insert(header.end(), r.label_names.begin(), r.label_names.end());

@@ -10,3 +10,12 @@ report_checks() {
   echo "$passed passed, $failures failed"
   [ "$failures" -eq 0 ]
 }
+json_value() {  # json_value FILE KEY[.KEY...] : prints that value of a JSON file (null: empty)
+  python3 - "$1" "$2" <<'PY'
+import json, sys
+value = json.load(open(sys.argv[1]))
+for key in sys.argv[2].split("."):
+    value = value[int(key)] if isinstance(value, list) else value[key]
+print("" if value is None else json.dumps(value) if isinstance(value, (dict, list)) else value)
+PY
+}

@@ -16,8 +16,7 @@ awk 'BEGIN { print "label"; for (t = 0; t < 240; t++) print (int(t / 60) % 2 ? "
 check "fit" "$bin" fit --data walk.csv --states 2 --latent 2 --lags 1,2 --max-rounds 15 --seed 0 --quiet --model m.sdm
 check "segment --labels" bash -c "'$bin' segment --model m.sdm --data walk.csv --out seg --labels truth.csv --boundary-tolerance-frames 5 > seg.log"
 check "label_scores.json written" test -s seg/label_scores.json
-accuracy_of() { grep -o '"overall": {[^}]*' "$1" | grep -o '"matched_accuracy": [0-9.e+-]*' | awk '{print $2}'; }
-check "matched accuracy in [0, 1]" awk -v a="$(accuracy_of seg/label_scores.json)" 'BEGIN { exit !(a != "" && a >= 0 && a <= 1) }'
+check "matched accuracy in [0, 1]" awk -v a="$(json_value seg/label_scores.json overall.matched_accuracy)" 'BEGIN { exit !(a != "" && a >= 0 && a <= 1) }'
 check "confusion.csv: a header and one row per state, a column per label" bash -c \
   "test \"\$(head -1 seg/confusion.csv)\" = 'state,slow,fast' && test \$(wc -l < seg/confusion.csv) -eq 3 &&
    awk -F, 'NR > 1 && NF != 3 { exit 1 }' seg/confusion.csv"
@@ -30,8 +29,10 @@ check "state_summary.csv has the median columns" grep -q '^state,share,mean_dura
 # perfect score, whatever the fit found.
 awk -F, 'BEGIN { print "label" } NR > 1 { print ($1 % 17 == 3) ? "" : ($2 == 0 ? "b" : "a") }' seg/walk/states.csv > own.csv
 check "segment scored against its own states" bash -c "'$bin' segment --model m.sdm --data walk.csv --out own --labels own.csv > own.log"
-check "own states: matched accuracy exactly 1" grep -q '"overall": {"scored_frames": 226, "matched_accuracy": 1, "nmi": 1,' own/label_scores.json
-check "own states: boundary F1 1 at zero tolerance" grep -q '"boundary_f1": 1, ' own/label_scores.json
+check "own states: 226 frames scored" test "$(json_value own/label_scores.json overall.scored_frames)" = 226
+check "own states: matched accuracy exactly 1" test "$(json_value own/label_scores.json overall.matched_accuracy)" = 1.0
+check "own states: NMI 1 (to rounding)" awk -v v="$(json_value own/label_scores.json overall.nmi)" 'BEGIN { exit !(v > 1 - 1e-12 && v < 1 + 1e-12) }'
+check "own states: boundary F1 1 at zero tolerance" test "$(json_value own/label_scores.json overall.boundary_f1)" = 1.0
 check "own states: the diagonal of the confusion holds every labelled frame" \
   test "$(awk -F, 'NR > 1 { m = 0; for (i = 2; i <= NF; i++) if ($i > m) m = $i; s += m } END { print s }' own/confusion.csv)" -eq 226
 # The states in a folder of NAME.csv: the same scores.
