@@ -174,20 +174,23 @@ int run_infer(const std::vector<std::string>& args) {
 }
 
 int run_convert(const std::vector<std::string>& args) {
-  const Arguments a(args, with_data_options({"--in", "--out"}), with_data_flags({}));
+  const Arguments a(args, with_data_options({"--in", "--out"}), with_data_flags({"--quiet"}));
+  const bool quiet = a.has("--quiet");
   if (a.has("--data")) throw UsageError("convert reads one file: use --in FILE, not --data");
   const std::string in = a.text("--in"), out = a.text("--out");
   check_output_file(out, "--out");
   PreprocessReport report;
   Sequence s = load_motion_file(in, load_options_from(a), &report);
-  std::fprintf(stderr, "%s: %s\n", in.c_str(), report.BriefReport().c_str());
+  if (!quiet) std::fprintf(stderr, "%s: %s\n", in.c_str(), report.BriefReport().c_str());
   if (a.has("--hide")) {
     // Write the data with the hidden entries missing, and which they were beside it.
     const HiddenSequence hidden = hide_with_options(a, s, 0);
     const std::string hidden_path = out.substr(0, out.rfind('.')) + ".hidden.csv";
     write_hidden_entries(hidden_path, s, hidden.mask);
-    std::fprintf(stderr, "hid %ld of %ld observed entries; their values are in %s\n", hidden.num_hidden,
-                 hidden.num_observed, hidden_path.c_str());
+    if (!quiet) {
+      std::fprintf(stderr, "hid %ld of %ld observed entries; their values are in %s\n", hidden.num_hidden,
+                   hidden.num_observed, hidden_path.c_str());
+    }
     s = hidden.sequence;
   }
   write_csv(out, s.columns, s.values);
@@ -196,7 +199,8 @@ int run_convert(const std::vector<std::string>& args) {
 }
 
 int run_demo(const std::vector<std::string>& args) {
-  const Arguments a(args, {"--out", "--frames", "--seed", "--threads", "--noise"}, {});
+  const Arguments a(args, {"--out", "--frames", "--seed", "--threads", "--noise"}, {"--quiet"});
+  const bool quiet = a.has("--quiet");
   const std::string out = a.text_or("--out", "demo_out");
   PendulumOptions pendulum;
   pendulum.num_frames = static_cast<int>(a.integer_or("--frames", 400, 20, 1000000));
@@ -216,18 +220,20 @@ int run_demo(const std::vector<std::string>& args) {
   options.seed = static_cast<uint64_t>(a.integer_or("--seed", 0, 0, 1L << 62));
   options.num_threads = static_cast<int>(a.integer_or("--threads", 1, 1, 256));
   const ModelConfig config;  // S=2, K=2, lags {1,2}: the paper's pendulum settings
-  std::printf("demo: simulated pendulum, %d frames (theta0 = %.2f rad, dt = %.3f s); fit on the first %d, test on the last %d\n",
-              all.num_frames(), pendulum.initial_angle, pendulum.time_step, half, all.num_frames() - half);
+  if (!quiet) {
+    std::printf("demo: simulated pendulum, %d frames (theta0 = %.2f rad, dt = %.3f s); fit on the first %d, test on the last %d\n",
+                all.num_frames(), pendulum.initial_angle, pendulum.time_step, half, all.num_frames() - half);
+  }
   const FitResult fit = fit_model({train}, config, options);
   save_model(fit.model, out + "/model.sdm");
-  std::printf("fit: %s\n", fit.report.BriefReport().c_str());
+  if (!quiet) std::printf("fit: %s\n", fit.report.BriefReport().c_str());
   InferOptions infer;
   infer.seed = options.seed;
   for (PredictionProtocol protocol : {PredictionProtocol::kSmoothed, PredictionProtocol::kFiltered}) {
     const InferenceRun run = run_inference(fit.model, {test}, protocol, infer);
     write_inference_outputs(run, out + "/" + to_string(protocol));
-    print_inference_summary(run);
-    if (protocol == PredictionProtocol::kSmoothed) {
+    if (!quiet) print_inference_summary(run);
+    if (protocol == PredictionProtocol::kSmoothed && !quiet) {
       // The pendulum's true state is its swing direction: the sign of the angular velocity.
       const std::vector<int> truth = pendulum_swing_direction(test);
       const std::vector<int> states = most_likely_states(run.sequences[0].posterior.state_prob);

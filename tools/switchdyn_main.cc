@@ -113,9 +113,9 @@ usage:
   switchdyn experiment --config FILE [--out FILE.md] [--seeds N] [--only NAME]
                   [--state-posterior chain|filtered] [--quiet]
                   the paper's tables: full model, ablations and baselines over seeds
-  switchdyn convert --in FILE [--skeleton ASF] --out FILE.csv [data options]
+  switchdyn convert --in FILE [--skeleton ASF] --out FILE.csv [data options] [--quiet]
                   write a motion file's joint/marker coordinates as CSV (<joint>_x,_y,_z)
-  switchdyn demo  [--out DIR] [--frames T] [--noise SD] [--seed N] [--threads N]
+  switchdyn demo  [--out DIR] [--frames T] [--noise SD] [--seed N] [--threads N] [--quiet]
                   simulate a pendulum, fit its first half, predict its second half
 )" R"(
 figures, viewer and BVH export (docs/visualisation.md):
