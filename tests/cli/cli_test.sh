@@ -68,6 +68,10 @@ check "imputed.csv is the posterior-mean fill" \
 # A folder of CSVs is a set of sequences.
 mkdir -p "$work/folder"; cp "$train" "$work/folder/a.csv"; cp "$test_csv" "$work/folder/b.csv"
 check "fit on a folder" "$bin" fit --data "$work/folder" --model "$work/mf.sdm" --max-rounds 10
+cp "$check_log" "$work/fit_folder.log"
+check "without --latent, fit says which K the data gave and why" \
+  grep -q "^fit: K=2 from the data: [0-9]* principal components* explains* 95% of the variance" "$work/fit_folder.log"
+check "the model has that K" grep -q "^latent 2$" "$work/mf.sdm"
 check "infer on a folder" "$bin" infer --model "$work/mf.sdm" --data "$work/folder" --out "$work/outfolder"
 check "one output folder per sequence" test -d "$work/outfolder/a" -a -d "$work/outfolder/b"
 
