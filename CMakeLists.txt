@@ -102,6 +102,26 @@ if(SWITCHDYN_WITH_HDF5)
 endif()
 message(STATUS "switchdyn: HDF5 tracker files ${SWITCHDYN_HAVE_HDF5}")
 
+# MPI (Debian: libopenmpi-dev, openmpi-bin) shares a fit's per-sequence solves over the ranks of
+# `mpirun -np N switchdyn fit`: AUTO uses it where found, ON requires it, OFF builds without it
+# (`switchdyn --version` says which; under mpirun such a build refuses to start N copies).
+set(SWITCHDYN_MPI AUTO CACHE STRING "Share fits over MPI ranks: AUTO, ON or OFF")
+# The C API through the C++ compiler (this project enables only CXX); not the deprecated C++ bindings.
+set(MPI_CXX_SKIP_MPICXX ON)
+set(SWITCHDYN_HAVE_MPI OFF)
+if(SWITCHDYN_MPI STREQUAL "ON")
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  set(SWITCHDYN_HAVE_MPI ON)
+elseif(SWITCHDYN_MPI STREQUAL "AUTO")
+  find_package(MPI QUIET COMPONENTS CXX)
+  if(MPI_CXX_FOUND)
+    set(SWITCHDYN_HAVE_MPI ON)
+  endif()
+elseif(NOT SWITCHDYN_MPI STREQUAL "OFF")
+  message(FATAL_ERROR "SWITCHDYN_MPI: expected AUTO, ON or OFF, got '${SWITCHDYN_MPI}'")
+endif()
+message(STATUS "switchdyn: MPI fits (mpirun -np N switchdyn fit) ${SWITCHDYN_HAVE_MPI}")
+
 add_subdirectory(datasets)
 add_subdirectory(ceres_model)
 add_subdirectory(solvers)

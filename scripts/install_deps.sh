@@ -10,6 +10,7 @@ packages=(
   chromium chromium-driver      # the viewer's browser test (headless)
   python3 python3-dev pybind11-dev python3-numpy python3-pytest   # the Python module and its tests
   python3-matplotlib            # docs/python.md's plotting example
+  libopenmpi-dev openmpi-bin    # `mpirun -np N switchdyn fit` (optional to the build, tested here)
   libhdf5-dev                   # SLEAP and DeepLabCut .h5 files (optional to the build, tested here)
   python3-h5py python3-pandas python3-tables   # the tracker tests' .h5 files, written as SLEAP and DeepLabCut do
 )

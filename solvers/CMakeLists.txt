@@ -36,4 +36,12 @@ target_sources(switchdyn PRIVATE
   evaluate/metrics.cc
   evaluate/state_matching.cc
   runtime/allocator.cc
+  runtime/distributed.cc
   runtime/parallel.cc)
+# The MPI process group: its own library, linked by the CLI only, so that the library and its
+# installed package need no MPI (see SWITCHDYN_MPI in the top-level CMakeLists.txt).
+if(SWITCHDYN_HAVE_MPI)
+  add_library(switchdyn_mpi STATIC runtime/distributed_mpi.cc)
+  target_link_libraries(switchdyn_mpi PUBLIC switchdyn PRIVATE MPI::MPI_CXX)
+  target_compile_options(switchdyn_mpi PRIVATE -Wall -Wextra)
+endif()

@@ -2,8 +2,10 @@
 
 #include <cstdio>
 #include <exception>
+#include <string>
 
 #include "datasets/errors.h"
+#include "solvers/runtime/distributed.h"
 #include "tools/analysis_commands.h"
 #include "tools/arguments.h"
 #include "tools/commands.h"
@@ -38,18 +40,31 @@ int dispatch(const std::string& command, const std::vector<std::string>& args) {
 
 }  // namespace
 
+namespace {
+const ProcessGroup* g_processes = nullptr;
+}  // namespace
+
+void set_process_group(const ProcessGroup* group) { g_processes = group; }
+const ProcessGroup* process_group() { return g_processes; }
+
 int run_command(const std::string& command, const std::vector<std::string>& args) {
+  const bool shared = g_processes && g_processes->size() > 1;
+  const std::string who =
+      shared ? command + " (rank " + std::to_string(g_processes->rank()) + " of " + std::to_string(g_processes->size()) + ")"
+             : command;
+  auto fail = [&](const char* what, const char* message, int code) {
+    std::fprintf(stderr, "switchdyn %s: %s%s\n", who.c_str(), what, message);
+    if (shared) g_processes->abort(code);
+    return code;
+  };
   try {
     return dispatch(command, args);
   } catch (const UsageError& e) {
-    std::fprintf(stderr, "switchdyn %s: %s\n", command.c_str(), e.what());
-    return 2;
+    return fail("", e.what(), 2);
   } catch (const InputError& e) {
-    std::fprintf(stderr, "switchdyn %s: %s\n", command.c_str(), e.what());
-    return 2;
+    return fail("", e.what(), 2);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "switchdyn %s: error: %s\n", command.c_str(), e.what());
-    return 1;
+    return fail("error: ", e.what(), 1);
   }
 }
 

@@ -10,6 +10,7 @@
 #include "datasets/output_folder.h"
 #include "datasets/pendulum.h"
 #include "solvers/train/checkpoint.h"
+#include "solvers/runtime/distributed.h"
 #include "solvers/train/fit.h"
 #include "solvers/infer/inference.h"
 #include "solvers/model/model_io.h"
@@ -17,6 +18,7 @@
 #include "tools/analysis_options.h"
 #include "tools/arguments.h"
 #include "tools/data_options.h"
+#include "tools/cli.h"
 #include "tools/fit_arguments.h"
 #include "tools/state_usage.h"
 #include "tools/progress.h"
@@ -88,10 +90,15 @@ int run_fit(const std::vector<std::string>& args) {
   const ModelConfig config = model_config_from(a);
   FitOptions options = fit_options_from(a);
   if (a.has("--verbose") && a.has("--quiet")) throw UsageError("--verbose and --quiet cannot be given together");
+  // Under mpirun every rank fits; rank 0 alone shows progress and writes files.
+  options.processes = process_group();
+  const bool writer = !options.processes || options.processes->rank() == 0;
   // Checked before the fit, so that an overnight run cannot end in an unwritable path.
-  check_output_file(model_path, "--model");
-  if (a.has("--history")) check_output_file(a.text("--history"), "--history");
-  if (a.has("--verbose")) {
+  if (writer) check_output_file(model_path, "--model");
+  if (writer && a.has("--history")) check_output_file(a.text("--history"), "--history");
+  if (!writer) {
+    options.on_round = nullptr;
+  } else if (a.has("--verbose")) {
     options.on_round = [](int round, const ElboTerms& terms, double seconds) {
       std::fprintf(stderr, "round %4d  %.3f s  ELBO/entry %.6f  %s\n", round, seconds, terms.elbo_per_entry(), terms.brief().c_str());
     };
@@ -115,6 +122,7 @@ int run_fit(const std::vector<std::string>& args) {
                                    : fit_model(sequences, config, options);
   } catch (const FitInterrupted& e) {
     options.on_round = nullptr;
+    if (!writer) return 128 + static_cast<int>(g_stop_signal ? g_stop_signal : SIGTERM);
     const char* signal_name = g_stop_signal == SIGINT ? "SIGINT" : "SIGTERM";
     if (e.checkpoint_written()) {
       std::fprintf(stderr, "switchdyn fit: %s by %s; checkpoint written to %s (continue with --resume %s)\n", e.what(),
@@ -126,6 +134,7 @@ int run_fit(const std::vector<std::string>& args) {
     return 128 + static_cast<int>(g_stop_signal);
   }
   options.on_round = nullptr;  // ends the progress line before the summary
+  if (!writer) return result.report.numerical_failure ? 1 : 0;
   save_model(result.model, model_path);
   if (result.report.numerical_failure) {
     if (a.has("--history")) write_fit_history(result.report, a.text("--history"));

@@ -4,12 +4,17 @@
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "datasets/keypoints.h"
 #include "solvers/runtime/allocator.h"
+#include "solvers/runtime/distributed.h"
+#ifdef SWITCHDYN_HAVE_MPI
+#include "solvers/runtime/distributed_mpi.h"
+#endif
 #include "tools/cli.h"
 #include "tools/data_options.h"
 #include "tools/viz_commands.h"
@@ -163,6 +168,11 @@ int main(int argc, char** argv) {
   if (command == "--version") {
     std::printf("switchdyn: reads .bvh .amc .c3d .csv .npy%s\n",
                 switchdyn::hdf5_supported() ? " .h5 (HDF5 tracker files: yes)" : " (HDF5 tracker files: no, built without HDF5)");
+#ifdef SWITCHDYN_HAVE_MPI
+    std::printf("switchdyn: MPI fits (mpirun -np N switchdyn fit): yes\n");
+#else
+    std::printf("switchdyn: MPI fits (mpirun -np N switchdyn fit): no, built without MPI\n");
+#endif
     return 0;
   }
   const std::vector<std::string> args(argv + 2, argv + argc);
@@ -176,6 +186,28 @@ int main(int argc, char** argv) {
       std::fputs(switchdyn::kDataOptionsUsage, stdout);
       return 0;
     }
+  }
+  // Under mpirun: fit shares its rounds over the ranks; every other command would run N
+  // copies writing the same files, so it is refused.
+  if (switchdyn::launched_by_mpi()) {
+#ifdef SWITCHDYN_HAVE_MPI
+    if (command != "fit") {
+      std::fprintf(stderr, "switchdyn %s: runs in one process; only fit is shared over MPI ranks (run it without mpirun)\n",
+                   command.c_str());
+      return 2;
+    }
+    const std::unique_ptr<switchdyn::ProcessGroup> group = switchdyn::start_mpi(&argc, &argv);
+    switchdyn::set_process_group(group.get());
+    const int code = switchdyn::run_command(command, args);
+    switchdyn::set_process_group(nullptr);
+    return code;  // after MPI_Finalize (group's destructor): rank 0 has written the model by then
+#else
+    std::fprintf(stderr,
+                 "switchdyn %s: this build has no MPI (configured with SWITCHDYN_MPI=OFF or without libopenmpi-dev), so "
+                 "each of mpirun's copies would fit alone: run it without mpirun, or rebuild with MPI\n",
+                 command.c_str());
+    return 2;
+#endif
   }
   return switchdyn::run_command(command, args);
 }

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "datasets/errors.h"
+#include "solvers/runtime/distributed.h"
 #include "solvers/train/checkpoint.h"
 #include "solvers/train/initialize.h"
 #include "solvers/train/prefit.h"
@@ -212,6 +213,18 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
     model.training_frames += s.num_frames();
   }
 
+  if (options.processes && options.processes->size() > 1) {
+    if (options.strategy == SolveStrategy::kJoint) {
+      throw InputError("--strategy joint solves one problem over every sequence in one process: run it without mpirun");
+    }
+    std::vector<const double*> blocks;
+    std::vector<long> sizes;
+    for (const RowMatrix& x : data) blocks.push_back(x.data()), sizes.push_back(x.size());
+    std::ostringstream text;
+    text << options.describe() << ' ' << config.num_states << ' ' << config.latent_dim << ' ' << format_lags(config.lags)
+         << ' ' << to_string(config.transition) << ' ' << to_string(config.switching);
+    check_same_on_every_rank(*options.processes, fingerprint(blocks, sizes, text.str()), "data or options");
+  }
   std::mt19937_64 rng(options.seed);
   if (options.resume_from) {
     check_checkpoint_matches(*options.resume_from, model, config, data);
@@ -244,6 +257,7 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
   settings.state_posterior = options.state_posterior;
   settings.checkpoint_every = options.checkpoint_every;
   settings.interrupt = options.interrupt;
+  settings.processes = options.processes;
   const int prefit_rounds = prefit_length(options, config);
   FitReport prefit_report;  // of the pre-fit, when there is one
   FitCheckpoint main_phase;
@@ -262,7 +276,7 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
       const GenerativeParams params = cp.model.params;
       cp.model = model;  // provenance, normalisation and columns of this fit
       cp.model.params = params;
-      save_checkpoint(cp, options.checkpoint_path);
+      if (!options.processes || options.processes->rank() == 0) save_checkpoint(cp, options.checkpoint_path);
     };
   }
   if (prefit_rounds > 0 && !options.resume_from) {

@@ -21,6 +21,8 @@
 
 namespace switchdyn {
 
+class ProcessGroup;  // solvers/runtime/distributed.h
+
 enum class SolveStrategy {
   kAlternating,  // variational blocks with the generative ones held, then the reverse
   kJoint,        // all blocks in one solve
@@ -148,6 +150,11 @@ struct FitOptions {
   // Continue this checkpoint's fit instead of starting afresh (same data and options; the
   // final model is then identical to an uninterrupted fit's with the same seed and threads).
   const FitCheckpoint* resume_from = nullptr;
+  // The processes the fit is shared over (`mpirun -np N switchdyn fit`; null: this one alone):
+  // each solves its share of the per-sequence variational problems and the model is the same
+  // as one process's, bit for bit. Every rank must be given the same sequences and options;
+  // only rank 0 writes checkpoints.
+  const ProcessGroup* processes = nullptr;
 
   std::string describe() const;  // "key=value ..." for the model file
   // prefit_rounds, or the pre-fit's default where it is < 0.

@@ -7,10 +7,12 @@
 #include <ceres/iteration_callback.h>
 #include <ceres/problem.h>
 
+#include <algorithm>
 #include <memory>
 #include <random>
 #include <vector>
 
+#include "solvers/runtime/distributed.h"
 #include "solvers/runtime/parallel.h"
 #include "solvers/train/rounds.h"
 #include "solvers/variational/elbo_problem.h"
@@ -57,11 +59,21 @@ class SplitSolver {
       : params_(params), terms_(terms), settings_(settings) {
     const ElboProblemOptions options = elbo_problem_options(settings);
     std::vector<long> frames;
-    for (const SequenceTerms& t : terms) {
-      variational_.push_back(std::make_unique<VariationalProblem>(params, t, options));
-      frames.push_back(variational_.back()->num_frames());
+    for (const SequenceTerms& t : terms) frames.push_back((t.end < 0 ? t.posterior->num_frames() : t.end) - t.first_free);
+    const ProcessGroup* group = settings.processes;
+    owner_ = group ? assign_sequences(frames, group->size()) : std::vector<int>(terms.size(), 0);
+    const int rank = group ? group->rank() : 0;
+    // Only this rank's sequences get a problem; the others' posteriors arrive by share_posteriors.
+    std::vector<long> own_frames(terms.size(), 0);
+    variational_.resize(terms.size());
+    for (size_t n = 0; n < terms.size(); ++n) {
+      if (owner_[n] != rank) continue;
+      variational_[n] = std::make_unique<VariationalProblem>(params, terms[n], options);
+      own_frames[n] = variational_[n]->num_frames();
     }
-    variational_order_ = biggest_first(frames);
+    for (int n : biggest_first(own_frames)) {
+      if (variational_[n]) variational_order_.push_back(n);
+    }
     variational_memory_.resize(variational_.size());
     variational_times_.resize(variational_.size());
     if (settings.train) {
@@ -72,12 +84,13 @@ class SplitSolver {
   }
 
   void solve_variational() {
-    parallel_for(static_cast<int>(variational_.size()), settings_.num_threads, [&](int i) {
+    parallel_for(static_cast<int>(variational_order_.size()), settings_.num_threads, [&](int i) {
       const int n = variational_order_[i];
       variational_[n]->refresh_emission();
       variational_[n]->prepare_round();
       solve_part(&variational_[n]->problem(), settings_.iterations, 1, &variational_memory_[n], &variational_times_[n]);
     });
+    share_posteriors();
   }
 
   // Every solve's times so far (each sub-problem keeps its own: they are solved in parallel).
@@ -118,12 +131,49 @@ class SplitSolver {
   }
 
  private:
+  // Across ranks: each sequence's q(z) (means and log sds, what its variational solve moved)
+  // and its trust-region radius, from the rank that solved it to every other, in sequence
+  // order. Every rank then holds the posteriors a single process would, bit for bit, and the
+  // generative update, q(s), the ELBO and the rollbacks that follow run identically on each.
+  void share_posteriors() {
+    const ProcessGroup* group = settings_.processes;
+    if (!group || group->size() <= 1) return;
+    auto values_of = [&](int n) { return 2 * terms_[n].posterior->mean.size() + 1; };
+    std::vector<long> counts(group->size(), 0);
+    for (size_t n = 0; n < terms_.size(); ++n) counts[owner_[n]] += values_of(n);
+    std::vector<long> offset(group->size(), 0);
+    for (int r = 1; r < group->size(); ++r) offset[r] = offset[r - 1] + counts[r - 1];
+    std::vector<double> buffer(offset.back() + counts.back());
+    // Walks every rank's part in the same order the owner packed it.
+    auto walk = [&](int rank, auto&& copy) {
+      long at = offset[rank];
+      for (size_t n = 0; n < terms_.size(); ++n) {
+        if (owner_[n] != rank) continue;
+        VariationalParams& q = *terms_[n].posterior;
+        const long size = q.mean.size();
+        copy(q.mean.data(), &buffer[at], size);
+        copy(q.log_sd.data(), &buffer[at + size], size);
+        double radius = variational_memory_[n].radius();
+        copy(&radius, &buffer[at + 2 * size], 1);
+        variational_memory_[n].set_radius(radius);
+        at += values_of(n);
+      }
+    };
+    walk(group->rank(), [](double* from, double* to, long size) { std::copy(from, from + size, to); });
+    group->gather(&buffer, counts);
+    for (int r = 0; r < group->size(); ++r) {
+      if (r == group->rank()) continue;
+      walk(r, [](double* to, double* from, long size) { std::copy(from, from + size, to); });
+    }
+  }
+
   GenerativeParams* params_;
   std::vector<SequenceTerms> terms_;
   RoundSettings settings_;
   std::vector<std::unique_ptr<VariationalProblem>> variational_;
   std::unique_ptr<GenerativeProblems> generative_;
-  std::vector<int> variational_order_;
+  std::vector<int> variational_order_;  // this rank's sequences, the longest first
+  std::vector<int> owner_;               // per sequence: the rank that solves its variational problem
   std::vector<TrustRegionMemory> variational_memory_, generative_memory_;
   std::vector<SolveTimes> variational_times_, generative_times_;
 };

@@ -56,6 +56,9 @@ FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vecto
   }
   // The joint strategy keeps one problem over everything; otherwise the split problems.
   const bool joint = settings.train && settings.strategy == SolveStrategy::kJoint;
+  if (joint && settings.processes && settings.processes->size() > 1) {
+    throw InputError("--strategy joint solves one problem over every sequence in one process: run it without mpirun");
+  }
   std::unique_ptr<ElboProblem> elbo;
   std::unique_ptr<SplitSolver> split;
   if (joint) {
@@ -159,7 +162,9 @@ FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vecto
   }
   // After round `round`: a checkpoint when one is due or the run was interrupted.
   auto checkpoint = [&](int round) {
-    const bool interrupted = settings.interrupt && *settings.interrupt;
+    // Every rank stops after the same round, whichever of them the signal reached.
+    bool interrupted = settings.interrupt && *settings.interrupt;
+    if (settings.interrupt && settings.processes) interrupted = settings.processes->any(interrupted);
     const bool due = settings.checkpoint_every > 0 && (round + settings.round_offset) % settings.checkpoint_every == 0;
     if (!settings.save_checkpoint || (!interrupted && !due)) return;
     FitCheckpoint cp;

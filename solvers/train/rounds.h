@@ -9,6 +9,7 @@
 #include <random>
 #include <vector>
 
+#include "solvers/runtime/distributed.h"
 #include "solvers/train/checkpoint.h"
 #include "solvers/train/fit.h"
 
@@ -45,6 +46,9 @@ struct RoundSettings {
   double seconds_offset = 0.0;
   const volatile std::sig_atomic_t* interrupt = nullptr;
   const FitCheckpoint* resume = nullptr;
+  // Training only: the processes the per-sequence variational solves are shared over (null:
+  // this one). Every rank runs the rest of a round on the same numbers (see SplitSolver).
+  const ProcessGroup* processes = nullptr;
 };
 
 struct RangeOfFrames {
