@@ -58,6 +58,16 @@ add_test(NAME cli_kill_and_resume
                  ${CMAKE_CURRENT_BINARY_DIR}/resume)
 set_tests_properties(cli_kill_and_resume PROPERTIES TIMEOUT 600)
 
+# mpirun -np 2 and 3 (oversubscribed): the model equals one process's byte for byte; checkpoints
+# and resume under MPI; a rank killed or failing ends every rank, nothing written. Only in a
+# build with MPI (SWITCHDYN_MPI).
+if(SWITCHDYN_HAVE_MPI)
+  add_test(NAME cli_mpi
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mpi_test.sh $<TARGET_FILE:switchdyn_cli> ${MPIEXEC_EXECUTABLE}
+                   ${CMAKE_CURRENT_BINARY_DIR}/mpi)
+  set_tests_properties(cli_mpi PROPERTIES TIMEOUT 600)
+endif()
+
 # SIGKILL at seeded moments, inside checkpoint writes too; resumed each time to the same model.
 add_test(NAME cli_hard_kill
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/hard_kill_test.sh $<TARGET_FILE:switchdyn_cli>

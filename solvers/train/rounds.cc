@@ -56,9 +56,6 @@ FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vecto
   }
   // The joint strategy keeps one problem over everything; otherwise the split problems.
   const bool joint = settings.train && settings.strategy == SolveStrategy::kJoint;
-  if (joint && settings.processes && settings.processes->size() > 1) {
-    throw InputError("--strategy joint solves one problem over every sequence in one process: run it without mpirun");
-  }
   std::unique_ptr<ElboProblem> elbo;
   std::unique_ptr<SplitSolver> split;
   if (joint) {

@@ -6,8 +6,9 @@
 # usage: mpi_test.sh SWITCHDYN_BINARY MPIEXEC WORK_DIR
 set -u
 bin=$1; mpiexec=$2; work=$3
+here=$(cd "$(dirname "$0")" && pwd)
 rm -rf "$work"; mkdir -p "$work"; cd "$work" || exit 1
-source "$(dirname "$0")/checks.sh"
+source "$here/checks.sh"
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 ok() { passed=$((passed + 1)); }
 
