@@ -1,5 +1,6 @@
 #include "solvers/runtime/distributed.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -20,18 +21,54 @@ bool launched_by_mpi() {
   return false;
 }
 
-std::vector<int> assign_sequences(const std::vector<long>& frames, int ranks) {
-  std::vector<int> owner(frames.size(), 0);
+std::vector<int> assign_to_ranks(const std::vector<long>& costs, int ranks) {
+  std::vector<int> owner(costs.size(), 0);
   std::vector<long> load(ranks, 0);
-  for (int n : biggest_first(frames)) {
+  for (int n : biggest_first(costs)) {
     int best = 0;
     for (int r = 1; r < ranks; ++r) {
       if (load[r] < load[best]) best = r;
     }
     owner[n] = best;
-    load[best] += frames[n];
+    load[best] += costs[n];
   }
   return owner;
+}
+
+void share_by_owner(const ProcessGroup& group, const std::vector<int>& owner,
+                    const std::function<std::vector<ValueSpan>(int)>& spans_of) {
+  if (group.size() <= 1) return;
+  const int items = static_cast<int>(owner.size());
+  std::vector<std::vector<ValueSpan>> spans(items);
+  std::vector<long> counts(group.size(), 0);
+  for (int i = 0; i < items; ++i) {
+    spans[i] = spans_of(i);
+    for (const ValueSpan& span : spans[i]) counts[owner[i]] += span.size;
+  }
+  std::vector<long> offset(group.size(), 0);
+  for (int r = 1; r < group.size(); ++r) offset[r] = offset[r - 1] + counts[r - 1];
+  std::vector<double> buffer(offset.back() + counts.back());
+  // Each rank's part holds its items' spans in item order.
+  std::vector<long> at = offset;
+  std::vector<long> item_at(items);
+  for (int i = 0; i < items; ++i) {
+    item_at[i] = at[owner[i]];
+    for (const ValueSpan& span : spans[i]) at[owner[i]] += span.size;
+  }
+  for (int i = 0; i < items; ++i) {
+    if (owner[i] != group.rank()) continue;
+    long k = item_at[i];
+    for (const ValueSpan& span : spans[i]) k = std::copy(span.data, span.data + span.size, buffer.begin() + k) - buffer.begin();
+  }
+  group.gather(&buffer, counts);
+  for (int i = 0; i < items; ++i) {
+    if (owner[i] == group.rank()) continue;
+    long k = item_at[i];
+    for (const ValueSpan& span : spans[i]) {
+      std::copy(buffer.begin() + k, buffer.begin() + k + span.size, span.data);
+      k += span.size;
+    }
+  }
 }
 
 double fingerprint(const std::vector<const double*>& blocks, const std::vector<long>& sizes, const std::string& text) {

@@ -4,6 +4,7 @@
 // ProcessGroup itself is the one-process group; the MPI one (distributed_mpi.h) is built only
 // with SWITCHDYN_MPI and linked by the CLI.
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -32,10 +33,22 @@ class ProcessGroup {
 // from the launcher's environment, so that a build without MPI can tell too.
 bool launched_by_mpi();
 
-// Which rank solves each sequence's variational problem: by frames, the longest sequences first,
-// each to the rank with the fewest frames so far (ties to the lower rank). Deterministic, so
-// every rank computes the same assignment.
-std::vector<int> assign_sequences(const std::vector<long>& frames, int ranks);
+// Which rank does each piece of work (a sequence's variational solve, a state's generative
+// solve), by its cost: the costliest first, each to the rank with the least cost so far (ties
+// to the lower rank). Deterministic, so every rank computes the same assignment.
+std::vector<int> assign_to_ranks(const std::vector<long>& costs, int ranks);
+
+// Contiguous doubles that a piece of work computes.
+struct ValueSpan {
+  double* data;
+  long size;
+};
+
+// After each rank has done its pieces of work (owner[i] == its rank): every piece's values,
+// spans_of(i), copied from its owner to every other rank. spans_of must give the same sizes on
+// every rank.
+void share_by_owner(const ProcessGroup& group, const std::vector<int>& owner,
+                    const std::function<std::vector<ValueSpan>(int)>& spans_of);
 
 // An order-sensitive fingerprint of the numbers and text a rank read, for checking that every
 // rank fits the same data with the same options (exact in a double: 52 bits).

@@ -61,7 +61,7 @@ class SplitSolver {
     std::vector<long> frames;
     for (const SequenceTerms& t : terms) frames.push_back((t.end < 0 ? t.posterior->num_frames() : t.end) - t.first_free);
     const ProcessGroup* group = settings.processes;
-    owner_ = group ? assign_sequences(frames, group->size()) : std::vector<int>(terms.size(), 0);
+    owner_ = group ? assign_to_ranks(frames, group->size()) : std::vector<int>(terms.size(), 0);
     const int rank = group ? group->rank() : 0;
     // Only this rank's sequences get a problem; the others' posteriors arrive by share_posteriors.
     std::vector<long> own_frames(terms.size(), 0);
@@ -122,49 +122,63 @@ class SplitSolver {
     std::vector<long> blocks;
     for (int i = 0; i < generative_->size(); ++i) blocks.push_back(generative_->num_residual_blocks(i));
     const std::vector<int> order = biggest_first(blocks);
+    const ProcessGroup* group = settings_.processes;
+    const std::vector<int> owner = group ? assign_to_ranks(blocks, group->size()) : std::vector<int>(blocks.size(), 0);
+    const int rank = group ? group->rank() : 0;
     parallel_for(generative_->size(), settings_.num_threads, [&](int i) {
       const int n = order[i];
+      if (owner[n] != rank) return;
       if (generative_->num_residual_blocks(n) == 0) return;  // a sampled state that holds no frame yet
       solve_part(&generative_->problem(n), settings_.generative_iterations, 1, &generative_memory_[n],
                  &generative_times_[n], true);
     });
+    share_generative(owner);
   }
 
  private:
   // Across ranks: each sequence's q(z) (means and log sds, what its variational solve moved)
-  // and its trust-region radius, from the rank that solved it to every other, in sequence
-  // order. Every rank then holds the posteriors a single process would, bit for bit, and the
-  // generative update, q(s), the ELBO and the rollbacks that follow run identically on each.
+  // and its trust-region radius, from the rank that solved it to every other. Every rank then
+  // holds the posteriors a single process would, bit for bit, and q(s), the ELBO and the
+  // rollbacks that follow run identically on each.
   void share_posteriors() {
     const ProcessGroup* group = settings_.processes;
     if (!group || group->size() <= 1) return;
-    auto values_of = [&](int n) { return 2 * terms_[n].posterior->mean.size() + 1; };
-    std::vector<long> counts(group->size(), 0);
-    for (size_t n = 0; n < terms_.size(); ++n) counts[owner_[n]] += values_of(n);
-    std::vector<long> offset(group->size(), 0);
-    for (int r = 1; r < group->size(); ++r) offset[r] = offset[r - 1] + counts[r - 1];
-    std::vector<double> buffer(offset.back() + counts.back());
-    // Walks every rank's part in the same order the owner packed it.
-    auto walk = [&](int rank, auto&& copy) {
-      long at = offset[rank];
-      for (size_t n = 0; n < terms_.size(); ++n) {
-        if (owner_[n] != rank) continue;
-        VariationalParams& q = *terms_[n].posterior;
-        const long size = q.mean.size();
-        copy(q.mean.data(), &buffer[at], size);
-        copy(q.log_sd.data(), &buffer[at + size], size);
-        double radius = variational_memory_[n].radius();
-        copy(&radius, &buffer[at + 2 * size], 1);
-        variational_memory_[n].set_radius(radius);
-        at += values_of(n);
-      }
-    };
-    walk(group->rank(), [](double* from, double* to, long size) { std::copy(from, from + size, to); });
-    group->gather(&buffer, counts);
-    for (int r = 0; r < group->size(); ++r) {
-      if (r == group->rank()) continue;
-      walk(r, [](double* to, double* from, long size) { std::copy(from, from + size, to); });
+    std::vector<double> radii(terms_.size());
+    for (size_t n = 0; n < terms_.size(); ++n) radii[n] = variational_memory_[n].radius();
+    share_by_owner(*group, owner_, [&](int n) {
+      VariationalParams& q = *terms_[n].posterior;
+      return std::vector<ValueSpan>{{q.mean.data(), q.mean.size()}, {q.log_sd.data(), q.log_sd.size()}, {&radii[n], 1}};
+    });
+    for (size_t n = 0; n < terms_.size(); ++n) variational_memory_[n].set_radius(radii[n]);
+  }
+
+  // Likewise the generative solves: each problem's free blocks (one state's transition weights
+  // or switching parameters, disjoint between problems) and radius, from the rank that solved it.
+  void share_generative(const std::vector<int>& owner) {
+    const ProcessGroup* group = settings_.processes;
+    if (!group || group->size() <= 1) return;
+    std::vector<double> radii(generative_memory_.size());
+    for (size_t i = 0; i < radii.size(); ++i) radii[i] = generative_memory_[i].radius();
+    // The model's blocks in a fixed order (Ceres lists a problem's blocks by address, which
+    // differs from rank to rank).
+    std::vector<std::vector<double>*> model_blocks;
+    for (auto* group_of : {&params_->transition, &params_->switch_weights, &params_->switch_bias, &params_->initial_latent}) {
+      for (std::vector<double>& block : *group_of) model_blocks.push_back(&block);
     }
+    model_blocks.push_back(&params_->initial_state_logits);
+    share_by_owner(*group, owner, [&](int i) {
+      ceres::Problem& problem = generative_->problem(i);
+      std::vector<ValueSpan> spans;
+      for (std::vector<double>* block : model_blocks) {
+        double* data = block->data();
+        if (!block->empty() && problem.HasParameterBlock(data) && !problem.IsParameterBlockConstant(data)) {
+          spans.push_back({data, static_cast<long>(block->size())});
+        }
+      }
+      spans.push_back({&radii[i], 1});
+      return spans;
+    });
+    for (size_t i = 0; i < radii.size(); ++i) generative_memory_[i].set_radius(radii[i]);
   }
 
   GenerativeParams* params_;
