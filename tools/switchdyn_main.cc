@@ -62,6 +62,9 @@ usage:
                   linear part, planted into the network (states that the linear model finds)
                   --state-prior-sd: after the one-state pre-fit, each state's transition weights
                   get the prior N(shared weights, SD^2) (default 1; 0 = none)
+                  mpirun -np N switchdyn fit ...: the sequences' and states' solves shared over N
+                  MPI ranks, the model byte-identical to one process's; rank 0 writes the files
+                  (docs/scaling.md; `switchdyn --version` says whether this build has MPI)
   switchdyn infer --model MODEL --data PATH [PATH...] --out DIR [--protocol smoothed|filtered]
                   [--predictor corrected|combined|residual-carry|latent] [--state-posterior chain|filtered]
                   [--seed N] [--threads N] [--quiet]
