@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # `mpirun -np N switchdyn fit`: the model of 2 and 3 ranks is byte-identical to one process's
 # with the same seed; checkpoints written under MPI resume (under MPI, with another rank count)
-# to the same model; a rank killed mid-fit, or failing on its own input, ends every rank with a
+# to the same model, so does one interrupted by SIGTERM; a rank killed mid-fit, or failing on its own input, ends every rank with a
 # non-zero exit and a message, and leaves no model file.
 # usage: mpi_test.sh SWITCHDYN_BINARY MPIEXEC WORK_DIR
 set -u
@@ -69,6 +69,20 @@ else fail "rank 1 killed: exit $rc, model $(ls killed.sdm 2>&1), log: $(cat kill
 mpi_run 3 "$bin" fit "${long[@]}" --model killed.sdm --resume killed_ck.txt > killed_resumed.log 2>&1 ||
   { fail "resume after the kill"; cat killed_resumed.log; }
 if cmp -s long_one.sdm killed.sdm; then ok; else fail "resumed after rank 1 was killed: model differs from one process's"; fi
+
+# SIGTERM to mpirun (which passes it to every rank): the ranks agree to stop after the same
+# round, rank 0 writes the checkpoint, and it resumes to the same model.
+"${mpi[@]}" -np 3 "$bin" fit "${long[@]}" --model term.sdm --checkpoint term_ck.txt --checkpoint-every 2 > term.log 2>&1 &  # not through a function: $! must be mpirun
+pid=$!
+for _ in $(seq 1 1200); do [ -s term_ck.txt ] && break; kill -0 "$pid" 2>/dev/null || break; sleep 0.05; done
+sleep 0.3
+kill -TERM "$pid" 2>/dev/null
+wait "$pid"; rc=$?
+if [ "$rc" -ne 0 ] && [ "$(grep -c 'checkpoint written to term_ck.txt' term.log)" = 1 ] && [ ! -e term.sdm ]; then ok;
+else fail "SIGTERM to mpirun: exit $rc, log: $(cat term.log)"; fi
+mpi_run 2 "$bin" fit "${long[@]}" --model term.sdm --resume term_ck.txt > term_resumed.log 2>&1 ||
+  { fail "resume after SIGTERM"; cat term_resumed.log; }
+if cmp -s long_one.sdm term.sdm; then ok; else fail "resumed after SIGTERM on 2 ranks: model differs from one process's"; fi
 
 # 4. One rank that fails on its own input (a bad file only it reads) or reads other data: every
 # rank exits non-zero, the message names the rank and the cause, nothing is written.
