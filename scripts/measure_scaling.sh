@@ -32,6 +32,6 @@ for np in 1 2 3 4; do
 done
 echo
 echo "per-rank solve times (one --verbose run each):"
-for np in 2 3 4; do
-  run "$np" "verbose$np.sdm" --verbose 2>&1 >/dev/null | grep '^rank ' | sort
+for np in 1 2 3 4; do
+  run "$np" "verbose$np.sdm" --verbose 2>&1 >/dev/null | grep -E '^(rank|one process)' | sort
 done

@@ -134,12 +134,15 @@ int run_fit(const std::vector<std::string>& args) {
     return 128 + static_cast<int>(g_stop_signal);
   }
   options.on_round = nullptr;  // ends the progress line before the summary
-  if (options.processes && options.processes->size() > 1 && a.has("--verbose")) {
-    // Each rank's own share of the solves (its wall time in them), to see the balance.
+  if (a.has("--verbose")) {
+    // Where the rounds' time went; under MPI each rank's own share (to see the balance).
     const SolverTimes& t = result.report.solver_times;
-    std::fprintf(stderr, "rank %d of %d: %d variational solves %.3f s, %d generative solves %.3f s, rounds %.3f s\n",
-                 options.processes->rank(), options.processes->size(), t.variational.solves, t.variational.total,
-                 t.generative.solves, t.generative.total, result.report.seconds);
+    const std::string who = options.processes && options.processes->size() > 1
+                                ? "rank " + std::to_string(options.processes->rank()) + " of " +
+                                      std::to_string(options.processes->size())
+                                : "one process";
+    std::fprintf(stderr, "%s: %d variational solves %.3f s, %d generative solves %.3f s, rounds %.3f s\n", who.c_str(),
+                 t.variational.solves, t.variational.total, t.generative.solves, t.generative.total, result.report.seconds);
   }
   if (!writer) return result.report.numerical_failure ? 1 : 0;
   save_model(result.model, model_path);
