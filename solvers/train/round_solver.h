@@ -123,7 +123,18 @@ class SplitSolver {
     for (int i = 0; i < generative_->size(); ++i) blocks.push_back(generative_->num_residual_blocks(i));
     const std::vector<int> order = biggest_first(blocks);
     const ProcessGroup* group = settings_.processes;
-    const std::vector<int> owner = group ? assign_to_ranks(blocks, group->size()) : std::vector<int>(blocks.size(), 0);
+    std::vector<int> owner(blocks.size(), 0);
+    if (group && group->size() > 1) {
+      // A step's cost grows with residuals times weights (the transition networks' hundreds of
+      // weights against the switching logits' few), not with residuals alone.
+      std::vector<long> cost(blocks.size());
+      for (size_t i = 0; i < blocks.size(); ++i) {
+        long weights = 0;
+        for (const ValueSpan& span : free_model_blocks(static_cast<int>(i))) weights += span.size;
+        cost[i] = blocks[i] * std::max(weights, 1L);
+      }
+      owner = assign_to_ranks(cost, group->size());
+    }
     const int rank = group ? group->rank() : 0;
     parallel_for(generative_->size(), settings_.num_threads, [&](int i) {
       const int n = order[i];
@@ -152,29 +163,33 @@ class SplitSolver {
     for (size_t n = 0; n < terms_.size(); ++n) variational_memory_[n].set_radius(radii[n]);
   }
 
-  // Likewise the generative solves: each problem's free blocks (one state's transition weights
-  // or switching parameters, disjoint between problems) and radius, from the rank that solved it.
+  // The model blocks that generative problem i moves (one state's transition weights, or one
+  // previous state's switching parameters: disjoint between problems), in the model's fixed
+  // order (Ceres lists a problem's blocks by address, which differs from rank to rank).
+  std::vector<ValueSpan> free_model_blocks(int i) {
+    ceres::Problem& problem = generative_->problem(i);
+    std::vector<ValueSpan> spans;
+    auto add = [&](std::vector<double>& block) {
+      if (!block.empty() && problem.HasParameterBlock(block.data()) && !problem.IsParameterBlockConstant(block.data())) {
+        spans.push_back({block.data(), static_cast<long>(block.size())});
+      }
+    };
+    for (auto* blocks : {&params_->transition, &params_->switch_weights, &params_->switch_bias, &params_->initial_latent}) {
+      for (std::vector<double>& block : *blocks) add(block);
+    }
+    add(params_->initial_state_logits);
+    return spans;
+  }
+
+  // Likewise the generative solves: each problem's free blocks and radius, from the rank that
+  // solved it.
   void share_generative(const std::vector<int>& owner) {
     const ProcessGroup* group = settings_.processes;
     if (!group || group->size() <= 1) return;
     std::vector<double> radii(generative_memory_.size());
     for (size_t i = 0; i < radii.size(); ++i) radii[i] = generative_memory_[i].radius();
-    // The model's blocks in a fixed order (Ceres lists a problem's blocks by address, which
-    // differs from rank to rank).
-    std::vector<std::vector<double>*> model_blocks;
-    for (auto* group_of : {&params_->transition, &params_->switch_weights, &params_->switch_bias, &params_->initial_latent}) {
-      for (std::vector<double>& block : *group_of) model_blocks.push_back(&block);
-    }
-    model_blocks.push_back(&params_->initial_state_logits);
     share_by_owner(*group, owner, [&](int i) {
-      ceres::Problem& problem = generative_->problem(i);
-      std::vector<ValueSpan> spans;
-      for (std::vector<double>* block : model_blocks) {
-        double* data = block->data();
-        if (!block->empty() && problem.HasParameterBlock(data) && !problem.IsParameterBlockConstant(data)) {
-          spans.push_back({data, static_cast<long>(block->size())});
-        }
-      }
+      std::vector<ValueSpan> spans = free_model_blocks(i);
       spans.push_back({&radii[i], 1});
       return spans;
     });
