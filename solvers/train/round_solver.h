@@ -93,6 +93,9 @@ class SplitSolver {
     share_posteriors();
   }
 
+  // Per sequence: the rank that solves its variational problem (all 0 in one process).
+  const std::vector<int>& owner() const { return owner_; }
+
   // Every solve's times so far (each sub-problem keeps its own: they are solved in parallel).
   SolverTimes times() const {
     SolverTimes out;

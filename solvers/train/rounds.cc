@@ -39,6 +39,28 @@ void update_observation_noise(const std::vector<const RowMatrix*>& data, const s
   params->obs_sd = std::max(std::sqrt(sum / std::max<long>(count, 1)), floor);
 }
 
+// Each sequence's ELBO terms, from the rank that evaluated them to every other (the entry count
+// travels as a double: exact below 2^53).
+void share_terms(const ProcessGroup& group, const std::vector<int>& owner, std::vector<ElboTerms>* parts) {
+  constexpr int kValues = 4;
+  std::vector<double> values(kValues * parts->size());
+  for (size_t n = 0; n < parts->size(); ++n) {
+    const ElboTerms& p = (*parts)[n];
+    values[kValues * n] = p.reconstruction;
+    values[kValues * n + 1] = p.categorical_kl;
+    values[kValues * n + 2] = p.gaussian_kl;
+    values[kValues * n + 3] = static_cast<double>(p.observed);
+  }
+  share_by_owner(group, owner, [&](int n) { return std::vector<ValueSpan>{{&values[kValues * n], kValues}}; });
+  for (size_t n = 0; n < parts->size(); ++n) {
+    ElboTerms& p = (*parts)[n];
+    p.reconstruction = values[kValues * n];
+    p.categorical_kl = values[kValues * n + 1];
+    p.gaussian_kl = values[kValues * n + 2];
+    p.observed = static_cast<long>(values[kValues * n + 3]);
+  }
+}
+
 }  // namespace
 
 FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vector<RangeOfFrames>& ranges,
@@ -89,11 +111,17 @@ FitReport run_rounds(const std::vector<const RowMatrix*>& data, const std::vecto
   };
   auto evaluate = [&]() {
     std::vector<ElboTerms> parts(data.size());
+    // Under MPI each rank evaluates the sequences it solves; the terms are then shared and
+    // summed in sequence order on every rank, as one process sums them.
+    const ProcessGroup* group = split ? settings.processes : nullptr;
+    const int rank = group ? group->rank() : 0;
     parallel_for(num_sequences, settings.num_threads, [&](int i) {
       const int n = order[i];
+      if (group && split->owner()[n] != rank) return;
       const RowMatrix z = sample_latents((*posteriors)[n], noise[n]);
       parts[n] = evaluate_elbo(*params, *data[n], (*posteriors)[n], z, ranges[n].first_free, ranges[n].end);
     });
+    if (group) share_terms(*group, split->owner(), &parts);
     ElboTerms total;
     for (const ElboTerms& part : parts) total += part;
     return total;
