@@ -3,8 +3,9 @@
 # with AddressSanitizer + UndefinedBehaviorSanitizer into build-asan/ (with clang: also the
 # whole-pipeline libFuzzer target, whose bounded run is one of its tests) and runs the suite
 # there, less its slowest tests (the readers' bounded fuzz run, the browser test, the
-# installed-package consumer, the real-data grid, the SIGTERM and SIGKILL resume tests, and the
-# seeded pipeline cases, which fuzz_pipeline covers here: none of them would tell the
+# installed-package consumer, the real-data grid, the SIGTERM and SIGKILL resume tests, the
+# mpirun test (Open MPI's own allocations, never freed, would be leak reports; the sharing of the
+# rounds is tested there by distributed_test, with threads as ranks), and the seeded pipeline cases, which fuzz_pipeline covers here: none of them would tell the
 # sanitizers more than the rest of the suite does, and CI has 40 minutes). SWITCHDYN_SKIP_SANITIZE=1
 # skips the second build.
 set -euo pipefail
@@ -36,5 +37,5 @@ if [ "${SWITCHDYN_SKIP_SANITIZE:-0}" != 1 ]; then
   export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
   export LSAN_OPTIONS=suppressions=$root/scripts/lsan.supp:print_suppressions=0
   ctest --output-on-failure -j "$(nproc)" --timeout 1800 \
-        -E "^(fuzz_readers|viz_cli_and_browser|installed_package_consumer|cli_real_data_grid|cli_hard_kill|cli_kill_and_resume|PipelineProperty\.SeededRandomInputs|$seed_bound_tests)\$"
+        -E "^(fuzz_readers|viz_cli_and_browser|installed_package_consumer|cli_real_data_grid|cli_hard_kill|cli_kill_and_resume|cli_mpi|PipelineProperty\.SeededRandomInputs|$seed_bound_tests)\$"
 fi
