@@ -196,7 +196,7 @@ std::vector<Variant> variants_for(const DatasetSpec& d) {
   Variant paper_states{"full model, the paper's states (--states-from dynamics)", full};
   paper_states.states_from = StateSource::kDynamics;
   out.push_back(paper_states);
-  // A segmentation-first setting: fit --prefit none --initial-state-confidence 0.999 --state-warmup 40.
+  // A segmentation-first setting: no pre-fit, the initial states held at 0.999 for 40 rounds.
   Variant confident{"full model, confident initial states held 40 rounds", full};
   confident.initial_state_confidence = 0.999;
   confident.state_warmup_rounds = 40;

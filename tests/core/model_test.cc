@@ -500,7 +500,7 @@ TEST(Fit, PrefitRoundsAreCountedAndResumable) {
  }
 }
 
-// Without --prefit-rounds each pre-fit runs its own default number of rounds (the linear one
+// Without a pre-fit length (--advanced prefit-rounds) each pre-fit runs its own default number of rounds (the linear one
 // fewer: docs/results.md), an explicit count overrides it, and the model file records the count
 // used.
 TEST(Fit, EachPrefitRunsItsOwnDefaultNumberOfRounds) {
