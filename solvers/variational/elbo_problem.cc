@@ -276,19 +276,12 @@ GenerativeProblems::GenerativeProblems(GenerativeParams* params, const std::vect
   transition_problem_.assign(s, -1);
   sampled_weights_.resize(s);
   for (int state = 0; state < s; ++state) {
-    ceres::Problem* problem = add_problem();
-    if (samples_frames()) {  // filled by sample_transition_frames before each solve
-      transition_problem_[state] = static_cast<int>(problems_.size()) - 1;
-      continue;
-    }
-    for (const FrameRef& frame : transition_frames_) {
-      add_transition_term(problem, frame, state, &frame.terms->posterior->state_prob(frame.t, state));
-    }
-    for (const SequenceTerms& terms : sequences_) hold_variational(problem, terms);
-    if (problem->NumResidualBlocks() > 0) {
-      add_transition_prior(problem, state);
-      transition_problem_[state] = static_cast<int>(problems_.size()) - 1;
-    }
+    add_problem();
+    if (transition_frames_.empty()) continue;  // a sequence too short for any transition term
+    transition_problem_[state] = static_cast<int>(problems_.size()) - 1;
+    // Sampled problems are filled by sample_transition_frames before each solve; the others
+    // start from the midpoint draw, so that the problems are usable before the first round.
+    if (!samples_frames()) thin_transition_frames(state, 0.5);
   }
   // Switching parameters of each previous state s': q_{t-1}(s') KL(q_t || p(s_t | s', z_{t-1})).
   for (int from = 0; s > 1 && from < s; ++from) {
@@ -324,8 +317,8 @@ GenerativeProblems::GenerativeProblems(GenerativeParams* params, const std::vect
   std::vector<std::unique_ptr<ceres::Problem>> kept;
   std::vector<int> new_index(problems_.size(), -1);
   for (size_t i = 0; i < problems_.size(); ++i) {
-    const bool sampled = samples_frames() && i < transition_problem_.size();
-    if (problems_[i]->NumResidualBlocks() == 0 && !sampled) continue;
+    const bool transition = i < transition_problem_.size() && !transition_frames_.empty();
+    if (problems_[i]->NumResidualBlocks() == 0 && !transition) continue;
     new_index[i] = static_cast<int>(kept.size());
     kept.push_back(std::move(problems_[i]));
   }
@@ -346,12 +339,15 @@ void GenerativeProblems::add_transition_term(ceres::Problem* problem, const Fram
 }
 
 void GenerativeProblems::sample_transition_frames(std::mt19937_64* rng) {
-  if (!samples_frames()) return;
   const int budget = options_.transition_frames;
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   for (int state = 0; state < static_cast<int>(transition_problem_.size()); ++state) {
     const double u = uniform(*rng);  // drawn for every state, so the stream does not depend on q
     if (transition_problem_[state] < 0) continue;
+    if (!samples_frames()) {
+      thin_transition_frames(state, u);
+      continue;
+    }
     auto weight_of = [&](const FrameRef& f) { return f.terms->posterior->state_prob(f.t, state); };
     double total = 0.0;
     for (const FrameRef& f : transition_frames_) total += weight_of(f);
@@ -383,6 +379,40 @@ void GenerativeProblems::sample_transition_frames(std::mt19937_64* rng) {
     problems_[transition_problem_[state]] = std::move(problem);  // the old costs go before their weights
     sampled_weights_[state] = std::move(weights);
   }
+}
+
+// Frames where q_t(s) >= kThinningWeight keep their exact term; the lighter ones, whose
+// Gauss-Newton rows cost as much as a heavy frame's for almost no share of the objective (with
+// near one-hot q(s), most of a state's frames), are drawn by systematic sampling with the step
+// kThinningWeight from u, each drawn frame weighted kThinningWeight: an unbiased estimate of
+// their share whose error is at most one step.
+void GenerativeProblems::thin_transition_frames(int state, double u) {
+  std::vector<std::pair<int, double>> kept;  // (frame, weight)
+  double cumulative = 0.0, next = u * kThinningWeight;
+  for (int i = 0; i < static_cast<int>(transition_frames_.size()); ++i) {
+    const FrameRef& f = transition_frames_[i];
+    const double weight = f.terms->posterior->state_prob(f.t, state);
+    if (weight >= kThinningWeight) {
+      kept.push_back({i, weight});
+      continue;
+    }
+    cumulative += weight;
+    if (next < cumulative) {  // weight < step: at most one hit
+      kept.push_back({i, kThinningWeight});
+      next += kThinningWeight;
+    }
+  }
+  std::vector<double> weights;
+  weights.reserve(kept.size());  // the costs point into it: no reallocation below
+  auto problem = std::make_unique<ceres::Problem>(unowned_problem_options());
+  for (const auto& [frame, weight] : kept) {
+    weights.push_back(weight);
+    add_transition_term(problem.get(), transition_frames_[frame], state, &weights.back());
+  }
+  for (const SequenceTerms& terms : sequences_) hold_variational(problem.get(), terms);
+  add_transition_prior(problem.get(), state);
+  problems_[transition_problem_[state]] = std::move(problem);  // the old costs go before their weights
+  sampled_weights_[state] = std::move(weights);
 }
 
 void GenerativeProblems::add_transition_prior(ceres::Problem* problem, int state) {

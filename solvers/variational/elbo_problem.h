@@ -117,9 +117,13 @@ class GenerativeProblems {
   // transition problem on M frames drawn by systematic sampling with probability q_t(s), each
   // weighted by the share of sum_t q_t(s) it stands for: an unbiased estimate of that state's
   // KL terms, so that the cost of a round's weight solve (a dense P x P Gauss-Newton matrix)
-  // stops growing with the data. One uniform draw per state from rng. Otherwise a no-op: the
-  // problems keep every frame, weighted by q_t(s) (the exact terms).
+  // stops growing with the data. Otherwise rebuilds it on every frame with q_t(s) of at least
+  // kThinningWeight, weighted by q_t(s) (the exact terms), and the lighter frames thinned (see
+  // thin_transition_frames). One uniform draw per state from rng.
   void sample_transition_frames(std::mt19937_64* rng);
+
+  // Below this q_t(s), a frame's transition term in its state's weight solve is sampled.
+  static constexpr double kThinningWeight = 0.01;
 
  private:
   struct FrameRef {
@@ -131,6 +135,7 @@ class GenerativeProblems {
   void add_transition_term(ceres::Problem* problem, const FrameRef& frame, int state, const double* weight);
   void hold_variational(ceres::Problem* problem, const SequenceTerms& terms);
   void add_transition_prior(ceres::Problem* problem, int state);
+  void thin_transition_frames(int state, double u);
 
   GenerativeParams* params_;
   ElboProblemOptions options_;

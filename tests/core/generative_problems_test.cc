@@ -1,5 +1,6 @@
 // The sampled transition problems of GenerativeProblems: an unbiased, low-variance estimate
-// of each state's KL terms over all frames, and no change at all when the data is small; and
+// of each state's KL terms over all frames, and on small data the exact terms of every frame
+// but the light ones (q_t(s) < kThinningWeight), which are thinned without bias; and
 // the transition weights' prior (ElboProblemOptions::transition_prior_sd).
 
 #include <gtest/gtest.h>
@@ -8,6 +9,7 @@
 
 #include <ceres/solver.h>
 
+#include "ceres_model/gaussian_kl_cost.h"
 #include "solvers/variational/elbo_problem.h"
 
 namespace switchdyn {
@@ -52,17 +54,32 @@ double cost_of(ceres::Problem& problem) {
   return cost;
 }
 
+// Every transition term of state s over all frames, weighted by q_t(s): what the thinned
+// problem estimates.
+double exact_transition_cost(Fixture& f, int state) {
+  double cost = 0.0;
+  for (int t = 2; t < f.q.num_frames(); ++t) {
+    const TransitionKlCost term(f.params.layout(), {f.noise.row(t - 1).data(), f.noise.row(t - 2).data()},
+                                &f.q.state_prob(t, state), 1.0);
+    const double* blocks[] = {f.q.mean.row(t).data(),     f.q.log_sd.row(t).data(),     f.q.mean.row(t - 1).data(),
+                              f.q.log_sd.row(t - 1).data(), f.q.mean.row(t - 2).data(), f.q.log_sd.row(t - 2).data(),
+                              f.params.transition[state].data()};
+    Eigen::VectorXd r(term.num_residuals());
+    term.Evaluate(blocks, r.data(), nullptr);
+    cost += 0.5 * r.squaredNorm();
+  }
+  return cost;
+}
+
 TEST(GenerativeProblems, SampledTransitionTermsEstimateTheFullTermsWithoutBias) {
   Fixture f(3000);
-  ElboProblemOptions exact_options, sampled_options;
+  ElboProblemOptions sampled_options;
   sampled_options.transition_frames = 200;
   const std::vector<SequenceTerms> terms = f.terms();
-  GenerativeProblems exact(&f.params, terms, exact_options);
   GenerativeProblems sampled(&f.params, terms, sampled_options);
-  ASSERT_EQ(exact.size(), sampled.size());
   std::mt19937_64 rng(1);
   for (int state = 0; state < 2; ++state) {
-    const double full = cost_of(exact.problem(state));
+    const double full = exact_transition_cost(f, state);
     double sum = 0.0;
     const int draws = 40;
     for (int d = 0; d < draws; ++d) {
@@ -76,19 +93,45 @@ TEST(GenerativeProblems, SampledTransitionTermsEstimateTheFullTermsWithoutBias) 
   }
 }
 
-TEST(GenerativeProblems, SamplingLeavesSmallDataExact) {
+// Without a sample, the frames with q_t(s) >= kThinningWeight keep their exact terms and the
+// lighter ones are thinned: fewer terms, the same cost on average, each draw within the
+// thinned frames' own share of it.
+TEST(GenerativeProblems, SmallDataKeepsHeavyFramesExactAndThinsTheLightOnesWithoutBias) {
   Fixture f(150);
   ElboProblemOptions options;
   options.transition_frames = 1024;
   const std::vector<SequenceTerms> terms = f.terms();
   GenerativeProblems problems(&f.params, terms, options);
-  const double before = cost_of(problems.problem(0));
-  const int blocks = problems.num_residual_blocks(0);
   std::mt19937_64 rng(3);
-  problems.sample_transition_frames(&rng);
-  EXPECT_EQ(problems.num_residual_blocks(0), blocks);
-  EXPECT_EQ(blocks, 150 - 2);  // every frame after max(lags)
-  EXPECT_DOUBLE_EQ(cost_of(problems.problem(0)), before);
+  for (int state = 0; state < 2; ++state) {
+    int heavy = 0;
+    double light_share = 0.0;  // the thinned frames' exact cost
+    for (int t = 2; t < 150; ++t) {
+      if (f.q.state_prob(t, state) >= GenerativeProblems::kThinningWeight) {
+        ++heavy;
+      }
+    }
+    {
+      Fixture light = f;  // the light frames' terms alone: the heavy ones at weight 0
+      for (int t = 0; t < 150; ++t) {
+        if (light.q.state_prob(t, state) >= GenerativeProblems::kThinningWeight) light.q.state_prob(t, state) = 0.0;
+      }
+      light_share = exact_transition_cost(light, state);
+    }
+    ASSERT_LT(heavy, 150 - 2) << "the fixture has light frames";
+    const double full = exact_transition_cost(f, state);
+    double sum = 0.0;
+    const int draws = 200;
+    for (int d = 0; d < draws; ++d) {
+      problems.sample_transition_frames(&rng);
+      EXPECT_GE(problems.num_residual_blocks(state), heavy);
+      EXPECT_LT(problems.num_residual_blocks(state), 150 - 2);
+      const double estimate = cost_of(problems.problem(state));
+      EXPECT_NEAR(estimate, full, light_share + 1e-9) << "state " << state << " draw " << d;
+      sum += estimate;
+    }
+    EXPECT_NEAR(sum / draws, full, 0.1 * light_share + 1e-9) << "state " << state;
+  }
 }
 
 // A sample of more than half the frames would save little and add its noise: up to twice the
@@ -105,8 +148,8 @@ TEST(GenerativeProblems, SamplesOnlyWhereTheBudgetIsAtMostHalfTheFrames) {
     const bool sampled = frames - 2 > 2 * options.transition_frames;  // frames after max(lags)
     if (sampled) {
       EXPECT_LE(problems.num_residual_blocks(0), 200) << frames << " frames";
-    } else {
-      EXPECT_EQ(problems.num_residual_blocks(0), frames - 2) << frames << " frames";
+    } else {  // every frame but the thinned light ones
+      EXPECT_GT(problems.num_residual_blocks(0), 200) << frames << " frames";
     }
   }
 }
