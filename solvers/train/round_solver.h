@@ -7,6 +7,7 @@
 #include <ceres/iteration_callback.h>
 #include <ceres/problem.h>
 
+#include <algorithm>
 #include <memory>
 #include <random>
 #include <vector>
@@ -54,30 +55,37 @@ ElboProblemOptions elbo_problem_options(const RoundSettings& settings);
 class SplitSolver {
  public:
   SplitSolver(GenerativeParams* params, const std::vector<SequenceTerms>& terms, const RoundSettings& settings)
-      : params_(params), terms_(terms), settings_(settings) {
-    const ElboProblemOptions options = elbo_problem_options(settings);
+      : params_(params), terms_(terms), settings_(settings), options_(elbo_problem_options(settings)) {
     std::vector<long> frames;
-    for (const SequenceTerms& t : terms) {
-      variational_.push_back(std::make_unique<VariationalProblem>(params, t, options));
-      frames.push_back(variational_.back()->num_frames());
-    }
+    for (size_t n = 0; n < terms_.size(); ++n) add_sequence(static_cast<int>(n));
+    for (const Unit& unit : units_) frames.push_back(unit.end - unit.begin);
     variational_order_ = biggest_first(frames);
-    variational_memory_.resize(variational_.size());
-    variational_times_.resize(variational_.size());
+    variational_memory_.resize(units_.size());
+    variational_times_.resize(units_.size());
     if (settings.train) {
-      generative_ = std::make_unique<GenerativeProblems>(params, terms, options);
+      generative_ = std::make_unique<GenerativeProblems>(params, terms, options_);
       generative_memory_.resize(generative_->size());
       generative_times_.resize(generative_->size());
     }
   }
 
+  // Short sequences keep their problem from round to round; a long one is solved as chunks of
+  // kChunkFrames, each built for its solve and freed after it, so that what the solves hold
+  // (Ceres' problem, Jacobian, normal equations and factor) grows with the chunk, not with the
+  // recording. Chunks are exact block-coordinate steps (see VariationalProblem); neighbours
+  // share frames through the lags, so the even chunks are solved first, then the odd ones:
+  // the same steps whatever the thread count.
   void solve_variational() {
-    parallel_for(static_cast<int>(variational_.size()), settings_.num_threads, [&](int i) {
-      const int n = variational_order_[i];
-      variational_[n]->refresh_emission();
-      variational_[n]->prepare_round();
-      solve_part(&variational_[n]->problem(), settings_.iterations, 1, &variational_memory_[n], &variational_times_[n]);
-    });
+    parallel_for(static_cast<int>(chunked_.size()), settings_.num_threads,
+                 [&](int i) { chunked_[i].projections->update(params_->emission_matrix(), params_->emission_bias(),
+                                                              params_->obs_sd); });
+    for (int parity = 0; parity < 2; ++parity) {
+      std::vector<int> order;
+      for (int n : variational_order_) {
+        if (units_[n].parity == parity) order.push_back(n);
+      }
+      parallel_for(static_cast<int>(order.size()), settings_.num_threads, [&](int i) { solve_unit(order[i]); });
+    }
   }
 
   // Every solve's times so far (each sub-problem keeps its own: they are solved in parallel).
@@ -118,10 +126,67 @@ class SplitSolver {
   }
 
  private:
+  // Frames of one variational solve beyond which a sequence is solved in chunks.
+  static constexpr int kChunkFrames = 4096;
+
+  // One variational solve: a short sequence's kept problem, or a chunk [begin, end) of a long
+  // one (problem null, built at each solve).
+  struct Unit {
+    int sequence = 0, begin = 0, end = 0, parity = 0;
+    std::unique_ptr<VariationalProblem> problem;
+    int chunked = -1;  // index into chunked_
+  };
+  struct ChunkedSequence {
+    std::unique_ptr<FrameProjections> projections;
+  };
+
+  void add_sequence(int n) {
+    const SequenceTerms& t = terms_[n];
+    const int end = t.end < 0 ? t.posterior->num_frames() : t.end;
+    if (end - t.first_free <= kChunkFrames) {
+      Unit unit;
+      unit.sequence = n, unit.begin = t.first_free, unit.end = end;
+      unit.problem = std::make_unique<VariationalProblem>(params_, t, options_);
+      units_.push_back(std::move(unit));
+      return;
+    }
+    chunked_.push_back({std::make_unique<FrameProjections>(*t.data, params_->config.latent_dim)});
+    const int chunks = (end - t.first_free + kChunkFrames - 1) / kChunkFrames;
+    for (int c = 0; c < chunks; ++c) {
+      // Equal chunks, so that no chunk is a short remainder.
+      const int begin = t.first_free + static_cast<int>(static_cast<long>(end - t.first_free) * c / chunks);
+      const int stop = t.first_free + static_cast<int>(static_cast<long>(end - t.first_free) * (c + 1) / chunks);
+      Unit unit;
+      unit.sequence = n, unit.begin = begin, unit.end = stop, unit.parity = c % 2;
+      unit.chunked = static_cast<int>(chunked_.size()) - 1;
+      units_.push_back(std::move(unit));
+    }
+  }
+
+  void solve_unit(int n) {
+    Unit& unit = units_[n];
+    if (unit.problem) {
+      unit.problem->refresh_emission();
+      unit.problem->prepare_round();
+      solve_part(&unit.problem->problem(), settings_.iterations, 1, &variational_memory_[n], &variational_times_[n]);
+      return;
+    }
+    const SequenceTerms& whole = terms_[unit.sequence];
+    const int sequence_end = whole.end < 0 ? whole.posterior->num_frames() : whole.end;
+    SequenceTerms chunk = whole;
+    chunk.first_free = unit.begin;
+    chunk.end = unit.end;
+    VariationalProblem problem(params_, chunk, options_, *chunked_[unit.chunked].projections,
+                               std::min(sequence_end, unit.end + params_->config.max_lag()));
+    solve_part(&problem.problem(), settings_.iterations, 1, &variational_memory_[n], &variational_times_[n]);
+  }
+
   GenerativeParams* params_;
   std::vector<SequenceTerms> terms_;
   RoundSettings settings_;
-  std::vector<std::unique_ptr<VariationalProblem>> variational_;
+  ElboProblemOptions options_;
+  std::vector<Unit> units_;
+  std::vector<ChunkedSequence> chunked_;
   std::unique_ptr<GenerativeProblems> generative_;
   std::vector<int> variational_order_;
   std::vector<TrustRegionMemory> variational_memory_, generative_memory_;

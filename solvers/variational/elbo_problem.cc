@@ -10,12 +10,16 @@
 #include "ceres_model/finite_cost.h"
 #include "ceres_model/gaussian_kl_cost.h"
 #include "ceres_model/gaussian_prior_cost.h"
+#include "ceres_model/held_blocks_cost.h"
 #include "ceres_model/reconstruction_cost.h"
 #include "ceres_model/stacked_cost.h"
 
 namespace switchdyn {
 
 namespace {
+
+// Frames whose switching terms share one residual block in a generative switching solve.
+constexpr int kSwitchStackFrames = 256;
 
 // q_t(s) * KL(q(z_t) || p(z_t | z~_{t-lags}, s)) for frame t >= max(lags), weighed by *weight
 // (q_t(s) itself, or a sampled frame's share of it).
@@ -205,9 +209,18 @@ int frames_end(const SequenceTerms& terms) { return terms.end < 0 ? terms.poster
 
 VariationalProblem::VariationalProblem(GenerativeParams* params, const SequenceTerms& terms,
                                        const ElboProblemOptions& options)
-    : params_(params), terms_(terms), options_(options), end_(frames_end(terms)),
-      projections_(*terms.data, params->config.latent_dim) {
+    : params_(params), terms_(terms), options_(options), end_(frames_end(terms)), coupled_end_(end_),
+      own_projections_(std::make_unique<FrameProjections>(*terms.data, params->config.latent_dim)),
+      projections_(own_projections_.get()) {
   refresh_emission();
+  build();
+}
+
+VariationalProblem::VariationalProblem(GenerativeParams* params, const SequenceTerms& terms,
+                                       const ElboProblemOptions& options, const FrameProjections& projections,
+                                       int coupled_end)
+    : params_(params), terms_(terms), options_(options), end_(frames_end(terms)),
+      coupled_end_(std::max(end_, coupled_end)), projections_(&projections) {
   build();
 }
 
@@ -217,34 +230,21 @@ void VariationalProblem::prepare_round() {
 
 void VariationalProblem::build() {
   problem_ = std::make_unique<ceres::Problem>(unowned_problem_options());
-  const ModelConfig& config = params_->config;
-  const int k = config.latent_dim, s = config.num_states;
+  const int k = params_->config.latent_dim;
   const SequenceTerms& terms = terms_;
   VariationalParams& q = *terms.posterior;
-  const double min_weight = options_.min_state_weight;
   for (int t = terms.first_free; t < end_; ++t) {
     double* mean = q.mean.row(t).data();
     double* log_sd = q.log_sd.row(t).data();
     if (!terms.data->row(t).array().isNaN().all()) {
       const double* noise = options_.sampled_reconstruction ? terms.noise->row(t).data() : nullptr;
-      problem_->AddResidualBlock(reject_non_finite(new FrameReconstructionCost(projections_, t, k, noise)), nullptr, mean,
-                                 log_sd);
+      problem_->AddResidualBlock(reject_non_finite(new FrameReconstructionCost(*projections_, t, k, noise)), nullptr,
+                                 mean, log_sd);
     }
-    // A frame's per-state terms read the same latent blocks: one stacked residual block each
-    // (see StackedCost).
-    const std::vector<CostTerm> latent_terms = latent_kl_terms(params_, terms, t, options_.kl_weight, min_weight);
-    if (!latent_terms.empty()) add_term(problem_.get(), stack_terms(latent_terms));
-    // Only the recurrent switch depends on z; the other categorical terms are constant here.
-    if (s > 1 && t > 0 && config.switching == SwitchType::kRecurrent) {
-      std::vector<CostTerm> switch_terms;
-      for (int from = 0; from < s; ++from) {
-        if (q.state_prob(t - 1, from) < min_weight) continue;
-        switch_terms.push_back(
-            recurrent_state_kl_term(params_, terms, t, from, &q.state_prob(t - 1, from), options_.kl_weight));
-      }
-      if (!switch_terms.empty()) add_term(problem_.get(), stack_terms(switch_terms));
-    }
+    add_kl_terms(t);
   }
+  // A chunk's coupling to the frames after it (held below).
+  for (int t = end_; t < coupled_end_; ++t) add_kl_terms(t);
   // Everything but this sequence's free frames is held.
   std::set<const double*> free_blocks;
   for (int t = terms.first_free; t < end_; ++t) {
@@ -258,8 +258,31 @@ void VariationalProblem::build() {
   }
 }
 
+void VariationalProblem::add_kl_terms(int t) {
+  const ModelConfig& config = params_->config;
+  const int s = config.num_states;
+  VariationalParams& q = *terms_.posterior;
+  const double min_weight = options_.min_state_weight;
+  // A frame's per-state terms read the same latent blocks: one stacked residual block each
+  // (see StackedCost).
+  const std::vector<CostTerm> latent_terms = latent_kl_terms(params_, terms_, t, options_.kl_weight, min_weight);
+  if (!latent_terms.empty()) add_term(problem_.get(), stack_terms(latent_terms));
+  // Only the recurrent switch depends on z; the other categorical terms are constant here.
+  if (s > 1 && t > 0 && config.switching == SwitchType::kRecurrent) {
+    std::vector<CostTerm> switch_terms;
+    for (int from = 0; from < s; ++from) {
+      if (q.state_prob(t - 1, from) < min_weight) continue;
+      switch_terms.push_back(
+          recurrent_state_kl_term(params_, terms_, t, from, &q.state_prob(t - 1, from), options_.kl_weight));
+    }
+    if (!switch_terms.empty()) add_term(problem_.get(), stack_terms(switch_terms));
+  }
+}
+
 void VariationalProblem::refresh_emission() {
-  projections_.update(params_->emission_matrix(), params_->emission_bias(), params_->obs_sd);
+  if (own_projections_) {
+    own_projections_->update(params_->emission_matrix(), params_->emission_bias(), params_->obs_sd);
+  }
 }
 
 GenerativeProblems::GenerativeProblems(GenerativeParams* params, const std::vector<SequenceTerms>& sequences,
@@ -284,13 +307,22 @@ GenerativeProblems::GenerativeProblems(GenerativeParams* params, const std::vect
     if (!samples_frames()) thin_transition_frames(state, 0.5);
   }
   // Switching parameters of each previous state s': q_{t-1}(s') KL(q_t || p(s_t | s', z_{t-1})).
+  // q(z) is held here, so each term reads its frame's blocks as data and kSwitchStackFrames
+  // frames' terms share one residual block: the problem holds no Ceres block per frame (what
+  // made its memory grow with the recording).
   for (int from = 0; s > 1 && from < s; ++from) {
     ceres::Problem* problem = add_problem();
     for (const SequenceTerms& terms : sequences) {
+      const VariationalParams& q = *terms.posterior;
+      std::vector<CostTerm> stack;
       for (int t = std::max(terms.first_free, 1); t < frames_end(terms); ++t) {
-        add_term(problem, switch_kl_term(params_, terms, t, from, options_.kl_weight));
+        const std::vector<const double*> held = {q.mean.row(t - 1).data(), q.log_sd.row(t - 1).data()};
+        stack.push_back(hold_blocks(switch_kl_term(params_, terms, t, from, options_.kl_weight), held));
+        if (static_cast<int>(stack.size()) == kSwitchStackFrames || t + 1 == frames_end(terms)) {
+          add_term(problem, stack_terms(stack));
+          stack.clear();
+        }
       }
-      hold_variational(problem, terms);
     }
   }
   // Priors of the sequence starts.

@@ -79,6 +79,12 @@ class ElboProblem {
 class VariationalProblem {
  public:
   VariationalProblem(GenerativeParams* params, const SequenceTerms& terms, const ElboProblemOptions& options);
+  // One chunk [terms.first_free, terms.end) of a longer sequence, whose projections its owner
+  // keeps (and refreshes): the frames' own terms, and the KL terms of the frames
+  // [terms.end, coupled_end) after it that read the chunk's last frames through the lags, with
+  // those frames held. Its solve is then an exact block-coordinate step on the sequence's ELBO.
+  VariationalProblem(GenerativeParams* params, const SequenceTerms& terms, const ElboProblemOptions& options,
+                     const FrameProjections& projections, int coupled_end);
 
   ceres::Problem& problem() { return *problem_; }
   void refresh_emission();
@@ -89,12 +95,14 @@ class VariationalProblem {
 
  private:
   void build();
+  void add_kl_terms(int t);
 
   GenerativeParams* params_;
   SequenceTerms terms_;
   ElboProblemOptions options_;
-  int end_;
-  FrameProjections projections_;
+  int end_, coupled_end_;
+  std::unique_ptr<FrameProjections> own_projections_;  // null for a chunk
+  const FrameProjections* projections_;
   std::unique_ptr<ceres::Problem> problem_;
 };
 

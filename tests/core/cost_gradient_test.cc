@@ -9,6 +9,7 @@
 
 #include "ceres_model/categorical_kl_cost.h"
 #include "ceres_model/gaussian_kl_cost.h"
+#include "ceres_model/held_blocks_cost.h"
 #include "ceres_model/reconstruction_cost.h"
 #include "ceres_model/stacked_cost.h"
 
@@ -268,6 +269,37 @@ TEST(StackedCost, OneTermIsLeftAsItIs) {
   std::unique_ptr<ceres::CostFunction> owner(term.cost);
   EXPECT_EQ(term.cost, cost);
   EXPECT_EQ(term.blocks, std::vector<double*>{logits.data()});
+}
+
+// Held blocks are read from their addresses; the free blocks' Jacobians and the residuals are
+// the wrapped cost's.
+TEST(HeldBlocksCost, EqualsTheWrappedCostInItsFreeBlocks) {
+  std::mt19937_64 rng(9);
+  const int k = 2, s = 3;
+  std::vector<double> mean = random_vector(k, rng), log_sd = random_vector(k, rng);
+  std::vector<double> phi = random_vector(s * k, rng), bias = random_vector(s, rng);
+  const std::vector<double> eps = random_vector(k, rng, 1.0), q = {0.2, 0.5, 0.3};
+  const double weight = 0.7;
+  auto make = [&]() { return RecurrentStateKlCost::Create(s, k, eps.data(), q.data(), &weight, 1.0); };
+  const CostTerm held = hold_blocks({make(), {mean.data(), log_sd.data(), phi.data(), bias.data()}}, {mean.data(), log_sd.data()});
+  std::unique_ptr<ceres::CostFunction> owner(held.cost);
+  ASSERT_EQ(held.blocks, (std::vector<double*>{phi.data(), bias.data()}));
+  std::unique_ptr<ceres::CostFunction> plain(make());
+
+  std::vector<double> jac_phi(s * k), jac_bias(s), full_phi(s * k), full_bias(s), r(1), full_r(1);
+  const double* held_values[] = {phi.data(), bias.data()};
+  double* held_jac[] = {jac_phi.data(), jac_bias.data()};
+  ASSERT_TRUE(held.cost->Evaluate(held_values, r.data(), held_jac));
+  const double* values[] = {mean.data(), log_sd.data(), phi.data(), bias.data()};
+  double* jac[] = {nullptr, nullptr, full_phi.data(), full_bias.data()};
+  ASSERT_TRUE(plain->Evaluate(values, full_r.data(), jac));
+  EXPECT_DOUBLE_EQ(r[0], full_r[0]);
+  for (int i = 0; i < s * k; ++i) EXPECT_DOUBLE_EQ(jac_phi[i], full_phi[i]);
+  for (int i = 0; i < s; ++i) EXPECT_DOUBLE_EQ(jac_bias[i], full_bias[i]);
+  mean[0] += 0.5;  // a held block is read at each evaluation
+  ASSERT_TRUE(held.cost->Evaluate(held_values, r.data(), nullptr));
+  ASSERT_TRUE(plain->Evaluate(values, full_r.data(), nullptr));
+  EXPECT_DOUBLE_EQ(r[0], full_r[0]);
 }
 
 }  // namespace
