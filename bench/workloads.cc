@@ -30,6 +30,22 @@ SyntheticShape shape_named(const std::string& name) {
   for (const SyntheticShape& s : paper_shapes()) {
     if (s.name == name) return s;
   }
+  // recording-<N>k: one recording of N thousand frames, 6 channels, K = 2, S = 2 (the memory
+  // rows of issue 26).
+  const std::string prefix = "recording-";
+  if (name.rfind(prefix, 0) == 0 && name.size() > prefix.size() + 1 && name.back() == 'k') {
+    const std::string count = name.substr(prefix.size(), name.size() - prefix.size() - 1);
+    if (count.find_first_not_of("0123456789") == std::string::npos) {
+      SyntheticShape s;
+      s.name = name;
+      s.total_frames = 1000L * std::stol(count);
+      s.min_frames = s.max_frames = static_cast<int>(s.total_frames);
+      s.channels = 6;
+      s.test_sequences = 1;
+      s.test_frames = 1000;
+      return s;
+    }
+  }
   throw std::invalid_argument("unknown workload '" + name + "'");
 }
 
@@ -112,7 +128,8 @@ Workload synthetic_workload(const SyntheticShape& shape, int repeat, uint64_t se
   }
   std::uniform_int_distribution<int> pick(shape.min_frames, shape.max_frames);
   for (int i = 0; i < shape.test_sequences; ++i) {
-    w.test.push_back(synthetic_motion(pick(rng), shape.channels, rng(), "test" + std::to_string(i)));
+    const int frames = shape.test_frames > 0 ? shape.test_frames : pick(rng);
+    w.test.push_back(synthetic_motion(frames, shape.channels, rng(), "test" + std::to_string(i)));
   }
   return w;
 }

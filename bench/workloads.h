@@ -28,6 +28,7 @@ struct SyntheticShape {
   long total_frames = 0;
   int channels = 3, latent_dim = 2, states = 2;
   int test_sequences = 2;
+  int test_frames = 0;  // length of each test sequence; 0: drawn like the training ones
 };
 
 // The shapes: salsa-, walking- and golf-sized.
