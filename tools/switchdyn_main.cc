@@ -49,7 +49,8 @@ usage:
                   state agreement
                   --iterations: accepted steps per round (2); --transition-frames: frames drawn
                   by q(s) for each state's transition-weight step (512, drawn where the data
-                  have more than twice as many; 0 = all)
+                  have more than twice as many; 0 = all; either way frames with q_t(s) < 0.01
+                  are thinned)
                   --state-posterior: q(s) as a Markov chain by forward-backward (chain, default)
                   or independent frames by the paper's forward sweep, eq. 7 (filtered)
                   --prefit: the first --prefit-rounds rounds (one-state 15, linear 8) fit a simpler model that the fit

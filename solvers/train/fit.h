@@ -96,7 +96,8 @@ struct FitOptions {
   int prefit_rounds = -1;
   // Frames drawn (by q_t(s)) for each state's transition-weight solve per round; 0 = all. An
   // unbiased estimate of the state's KL terms whose cost does not grow with the data (see
-  // GenerativeProblems::sample_transition_frames); data with fewer frames uses them all. 512
+  // GenerativeProblems::sample_transition_frames); data with fewer frames uses them all but
+  // those where q_t(s) < GenerativeProblems::kThinningWeight, which are thinned. 512
   // bounds the weight solves' time and memory on long recordings for a prediction about as
   // good as with every frame.
   int transition_frames = 512;
