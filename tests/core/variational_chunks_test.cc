@@ -10,6 +10,7 @@
 #include <ceres/solver.h>
 
 #include "ceres_model/frame_reconstruction_cost.h"
+#include "solvers/train/round_solver.h"
 #include "solvers/variational/elbo_problem.h"
 
 namespace switchdyn {
@@ -136,6 +137,42 @@ TEST(VariationalChunks, AlternatingChunkSolvesReachTheWholeProblemsOptimum) {
   EXPECT_NEAR(reached, optimum, 1e-6 * std::abs(optimum));
   EXPECT_NEAR((chunked.q.mean - whole_fit.q.mean).cwiseAbs().maxCoeff(), 0.0, 1e-4);
   EXPECT_NEAR((chunked.q.log_sd - whole_fit.q.log_sd).cwiseAbs().maxCoeff(), 0.0, 1e-4);
+}
+
+// SplitSolver solves a sequence longer than its chunk as chunks: its rounds reach the optimum
+// of the whole sequence's problem solved at once, whatever the thread count.
+TEST(VariationalChunks, SplitSolverOnALongSequenceReachesTheWholeProblemsOptimum) {
+  const int frames = 4400;  // two chunks
+  ceres::Solver::Options solver;
+  solver.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  solver.max_num_iterations = 100;
+  solver.function_tolerance = 1e-12;
+  ceres::Solver::Summary summary;
+  Fixture whole_fit(frames);
+  ElboProblemOptions options;
+  VariationalProblem whole(&whole_fit.params, whole_fit.terms(), options);
+  ceres::Solve(solver, &whole.problem(), &summary);
+  const double optimum = summary.final_cost;
+
+  std::vector<RowMatrix> means;
+  for (const int threads : {1, 2}) {
+    Fixture chunked(frames);
+    RoundSettings settings{};
+    settings.iterations = 2;
+    settings.kl_weight = 1.0;
+    settings.train = false;
+    settings.num_threads = threads;
+    SplitSolver split(&chunked.params, {chunked.terms()}, settings);
+    for (int round = 0; round < 25; ++round) split.solve_variational();
+    EXPECT_EQ(split.radii().size(), 2u);  // one trust region per chunk
+    VariationalProblem check(&chunked.params, chunked.terms(), options);
+    std::vector<double> gradient;
+    std::vector<double*> blocks;
+    EXPECT_NEAR(evaluate(check.problem(), &gradient, &blocks), optimum, 1e-6 * std::abs(optimum)) << threads;
+    EXPECT_LT((chunked.q.mean - whole_fit.q.mean).cwiseAbs().maxCoeff(), 1e-3) << threads;
+    means.push_back(chunked.q.mean);
+  }
+  EXPECT_EQ(means[0], means[1]);  // the same steps on one thread or two
 }
 
 }  // namespace
