@@ -417,7 +417,7 @@ void GenerativeProblems::sample_transition_frames(std::mt19937_64* rng) {
 // Gauss-Newton rows cost as much as a heavy frame's for almost no share of the objective (with
 // near one-hot q(s), most of a state's frames), are drawn by systematic sampling with the step
 // kThinningWeight from u, each drawn frame weighted kThinningWeight: an unbiased estimate of
-// their share whose error is at most one step.
+// their share, the drawn frames' total weight within one step of the light frames' own.
 void GenerativeProblems::thin_transition_frames(int state, double u) {
   std::vector<std::pair<int, double>> kept;  // (frame, weight)
   double cumulative = 0.0, next = u * kThinningWeight;
