@@ -303,7 +303,7 @@ GenerativeProblems::GenerativeProblems(GenerativeParams* params, const std::vect
     if (transition_frames_.empty()) continue;  // a sequence too short for any transition term
     transition_problem_[state] = static_cast<int>(problems_.size()) - 1;
     // Sampled problems are filled by sample_transition_frames before each solve; the others
-    // start from the midpoint draw, so that the problems are usable before the first round.
+    // are thinned now too, so that they are usable before the first round.
     if (!samples_frames()) thin_transition_frames(state, 0.5);
   }
   // Switching parameters of each previous state s': q_{t-1}(s') KL(q_t || p(s_t | s', z_{t-1})).
@@ -374,12 +374,14 @@ void GenerativeProblems::sample_transition_frames(std::mt19937_64* rng) {
   const int budget = options_.transition_frames;
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   for (int state = 0; state < static_cast<int>(transition_problem_.size()); ++state) {
-    const double u = uniform(*rng);  // drawn for every state, so the stream does not depend on q
-    if (transition_problem_[state] < 0) continue;
+    // Thinning takes the midpoint offset, not a draw: the noise stream of every fit on small
+    // data stays what it was before thinning, and the light frames' share is within a step.
     if (!samples_frames()) {
-      thin_transition_frames(state, u);
+      if (transition_problem_[state] >= 0) thin_transition_frames(state, 0.5);
       continue;
     }
+    const double u = uniform(*rng);  // drawn for every state, so the stream does not depend on q
+    if (transition_problem_[state] < 0) continue;
     auto weight_of = [&](const FrameRef& f) { return f.terms->posterior->state_prob(f.t, state); };
     double total = 0.0;
     for (const FrameRef& f : transition_frames_) total += weight_of(f);
@@ -416,8 +418,8 @@ void GenerativeProblems::sample_transition_frames(std::mt19937_64* rng) {
 // Frames where q_t(s) >= kThinningWeight keep their exact term; the lighter ones, whose
 // Gauss-Newton rows cost as much as a heavy frame's for almost no share of the objective (with
 // near one-hot q(s), most of a state's frames), are drawn by systematic sampling with the step
-// kThinningWeight from u, each drawn frame weighted kThinningWeight: an unbiased estimate of
-// their share, the drawn frames' total weight within one step of the light frames' own.
+// kThinningWeight from the offset u, each drawn frame weighted kThinningWeight: the drawn
+// frames' total weight is within one step of the light frames' own (unbiased over a uniform u).
 void GenerativeProblems::thin_transition_frames(int state, double u) {
   std::vector<std::pair<int, double>> kept;  // (frame, weight)
   double cumulative = 0.0, next = u * kThinningWeight;

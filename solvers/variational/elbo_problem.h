@@ -127,7 +127,7 @@ class GenerativeProblems {
   // KL terms, so that the cost of a round's weight solve (a dense P x P Gauss-Newton matrix)
   // stops growing with the data. Otherwise rebuilds it on every frame with q_t(s) of at least
   // kThinningWeight, weighted by q_t(s) (the exact terms), and the lighter frames thinned (see
-  // thin_transition_frames). One uniform draw per state from rng.
+  // thin_transition_frames). Sampling takes one uniform draw per state from rng; thinning none.
   void sample_transition_frames(std::mt19937_64* rng);
 
   // Below this q_t(s), a frame's transition term in its state's weight solve is sampled.

@@ -1,6 +1,6 @@
 // The sampled transition problems of GenerativeProblems: an unbiased, low-variance estimate
 // of each state's KL terms over all frames, and on small data the exact terms of every frame
-// but the light ones (q_t(s) < kThinningWeight), which are thinned without bias; and
+// but the light ones (q_t(s) < kThinningWeight), which are thinned; and
 // the transition weights' prior (ElboProblemOptions::transition_prior_sd).
 
 #include <gtest/gtest.h>
@@ -94,43 +94,33 @@ TEST(GenerativeProblems, SampledTransitionTermsEstimateTheFullTermsWithoutBias) 
 }
 
 // Without a sample, the frames with q_t(s) >= kThinningWeight keep their exact terms and the
-// lighter ones are thinned: fewer terms, the same cost on average, each draw within the
-// thinned frames' own share of it.
-TEST(GenerativeProblems, SmallDataKeepsHeavyFramesExactAndThinsTheLightOnesWithoutBias) {
+// lighter ones are thinned: fewer terms, the cost within the thinned frames' own share of it,
+// and no draw from rng (the fit's noise stream is the one without thinning).
+TEST(GenerativeProblems, SmallDataKeepsHeavyFramesExactAndThinsTheLightOnes) {
   Fixture f(150);
   ElboProblemOptions options;
   options.transition_frames = 1024;
   const std::vector<SequenceTerms> terms = f.terms();
   GenerativeProblems problems(&f.params, terms, options);
   std::mt19937_64 rng(3);
+  const std::mt19937_64 untouched = rng;
+  problems.sample_transition_frames(&rng);
+  EXPECT_EQ(rng, untouched);
   for (int state = 0; state < 2; ++state) {
     int heavy = 0;
-    double light_share = 0.0;  // the thinned frames' exact cost
-    for (int t = 2; t < 150; ++t) {
+    Fixture light = f;  // the light frames' terms alone: the heavy ones at weight 0
+    for (int t = 0; t < 150; ++t) {
       if (f.q.state_prob(t, state) >= GenerativeProblems::kThinningWeight) {
-        ++heavy;
+        heavy += t >= 2;
+        light.q.state_prob(t, state) = 0.0;
       }
     }
-    {
-      Fixture light = f;  // the light frames' terms alone: the heavy ones at weight 0
-      for (int t = 0; t < 150; ++t) {
-        if (light.q.state_prob(t, state) >= GenerativeProblems::kThinningWeight) light.q.state_prob(t, state) = 0.0;
-      }
-      light_share = exact_transition_cost(light, state);
-    }
+    const double light_share = exact_transition_cost(light, state);
     ASSERT_LT(heavy, 150 - 2) << "the fixture has light frames";
+    EXPECT_GE(problems.num_residual_blocks(state), heavy);
+    EXPECT_LT(problems.num_residual_blocks(state), 150 - 2);
     const double full = exact_transition_cost(f, state);
-    double sum = 0.0;
-    const int draws = 200;
-    for (int d = 0; d < draws; ++d) {
-      problems.sample_transition_frames(&rng);
-      EXPECT_GE(problems.num_residual_blocks(state), heavy);
-      EXPECT_LT(problems.num_residual_blocks(state), 150 - 2);
-      const double estimate = cost_of(problems.problem(state));
-      EXPECT_NEAR(estimate, full, light_share + 1e-9) << "state " << state << " draw " << d;
-      sum += estimate;
-    }
-    EXPECT_NEAR(sum / draws, full, 0.1 * light_share + 1e-9) << "state " << state;
+    EXPECT_NEAR(cost_of(problems.problem(state)), full, light_share + 1e-9) << "state " << state;
   }
 }
 
