@@ -153,11 +153,13 @@ TEST_F(PendulumValidation, PatienceEndsTheChecksAndTheFinalFitRunsTheChosenRound
 
 // What the rule is for: on the pendulum the ELBO is flat from about round 20 while the
 // dynamics keep improving (docs/results.md); the rounds chosen on the held-out end predict
-// the test half better than the convergence rule's, seed by seed (measured: 19 of seeds 0-19).
+// the test half better than the convergence rule's, seed by seed (measured: 19 of seeds 0-19;
+// 18 before the transition solves thinned their light frames, which moved the one miss among
+// seeds 0-9 from seed 4 to seed 0).
 TEST_F(PendulumValidation, ChosenRoundsPredictTheTestHalfBetterThanTheElboRule) {
   const ModelConfig config;
   int better = 0;
-  for (uint64_t seed = 0; seed < 3; ++seed) {
+  for (uint64_t seed = 0; seed < 10; ++seed) {
     FitOptions options;
     options.seed = seed;
     const double elbo_rule = test_nrmse(fit_model({train_}, config, options), seed);
@@ -168,7 +170,7 @@ TEST_F(PendulumValidation, ChosenRoundsPredictTheTestHalfBetterThanTheElboRule) 
     EXPECT_GT(validated.report.validated_rounds, 20) << "seed " << seed << ": " << validated.report.BriefReport();
     if (chosen < elbo_rule) ++better;
   }
-  EXPECT_EQ(better, 3);
+  EXPECT_GE(better, 9);
 }
 
 }  // namespace
