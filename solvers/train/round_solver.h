@@ -56,40 +56,47 @@ ElboProblemOptions elbo_problem_options(const RoundSettings& settings);
 class SplitSolver {
  public:
   SplitSolver(GenerativeParams* params, const std::vector<SequenceTerms>& terms, const RoundSettings& settings)
-      : params_(params), terms_(terms), settings_(settings) {
-    const ElboProblemOptions options = elbo_problem_options(settings);
+      : params_(params), terms_(terms), settings_(settings), options_(elbo_problem_options(settings)) {
     std::vector<long> frames;
     for (const SequenceTerms& t : terms) frames.push_back((t.end < 0 ? t.posterior->num_frames() : t.end) - t.first_free);
     const ProcessGroup* group = settings.processes;
     owner_ = group ? assign_to_ranks(frames, group->size()) : std::vector<int>(terms.size(), 0);
-    const int rank = group ? group->rank() : 0;
-    // Only this rank's sequences get a problem; the others' posteriors arrive by share_posteriors.
-    std::vector<long> own_frames(terms.size(), 0);
-    variational_.resize(terms.size());
-    for (size_t n = 0; n < terms.size(); ++n) {
-      if (owner_[n] != rank) continue;
-      variational_[n] = std::make_unique<VariationalProblem>(params, terms[n], options);
-      own_frames[n] = variational_[n]->num_frames();
-    }
+    rank_ = group ? group->rank() : 0;
+    // Every rank lays out the same units (so that the radii of checkpoints line up), but only
+    // this rank's sequences get a problem; the others' posteriors arrive by share_posteriors.
+    for (size_t n = 0; n < terms_.size(); ++n) add_sequence(static_cast<int>(n));
+    std::vector<long> own_frames;
+    for (const Unit& unit : units_) own_frames.push_back(owner_[unit.sequence] == rank_ ? unit.end - unit.begin : 0);
     for (int n : biggest_first(own_frames)) {
-      if (variational_[n]) variational_order_.push_back(n);
+      if (owner_[units_[n].sequence] == rank_) variational_order_.push_back(n);
     }
-    variational_memory_.resize(variational_.size());
-    variational_times_.resize(variational_.size());
+    variational_memory_.resize(units_.size());
+    variational_times_.resize(units_.size());
     if (settings.train) {
-      generative_ = std::make_unique<GenerativeProblems>(params, terms, options);
+      generative_ = std::make_unique<GenerativeProblems>(params, terms, options_);
       generative_memory_.resize(generative_->size());
       generative_times_.resize(generative_->size());
     }
   }
 
+  // Short sequences keep their problem from round to round; a long one is solved as chunks of
+  // kChunkFrames, each built for its solve and freed after it, so that what the solves hold
+  // (Ceres' problem, Jacobian, normal equations and factor) grows with the chunk, not with the
+  // recording. Chunks are exact block-coordinate steps (see VariationalProblem); neighbours
+  // share frames through the lags, so the even chunks are solved first, then the odd ones:
+  // the same steps whatever the thread count.
   void solve_variational() {
-    parallel_for(static_cast<int>(variational_order_.size()), settings_.num_threads, [&](int i) {
-      const int n = variational_order_[i];
-      variational_[n]->refresh_emission();
-      variational_[n]->prepare_round();
-      solve_part(&variational_[n]->problem(), settings_.iterations, 1, &variational_memory_[n], &variational_times_[n]);
+    parallel_for(static_cast<int>(chunked_.size()), settings_.num_threads, [&](int i) {
+      if (owner_[chunked_[i].sequence] != rank_) return;
+      chunked_[i].projections->update(params_->emission_matrix(), params_->emission_bias(), params_->obs_sd);
     });
+    for (int parity = 0; parity < 2; ++parity) {
+      std::vector<int> order;
+      for (int n : variational_order_) {
+        if (units_[n].parity == parity) order.push_back(n);
+      }
+      parallel_for(static_cast<int>(order.size()), settings_.num_threads, [&](int i) { solve_unit(order[i]); });
+    }
     share_posteriors();
   }
 
@@ -150,20 +157,81 @@ class SplitSolver {
   }
 
  private:
-  // Across ranks: each sequence's q(z) (means and log sds, what its variational solve moved)
-  // and its trust-region radius, from the rank that solved it to every other. Every rank then
-  // holds the posteriors a single process would, bit for bit, and q(s), the ELBO and the
-  // rollbacks that follow run identically on each.
+  // Frames of one variational solve beyond which a sequence is solved in chunks.
+  static constexpr int kChunkFrames = 4096;
+
+  // One variational solve: a short sequence's kept problem (on the rank that owns it), or a
+  // chunk [begin, end) of a long one (problem null, built at each solve).
+  struct Unit {
+    int sequence = 0, begin = 0, end = 0, parity = 0;
+    std::unique_ptr<VariationalProblem> problem;
+    int chunked = -1;  // index into chunked_
+  };
+  struct ChunkedSequence {
+    int sequence = 0;
+    std::unique_ptr<FrameProjections> projections;
+  };
+
+  void add_sequence(int n) {
+    const SequenceTerms& t = terms_[n];
+    const int end = t.end < 0 ? t.posterior->num_frames() : t.end;
+    const bool own = owner_[n] == rank_;
+    first_unit_.push_back(static_cast<int>(units_.size()));
+    if (end - t.first_free <= kChunkFrames) {
+      Unit unit;
+      unit.sequence = n, unit.begin = t.first_free, unit.end = end;
+      if (own) unit.problem = std::make_unique<VariationalProblem>(params_, t, options_);
+      units_.push_back(std::move(unit));
+      return;
+    }
+    chunked_.push_back({n, own ? std::make_unique<FrameProjections>(*t.data, params_->config.latent_dim) : nullptr});
+    const int chunks = (end - t.first_free + kChunkFrames - 1) / kChunkFrames;
+    for (int c = 0; c < chunks; ++c) {
+      // Equal chunks, so that no chunk is a short remainder.
+      const int begin = t.first_free + static_cast<int>(static_cast<long>(end - t.first_free) * c / chunks);
+      const int stop = t.first_free + static_cast<int>(static_cast<long>(end - t.first_free) * (c + 1) / chunks);
+      Unit unit;
+      unit.sequence = n, unit.begin = begin, unit.end = stop, unit.parity = c % 2;
+      unit.chunked = static_cast<int>(chunked_.size()) - 1;
+      units_.push_back(std::move(unit));
+    }
+  }
+
+  void solve_unit(int n) {
+    Unit& unit = units_[n];
+    if (unit.problem) {
+      unit.problem->refresh_emission();
+      unit.problem->prepare_round();
+      solve_part(&unit.problem->problem(), settings_.iterations, 1, &variational_memory_[n], &variational_times_[n]);
+      return;
+    }
+    const SequenceTerms& whole = terms_[unit.sequence];
+    const int sequence_end = whole.end < 0 ? whole.posterior->num_frames() : whole.end;
+    SequenceTerms chunk = whole;
+    chunk.first_free = unit.begin;
+    chunk.end = unit.end;
+    VariationalProblem problem(params_, chunk, options_, *chunked_[unit.chunked].projections,
+                               std::min(sequence_end, unit.end + params_->config.max_lag()));
+    solve_part(&problem.problem(), settings_.iterations, 1, &variational_memory_[n], &variational_times_[n]);
+  }
+
+  // Across ranks: each sequence's q(z) (means and log sds, what its variational solves moved)
+  // and the trust-region radii of its units, from the rank that solved it to every other. Every
+  // rank then holds the posteriors a single process would, bit for bit, and q(s), the ELBO and
+  // the rollbacks that follow run identically on each.
   void share_posteriors() {
     const ProcessGroup* group = settings_.processes;
     if (!group || group->size() <= 1) return;
-    std::vector<double> radii(terms_.size());
-    for (size_t n = 0; n < terms_.size(); ++n) radii[n] = variational_memory_[n].radius();
+    std::vector<double> radii(units_.size());
+    for (size_t n = 0; n < units_.size(); ++n) radii[n] = variational_memory_[n].radius();
     share_by_owner(*group, owner_, [&](int n) {
       VariationalParams& q = *terms_[n].posterior;
-      return std::vector<ValueSpan>{{q.mean.data(), q.mean.size()}, {q.log_sd.data(), q.log_sd.size()}, {&radii[n], 1}};
+      const int first = first_unit_[n];
+      const int end = n + 1 < static_cast<int>(first_unit_.size()) ? first_unit_[n + 1] : static_cast<int>(units_.size());
+      return std::vector<ValueSpan>{{q.mean.data(), q.mean.size()}, {q.log_sd.data(), q.log_sd.size()},
+                                    {&radii[first], static_cast<long>(end - first)}};
     });
-    for (size_t n = 0; n < terms_.size(); ++n) variational_memory_[n].set_radius(radii[n]);
+    for (size_t n = 0; n < units_.size(); ++n) variational_memory_[n].set_radius(radii[n]);
   }
 
   // The model blocks that generative problem i moves (one state's transition weights, or one
@@ -202,10 +270,14 @@ class SplitSolver {
   GenerativeParams* params_;
   std::vector<SequenceTerms> terms_;
   RoundSettings settings_;
-  std::vector<std::unique_ptr<VariationalProblem>> variational_;
+  ElboProblemOptions options_;
+  std::vector<Unit> units_;               // every sequence's, in sequence order, on every rank
+  std::vector<int> first_unit_;           // per sequence: its first unit
+  std::vector<ChunkedSequence> chunked_;
   std::unique_ptr<GenerativeProblems> generative_;
-  std::vector<int> variational_order_;  // this rank's sequences, the longest first
-  std::vector<int> owner_;               // per sequence: the rank that solves its variational problem
+  std::vector<int> variational_order_;    // this rank's units, the longest first
+  std::vector<int> owner_;                // per sequence: the rank that solves its variational problem
+  int rank_ = 0;
   std::vector<TrustRegionMemory> variational_memory_, generative_memory_;
   std::vector<SolveTimes> variational_times_, generative_times_;
 };

@@ -10,6 +10,7 @@
 #include "ceres_model/finite_cost.h"
 #include "ceres_model/gaussian_kl_cost.h"
 #include "ceres_model/gaussian_prior_cost.h"
+#include "ceres_model/held_blocks_cost.h"
 #include "ceres_model/reconstruction_cost.h"
 #include "ceres_model/stacked_cost.h"
 #include "ceres_model/transition.h"
@@ -17,6 +18,9 @@
 namespace switchdyn {
 
 namespace {
+
+// Frames whose switching terms share one residual block in a generative switching solve.
+constexpr int kSwitchStackFrames = 256;
 
 // q_t(s) * KL(q(z_t) || p(z_t | z~_{t-lags}, s)) for frame t >= max(lags), weighed by *weight
 // (q_t(s) itself, or a sampled frame's share of it).
@@ -206,9 +210,18 @@ int frames_end(const SequenceTerms& terms) { return terms.end < 0 ? terms.poster
 
 VariationalProblem::VariationalProblem(GenerativeParams* params, const SequenceTerms& terms,
                                        const ElboProblemOptions& options)
-    : params_(params), terms_(terms), options_(options), end_(frames_end(terms)),
-      projections_(*terms.data, params->config.latent_dim) {
+    : params_(params), terms_(terms), options_(options), end_(frames_end(terms)), coupled_end_(end_),
+      own_projections_(std::make_unique<FrameProjections>(*terms.data, params->config.latent_dim)),
+      projections_(own_projections_.get()) {
   refresh_emission();
+  build();
+}
+
+VariationalProblem::VariationalProblem(GenerativeParams* params, const SequenceTerms& terms,
+                                       const ElboProblemOptions& options, const FrameProjections& projections,
+                                       int coupled_end)
+    : params_(params), terms_(terms), options_(options), end_(frames_end(terms)),
+      coupled_end_(std::max(end_, coupled_end)), projections_(&projections) {
   build();
 }
 
@@ -218,34 +231,21 @@ void VariationalProblem::prepare_round() {
 
 void VariationalProblem::build() {
   problem_ = std::make_unique<ceres::Problem>(unowned_problem_options());
-  const ModelConfig& config = params_->config;
-  const int k = config.latent_dim, s = config.num_states;
+  const int k = params_->config.latent_dim;
   const SequenceTerms& terms = terms_;
   VariationalParams& q = *terms.posterior;
-  const double min_weight = options_.min_state_weight;
   for (int t = terms.first_free; t < end_; ++t) {
     double* mean = q.mean.row(t).data();
     double* log_sd = q.log_sd.row(t).data();
     if (!terms.data->row(t).array().isNaN().all()) {
       const double* noise = options_.sampled_reconstruction ? terms.noise->row(t).data() : nullptr;
-      problem_->AddResidualBlock(reject_non_finite(new FrameReconstructionCost(projections_, t, k, noise)), nullptr, mean,
-                                 log_sd);
+      problem_->AddResidualBlock(reject_non_finite(new FrameReconstructionCost(*projections_, t, k, noise)), nullptr,
+                                 mean, log_sd);
     }
-    // A frame's per-state terms read the same latent blocks: one stacked residual block each
-    // (see StackedCost).
-    const std::vector<CostTerm> latent_terms = latent_kl_terms(params_, terms, t, options_.kl_weight, min_weight);
-    if (!latent_terms.empty()) add_term(problem_.get(), stack_terms(latent_terms));
-    // Only the recurrent switch depends on z; the other categorical terms are constant here.
-    if (s > 1 && t > 0 && config.switching == SwitchType::kRecurrent) {
-      std::vector<CostTerm> switch_terms;
-      for (int from = 0; from < s; ++from) {
-        if (q.state_prob(t - 1, from) < min_weight) continue;
-        switch_terms.push_back(
-            recurrent_state_kl_term(params_, terms, t, from, &q.state_prob(t - 1, from), options_.kl_weight));
-      }
-      if (!switch_terms.empty()) add_term(problem_.get(), stack_terms(switch_terms));
-    }
+    add_kl_terms(t);
   }
+  // A chunk's coupling to the frames after it (held below).
+  for (int t = end_; t < coupled_end_; ++t) add_kl_terms(t);
   // Everything but this sequence's free frames is held.
   std::set<const double*> free_blocks;
   for (int t = terms.first_free; t < end_; ++t) {
@@ -259,8 +259,31 @@ void VariationalProblem::build() {
   }
 }
 
+void VariationalProblem::add_kl_terms(int t) {
+  const ModelConfig& config = params_->config;
+  const int s = config.num_states;
+  VariationalParams& q = *terms_.posterior;
+  const double min_weight = options_.min_state_weight;
+  // A frame's per-state terms read the same latent blocks: one stacked residual block each
+  // (see StackedCost).
+  const std::vector<CostTerm> latent_terms = latent_kl_terms(params_, terms_, t, options_.kl_weight, min_weight);
+  if (!latent_terms.empty()) add_term(problem_.get(), stack_terms(latent_terms));
+  // Only the recurrent switch depends on z; the other categorical terms are constant here.
+  if (s > 1 && t > 0 && config.switching == SwitchType::kRecurrent) {
+    std::vector<CostTerm> switch_terms;
+    for (int from = 0; from < s; ++from) {
+      if (q.state_prob(t - 1, from) < min_weight) continue;
+      switch_terms.push_back(
+          recurrent_state_kl_term(params_, terms_, t, from, &q.state_prob(t - 1, from), options_.kl_weight));
+    }
+    if (!switch_terms.empty()) add_term(problem_.get(), stack_terms(switch_terms));
+  }
+}
+
 void VariationalProblem::refresh_emission() {
-  projections_.update(params_->emission_matrix(), params_->emission_bias(), params_->obs_sd);
+  if (own_projections_) {
+    own_projections_->update(params_->emission_matrix(), params_->emission_bias(), params_->obs_sd);
+  }
 }
 
 GenerativeProblems::GenerativeProblems(GenerativeParams* params, const std::vector<SequenceTerms>& sequences,
@@ -277,28 +300,30 @@ GenerativeProblems::GenerativeProblems(GenerativeParams* params, const std::vect
   transition_problem_.assign(s, -1);
   sampled_weights_.resize(s);
   for (int state = 0; state < s; ++state) {
-    ceres::Problem* problem = add_problem();
-    if (samples_frames()) {  // filled by sample_transition_frames before each solve
-      transition_problem_[state] = static_cast<int>(problems_.size()) - 1;
-      continue;
-    }
-    for (const FrameRef& frame : transition_frames_) {
-      add_transition_term(problem, frame, state, &frame.terms->posterior->state_prob(frame.t, state));
-    }
-    for (const SequenceTerms& terms : sequences_) hold_variational(problem, terms);
-    if (problem->NumResidualBlocks() > 0) {
-      add_transition_prior(problem, state);
-      transition_problem_[state] = static_cast<int>(problems_.size()) - 1;
-    }
+    add_problem();
+    if (transition_frames_.empty()) continue;  // a sequence too short for any transition term
+    transition_problem_[state] = static_cast<int>(problems_.size()) - 1;
+    // Sampled problems are filled by sample_transition_frames before each solve; the others
+    // are thinned now too, so that they are usable before the first round.
+    if (!samples_frames()) thin_transition_frames(state, 0.5);
   }
   // Switching parameters of each previous state s': q_{t-1}(s') KL(q_t || p(s_t | s', z_{t-1})).
+  // q(z) is held here, so each term reads its frame's blocks as data and kSwitchStackFrames
+  // frames' terms share one residual block: the problem holds no Ceres block per frame (what
+  // made its memory grow with the recording).
   for (int from = 0; s > 1 && from < s; ++from) {
     ceres::Problem* problem = add_problem();
     for (const SequenceTerms& terms : sequences) {
+      const VariationalParams& q = *terms.posterior;
+      std::vector<CostTerm> stack;
       for (int t = std::max(terms.first_free, 1); t < frames_end(terms); ++t) {
-        add_term(problem, switch_kl_term(params_, terms, t, from, options_.kl_weight));
+        const std::vector<const double*> held = {q.mean.row(t - 1).data(), q.log_sd.row(t - 1).data()};
+        stack.push_back(hold_blocks(switch_kl_term(params_, terms, t, from, options_.kl_weight), held));
+        if (static_cast<int>(stack.size()) == kSwitchStackFrames || t + 1 == frames_end(terms)) {
+          add_term(problem, stack_terms(stack));
+          stack.clear();
+        }
       }
-      hold_variational(problem, terms);
     }
   }
   // Priors of the sequence starts.
@@ -325,8 +350,8 @@ GenerativeProblems::GenerativeProblems(GenerativeParams* params, const std::vect
   std::vector<std::unique_ptr<ceres::Problem>> kept;
   std::vector<int> new_index(problems_.size(), -1);
   for (size_t i = 0; i < problems_.size(); ++i) {
-    const bool sampled = samples_frames() && i < transition_problem_.size();
-    if (problems_[i]->NumResidualBlocks() == 0 && !sampled) continue;
+    const bool transition = i < transition_problem_.size() && !transition_frames_.empty();
+    if (problems_[i]->NumResidualBlocks() == 0 && !transition) continue;
     new_index[i] = static_cast<int>(kept.size());
     kept.push_back(std::move(problems_[i]));
   }
@@ -347,10 +372,15 @@ void GenerativeProblems::add_transition_term(ceres::Problem* problem, const Fram
 }
 
 void GenerativeProblems::sample_transition_frames(std::mt19937_64* rng) {
-  if (!samples_frames()) return;
   const int budget = options_.transition_frames;
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   for (int state = 0; state < static_cast<int>(transition_problem_.size()); ++state) {
+    // Thinning takes the midpoint offset, not a draw: the noise stream of every fit on small
+    // data stays what it was before thinning, and the light frames' share is within a step.
+    if (!samples_frames()) {
+      if (transition_problem_[state] >= 0) thin_transition_frames(state, 0.5);
+      continue;
+    }
     const double u = uniform(*rng);  // drawn for every state, so the stream does not depend on q
     if (transition_problem_[state] < 0) continue;
     auto weight_of = [&](const FrameRef& f) { return f.terms->posterior->state_prob(f.t, state); };
@@ -384,6 +414,40 @@ void GenerativeProblems::sample_transition_frames(std::mt19937_64* rng) {
     problems_[transition_problem_[state]] = std::move(problem);  // the old costs go before their weights
     sampled_weights_[state] = std::move(weights);
   }
+}
+
+// Frames where q_t(s) >= kThinningWeight keep their exact term; the lighter ones, whose
+// Gauss-Newton rows cost as much as a heavy frame's for almost no share of the objective (with
+// near one-hot q(s), most of a state's frames), are drawn by systematic sampling with the step
+// kThinningWeight from the offset u, each drawn frame weighted kThinningWeight: the drawn
+// frames' total weight is within one step of the light frames' own (unbiased over a uniform u).
+void GenerativeProblems::thin_transition_frames(int state, double u) {
+  std::vector<std::pair<int, double>> kept;  // (frame, weight)
+  double cumulative = 0.0, next = u * kThinningWeight;
+  for (int i = 0; i < static_cast<int>(transition_frames_.size()); ++i) {
+    const FrameRef& f = transition_frames_[i];
+    const double weight = f.terms->posterior->state_prob(f.t, state);
+    if (weight >= kThinningWeight) {
+      kept.push_back({i, weight});
+      continue;
+    }
+    cumulative += weight;
+    if (next < cumulative) {  // weight < step: at most one hit
+      kept.push_back({i, kThinningWeight});
+      next += kThinningWeight;
+    }
+  }
+  std::vector<double> weights;
+  weights.reserve(kept.size());  // the costs point into it: no reallocation below
+  auto problem = std::make_unique<ceres::Problem>(unowned_problem_options());
+  for (const auto& [frame, weight] : kept) {
+    weights.push_back(weight);
+    add_transition_term(problem.get(), transition_frames_[frame], state, &weights.back());
+  }
+  for (const SequenceTerms& terms : sequences_) hold_variational(problem.get(), terms);
+  add_transition_prior(problem.get(), state);
+  problems_[transition_problem_[state]] = std::move(problem);  // the old costs go before their weights
+  sampled_weights_[state] = std::move(weights);
 }
 
 void GenerativeProblems::add_transition_prior(ceres::Problem* problem, int state) {

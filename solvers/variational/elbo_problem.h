@@ -79,6 +79,12 @@ class ElboProblem {
 class VariationalProblem {
  public:
   VariationalProblem(GenerativeParams* params, const SequenceTerms& terms, const ElboProblemOptions& options);
+  // One chunk [terms.first_free, terms.end) of a longer sequence, whose projections its owner
+  // keeps (and refreshes): the frames' own terms, and the KL terms of the frames
+  // [terms.end, coupled_end) after it that read the chunk's last frames through the lags, with
+  // those frames held. Its solve is then an exact block-coordinate step on the sequence's ELBO.
+  VariationalProblem(GenerativeParams* params, const SequenceTerms& terms, const ElboProblemOptions& options,
+                     const FrameProjections& projections, int coupled_end);
 
   ceres::Problem& problem() { return *problem_; }
   void refresh_emission();
@@ -89,12 +95,14 @@ class VariationalProblem {
 
  private:
   void build();
+  void add_kl_terms(int t);
 
   GenerativeParams* params_;
   SequenceTerms terms_;
   ElboProblemOptions options_;
-  int end_;
-  FrameProjections projections_;
+  int end_, coupled_end_;
+  std::unique_ptr<FrameProjections> own_projections_;  // null for a chunk
+  const FrameProjections* projections_;
   std::unique_ptr<ceres::Problem> problem_;
 };
 
@@ -117,9 +125,13 @@ class GenerativeProblems {
   // transition problem on M frames drawn by systematic sampling with probability q_t(s), each
   // weighted by the share of sum_t q_t(s) it stands for: an unbiased estimate of that state's
   // KL terms, so that the cost of a round's weight solve (a dense P x P Gauss-Newton matrix)
-  // stops growing with the data. One uniform draw per state from rng. Otherwise a no-op: the
-  // problems keep every frame, weighted by q_t(s) (the exact terms).
+  // stops growing with the data. Otherwise rebuilds it on every frame with q_t(s) of at least
+  // kThinningWeight, weighted by q_t(s) (the exact terms), and the lighter frames thinned (see
+  // thin_transition_frames). Sampling takes one uniform draw per state from rng; thinning none.
   void sample_transition_frames(std::mt19937_64* rng);
+
+  // Below this q_t(s), a frame's transition term in its state's weight solve is sampled.
+  static constexpr double kThinningWeight = 0.01;
 
  private:
   struct FrameRef {
@@ -131,6 +143,7 @@ class GenerativeProblems {
   void add_transition_term(ceres::Problem* problem, const FrameRef& frame, int state, const double* weight);
   void hold_variational(ceres::Problem* problem, const SequenceTerms& terms);
   void add_transition_prior(ceres::Problem* problem, int state);
+  void thin_transition_frames(int state, double u);
 
   GenerativeParams* params_;
   ElboProblemOptions options_;
