@@ -26,6 +26,7 @@ target_sources(switchdyn PRIVATE
   evaluate/baseline_segmenters.cc
   evaluate/frame_features.cc
   evaluate/gap_filling.cc
+  evaluate/marker_fills.cc
   evaluate/kmeans.cc
   evaluate/label_scoring.cc
   evaluate/metrics.cc

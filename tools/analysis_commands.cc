@@ -13,6 +13,8 @@
 #include "datasets/output_folder.h"
 #include "solvers/infer/apply_model.h"
 #include "solvers/evaluate/gap_filling.h"
+#include "solvers/evaluate/marker_fills.h"
+#include "datasets/preprocess.h"
 #include "solvers/infer/generate.h"
 #include "solvers/infer/inference.h"
 #include "solvers/model/model_io.h"
@@ -285,7 +287,7 @@ int run_impute(const std::vector<std::string>& args) {
   const std::string imputer_name = to_string(imputer);
   StagedFolder staged(out, "--out");  // before the inference: an unwritable --out fails at once
   const ModelAndData m = load_and_infer(a);
-  ErrorSums imputer_error[std::size(kImputers)], linear_error, spline_error;  // imputer_error: as kImputers
+  ErrorSums imputer_error[std::size(kImputers)], linear_error, spline_error, pca_error, rigid_error;  // imputer_error: as kImputers
   CalibrationSums calibration;  // of imputed_sd on the hidden entries
   long filled_total = 0;
   for (size_t n = 0; n < m.posteriors.size(); ++n) {
@@ -306,6 +308,9 @@ int run_impute(const std::vector<std::string>& args) {
       }
       linear_error += error_sums(truth, fill_linear(s.values));
       spline_error += error_sums(truth, fill_cubic_spline(s.values));
+      const int width = has_xyz_triplets(s.columns) ? 3 : 1;
+      pca_error += error_sums(truth, fill_cubic_spline(fill_pca_regression(s.values, width)));
+      if (width == 3) rigid_error += error_sums(truth, fill_cubic_spline(fill_rigid_body(s.values)));
       calibration += calibration_sums(truth, imputed, imputed_sd, 0);
       write_hidden_entries(folder + "/hidden.csv", m.data.originals[n], mask);
     }
@@ -321,6 +326,8 @@ int run_impute(const std::vector<std::string>& args) {
     }
     methods.push_back({"linear_interpolation", &linear_error});
     methods.push_back({"cubic_spline", &spline_error});
+    methods.push_back({"pca_regression", &pca_error});
+    methods.push_back({"rigid_body", &rigid_error});
     const ErrorSums& chosen = imputer_error[std::find(std::begin(kImputers), std::end(kImputers), imputer) - std::begin(kImputers)];
     if (!a.has("--quiet")) {
       std::printf("hidden entries (%ld), RMSE in the data's units (NRMSE %%); imputed_sd: %.1f%% of them within +-1.96 sd, "

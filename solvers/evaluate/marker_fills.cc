@@ -1,0 +1,246 @@
+#include "solvers/evaluate/marker_fills.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <stdexcept>
+
+#include <Eigen/LU>
+#include <Eigen/SVD>
+
+namespace switchdyn {
+namespace {
+
+using Presence = Eigen::Array<bool, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// frames x markers: true where every channel of the marker is observed.
+Presence marker_presence(const RowMatrix& data, int width) {
+  const long markers = data.cols() / width;
+  Presence present(data.rows(), markers);
+  for (long t = 0; t < data.rows(); ++t) {
+    for (long m = 0; m < markers; ++m) present(t, m) = !data.row(t).segment(m * width, width).array().isNaN().any();
+  }
+  return present;
+}
+
+// Spread (sd) of each pair of markers' distance over the frames that hold both: how rigidly they
+// move together; infinite for pairs seen together in fewer than three frames.
+Eigen::MatrixXd distance_spread(const RowMatrix& data, const Presence& present, int width) {
+  const long markers = present.cols(), frames = data.rows();
+  Eigen::MatrixXd spread = Eigen::MatrixXd::Constant(markers, markers, std::numeric_limits<double>::infinity());
+  constexpr long kMinSharedFrames = 3;
+  for (long a = 0; a < markers; ++a) {
+    for (long b = a + 1; b < markers; ++b) {
+      double sum = 0, sum2 = 0;
+      long count = 0;
+      for (long t = 0; t < frames; ++t) {
+        if (!present(t, a) || !present(t, b)) continue;
+        const double dist = (data.row(t).segment(a * width, width) - data.row(t).segment(b * width, width)).norm();
+        sum += dist, sum2 += dist * dist, ++count;
+      }
+      if (count < kMinSharedFrames) continue;
+      const double mean = sum / count;
+      spread(a, b) = spread(b, a) = std::sqrt(std::max(0.0, sum2 / count - mean * mean));
+    }
+  }
+  return spread;
+}
+
+// Principal axes (columns) of the centred rows of x, strongest first, and their variances.
+void principal_axes(const Eigen::MatrixXd& x, Eigen::MatrixXd* axes, Eigen::VectorXd* variances) {
+  const Eigen::BDCSVD<Eigen::MatrixXd> svd(x, Eigen::ComputeThinV);
+  *axes = svd.matrixV();
+  *variances = svd.singularValues().array().square();
+}
+
+int components_for(const Eigen::VectorXd& variances, double kept) {
+  const double total = variances.sum();
+  if (!(total > 0)) return 0;
+  double sum = 0;
+  for (long i = 0; i < variances.size(); ++i) {
+    sum += variances(i);
+    if (sum >= kept * total) return static_cast<int>(i + 1);
+  }
+  return static_cast<int>(variances.size());
+}
+
+// The gap's marker, then its predictors: the markers observed throughout the gap, less those
+// observed least often where the marker is, until enough frames hold all of them.
+std::vector<long> pca_training_frames(const Presence& present, const Eigen::MatrixXd& spread, const MarkerGap& gap,
+                                      std::vector<long>* predictors, const PcaRegressionOptions& o) {
+  const int min_frames = o.min_training_frames;
+  const double min_share = o.min_training_share;
+  const long markers = present.cols();
+  predictors->clear();
+  for (long p = 0; p < markers; ++p) {
+    if (p != gap.marker && std::isfinite(spread(gap.marker, p)) && present.block(gap.first, p, gap.length(), 1).all()) {
+      predictors->push_back(p);
+    }
+  }
+  std::sort(predictors->begin(), predictors->end(),
+            [&](long a, long b) { return spread(gap.marker, a) < spread(gap.marker, b); });
+  if (static_cast<int>(predictors->size()) > o.max_predictors) predictors->resize(o.max_predictors);
+  std::vector<long> with_marker;
+  for (long t = 0; t < present.rows(); ++t) {
+    if (present(t, gap.marker)) with_marker.push_back(t);
+  }
+  while (true) {
+    std::vector<long> frames;
+    for (long t : with_marker) {
+      bool all = true;
+      for (long p : *predictors) all = all && present(t, p);
+      if (all) frames.push_back(t);
+    }
+    const double needed = std::max<double>(min_frames, min_share * static_cast<double>(with_marker.size()));
+    if (static_cast<double>(frames.size()) >= needed || predictors->empty()) return frames;
+    // Drop the predictor missing most often where the marker is observed.
+    long worst = 0, worst_missing = -1;
+    for (size_t i = 0; i < predictors->size(); ++i) {
+      long missing = 0;
+      for (long t : with_marker) missing += !present(t, (*predictors)[i]);
+      if (missing > worst_missing) worst_missing = missing, worst = static_cast<long>(i);
+    }
+    predictors->erase(predictors->begin() + worst);
+  }
+}
+
+}  // namespace
+
+std::vector<MarkerGap> marker_gaps(const RowMatrix& data, int width) {
+  if (width < 1 || data.cols() % width != 0) throw std::invalid_argument("marker_gaps: channels not a multiple of the marker width");
+  const Presence present = marker_presence(data, width);
+  std::vector<MarkerGap> gaps;
+  for (long m = 0; m < present.cols(); ++m) {
+    for (long t = 0; t < present.rows();) {
+      if (present(t, m)) { ++t; continue; }
+      MarkerGap g;
+      g.marker = m;
+      g.first = t;
+      while (t < present.rows() && !present(t, m)) ++t;
+      g.last = t - 1;
+      gaps.push_back(g);
+    }
+  }
+  return gaps;
+}
+
+RowMatrix fill_pca_regression(const RowMatrix& data, int width, const PcaRegressionOptions& options) {
+  RowMatrix out = data;
+  const Presence present = marker_presence(data, width);
+  const Eigen::MatrixXd spread = distance_spread(data, present, width);
+  std::vector<long> predictors;
+  for (const MarkerGap& gap : marker_gaps(data, width)) {
+    const std::vector<long> frames = pca_training_frames(present, spread, gap, &predictors, options);
+    if (predictors.empty() || static_cast<int>(frames.size()) < options.min_training_frames) continue;
+    // Columns: the marker's channels first, then each predictor's.
+    std::vector<long> channels;
+    for (int k = 0; k < width; ++k) channels.push_back(gap.marker * width + k);
+    for (long p : predictors) {
+      for (int k = 0; k < width; ++k) channels.push_back(p * width + k);
+    }
+    const long n = static_cast<long>(frames.size()), d = static_cast<long>(channels.size());
+    // Each frame relative to its predictors' centroid, axis by axis: the body's travel through
+    // the room is not a pattern between markers, and a linear map of world coordinates would
+    // have to learn it.
+    auto centred_frame = [&](long t) {
+      Eigen::RowVectorXd row(d);
+      for (long j = 0; j < d; ++j) row(j) = data(t, channels[j]);
+      Eigen::RowVectorXd centroid = Eigen::RowVectorXd::Zero(width);
+      for (long j = width; j < d; ++j) centroid(j % width) += row(j);
+      centroid /= static_cast<double>(predictors.size());
+      for (long j = 0; j < d; ++j) row(j) -= centroid(j % width);
+      return std::make_pair(row, centroid);
+    };
+    Eigen::MatrixXd train(n, d);
+    for (long i = 0; i < n; ++i) train.row(i) = centred_frame(frames[i]).first;
+    const Eigen::RowVectorXd mean = train.colwise().mean();
+    Eigen::RowVectorXd scale = ((train.rowwise() - mean).array().square().colwise().sum() / std::max<long>(1, n - 1)).sqrt();
+    scale = scale.unaryExpr([](double s) { return s > 1e-12 ? s : 1.0; });
+    const Eigen::MatrixXd normalised = (train.rowwise() - mean).array().rowwise() / scale.array();
+    Eigen::MatrixXd zeroed = normalised;
+    zeroed.leftCols(width).setZero();
+    Eigen::MatrixXd axes, axes0;
+    Eigen::VectorXd variances, variances0;
+    principal_axes(normalised, &axes, &variances);
+    principal_axes(zeroed, &axes0, &variances0);
+    const int r = std::max(1, components_for(variances0, options.variance_kept));
+    const Eigen::MatrixXd v = axes.leftCols(r), v0 = axes0.leftCols(r);
+    const Eigen::MatrixXd scores = normalised * v, scores0 = zeroed * v0;
+    const Eigen::MatrixXd map = scores0.colPivHouseholderQr().solve(scores);  // r x r: T = T0 B
+    Eigen::MatrixXd gap_frames = Eigen::MatrixXd::Zero(gap.length(), d);
+    Eigen::MatrixXd centroids(gap.length(), width);
+    for (long i = 0; i < gap.length(); ++i) {
+      const auto [row, centroid] = centred_frame(gap.first + i);
+      centroids.row(i) = centroid;
+      gap_frames.row(i).tail(d - width) = (row.tail(d - width) - mean.tail(d - width)).cwiseQuotient(scale.tail(d - width));
+    }
+    const Eigen::MatrixXd filled = (gap_frames * v0 * map) * v.transpose();
+    for (long i = 0; i < gap.length(); ++i) {
+      for (int k = 0; k < width; ++k) {
+        double& entry = out(gap.first + i, channels[k]);
+        if (std::isnan(entry)) entry = filled(i, k) * scale(k) + mean(k) + centroids(i, k);
+      }
+    }
+  }
+  return out;
+}
+
+RowMatrix fill_rigid_body(const RowMatrix& data, const RigidBodyOptions& options) {
+  constexpr int kWidth = 3;
+  if (data.cols() % kWidth != 0) throw std::invalid_argument("fill_rigid_body: channels are not x/y/z triplets");
+  RowMatrix out = data;
+  const Presence present = marker_presence(data, kWidth);
+  const long markers = present.cols(), frames = data.rows();
+  auto position = [&](long t, long m) -> Eigen::Vector3d { return data.row(t).segment<kWidth>(m * kWidth).transpose(); };
+  const Eigen::MatrixXd spread = distance_spread(data, present, kWidth);
+  for (const MarkerGap& gap : marker_gaps(data, kWidth)) {
+    const long left = gap.first - 1, right = gap.last + 1;
+    const bool has_left = left >= 0, has_right = right < frames;
+    if (!has_left && !has_right) continue;
+    std::vector<long> donors;
+    for (long p = 0; p < markers; ++p) {
+      if (p == gap.marker || !std::isfinite(spread(gap.marker, p))) continue;
+      const long from = has_left ? left : gap.first, to = has_right ? right : gap.last;
+      if (present.block(from, p, to - from + 1, 1).all()) donors.push_back(p);
+    }
+    if (donors.empty()) continue;
+    std::sort(donors.begin(), donors.end(), [&](long a, long b) { return spread(gap.marker, a) < spread(gap.marker, b); });
+    if (static_cast<int>(donors.size()) > options.donors) donors.resize(options.donors);
+    const long k = static_cast<long>(donors.size());
+    auto donor_positions = [&](long t) {
+      Eigen::Matrix3Xd p(3, k);
+      for (long i = 0; i < k; ++i) p.col(i) = position(t, donors[i]);
+      return p;
+    };
+    // The marker at edge frame `edge`, moved as the donors moved from `edge` to t.
+    auto carry = [&](long edge, long t) -> Eigen::Vector3d {
+      const Eigen::Matrix3Xd from = donor_positions(edge), to = donor_positions(t);
+      const Eigen::Vector3d c_from = from.rowwise().mean(), c_to = to.rowwise().mean();
+      const Eigen::Vector3d offset = position(edge, gap.marker) - c_from;
+      if (k < 3) return c_to + offset;
+      const Eigen::Matrix3d cov = (to.colwise() - c_to) * (from.colwise() - c_from).transpose();
+      const Eigen::JacobiSVD<Eigen::Matrix3d> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      Eigen::Matrix3d fix = Eigen::Matrix3d::Identity();
+      const Eigen::Matrix3d rotation = svd.matrixU() * svd.matrixV().transpose();
+      fix(2, 2) = rotation.determinant() < 0 ? -1.0 : 1.0;  // no reflection
+      return c_to + svd.matrixU() * fix * svd.matrixV().transpose() * offset;
+    };
+    for (long t = gap.first; t <= gap.last; ++t) {
+      Eigen::Vector3d fill;
+      if (has_left && has_right) {
+        const double u = static_cast<double>(t - left) / static_cast<double>(right - left);
+        fill = (1 - u) * carry(left, t) + u * carry(right, t);
+      } else {
+        fill = carry(has_left ? left : right, t);
+      }
+      for (int c = 0; c < kWidth; ++c) {
+        double& entry = out(t, gap.marker * kWidth + c);
+        if (std::isnan(entry)) entry = fill(c);
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace switchdyn

@@ -1,0 +1,54 @@
+#pragma once
+// Gap fills that read the other markers, the motion lab's baselines beside the channel-by-channel
+// interpolations of gap_filling.h. A marker is `width` consecutive channels (3 for x/y/z
+// triplets); it is missing in a frame where any of its channels is. Only missing entries are
+// written; where a method has nothing to go on (no marker observed through the gap, too few
+// frames to learn from) the entry stays NaN, for the caller's fallback.
+
+#include <limits>
+#include <vector>
+
+#include "datasets/sequence.h"
+
+namespace switchdyn {
+
+// A run of frames [first, last] over which one marker is missing.
+struct MarkerGap {
+  long marker = 0;
+  long first = 0, last = 0;
+  long length() const { return last - first + 1; }
+};
+std::vector<MarkerGap> marker_gaps(const RowMatrix& data, int width);
+
+// Principal component regression on the other markers, after Gløersen & Federolf (2016, PLoS
+// ONE 11(3): e0152616): per gap, the markers observed throughout it are the predictors; on the
+// frames where the gap's marker and its predictors are all observed, each frame is taken relative
+// to its predictors' centroid (the body's travel through the room is no pattern between markers)
+// and the channels are standardised, and the principal components of that matrix (N) and of the same with the gap's
+// marker zeroed (N0) are related by a least-squares map of their scores, T = T0 B. In the gap,
+// the zeroed frame's scores t0 give t = t0 B and the frame N = t Vᵀ, whose marker columns are the
+// fill. Components: the fewest explaining `variance_kept` of N0's variance.
+struct PcaRegressionOptions {
+  double variance_kept = 0.99;
+  // Fewer training frames than this and the predictors observed least often are dropped; none
+  // left: the gap stays NaN.
+  int min_training_frames = 10;
+  // ... or than this share of the frames that hold the gap's marker.
+  double min_training_share = 0.5;
+  // At most this many predictors, those whose distance to the gap's marker varies least (the
+  // paper uses every marker).
+  int max_predictors = std::numeric_limits<int>::max();
+};
+RowMatrix fill_pca_regression(const RowMatrix& data, int width, const PcaRegressionOptions& options = {});
+
+// Rigid-body fill (the labs' "rigid body" / "pattern" fill): the `donors` markers whose distance
+// to the gap's marker varies least over the recording, among those observed through the gap and
+// at its edges, carry the marker's position at each edge into the gap by their rigid motion
+// (Kabsch; with fewer than three donors, their centroid's translation); the carries from the two
+// edges are blended linearly across the gap. Needs x/y/z triplets (width 3).
+struct RigidBodyOptions {
+  int donors = 3;
+};
+RowMatrix fill_rigid_body(const RowMatrix& data, const RigidBodyOptions& options = {});
+
+}  // namespace switchdyn
