@@ -384,7 +384,9 @@ py::list impute(const PyModel& m, const std::vector<PySequence>& input, const To
     Imputation imputation;
     {
       py::gil_scoped_release release;
-      imputation = impute_from(m.model, s.values, p.q[n], imputer);
+      imputation = imputer == Imputer::kCombined
+                       ? impute_combined(m.model, s, p.q[n], interruptible(infer_options_from(a)))
+                       : impute_from(m.model, s.values, p.q[n], imputer);
     }
     py::dict d;
     d["name"] = s.name;

@@ -24,6 +24,7 @@ target_sources(switchdyn PRIVATE
   infer/predict.cc
   infer/segment.cc
   evaluate/baseline_segmenters.cc
+  evaluate/fill_combination.cc
   evaluate/frame_features.cc
   evaluate/gap_filling.cc
   evaluate/marker_fills.cc

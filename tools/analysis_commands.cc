@@ -292,7 +292,9 @@ int run_impute(const std::vector<std::string>& args) {
   long filled_total = 0;
   for (size_t n = 0; n < m.posteriors.size(); ++n) {
     const Sequence& s = m.data.sequences[n];
-    const Imputation imputation = impute_from(m.model, s.values, m.posteriors[n], imputer);
+    const Imputation imputation = imputer == Imputer::kCombined
+                                      ? impute_combined(m.model, s, m.posteriors[n], infer_options_from(a))
+                                      : impute_from(m.model, s.values, m.posteriors[n], imputer);
     const RowMatrix& mean = imputation.recon_mean;
     const RowMatrix& imputed = imputation.mean;
     const RowMatrix& imputed_sd = imputation.sd;
@@ -304,12 +306,16 @@ int run_impute(const std::vector<std::string>& args) {
       const HiddenMask& mask = m.data.hidden[n];
       const RowMatrix truth = mask.select(m.data.originals[n].values, RowMatrix::Constant(mask.rows(), mask.cols(), std::nan("")));
       for (size_t i = 0; i < std::size(kImputers); ++i) {
-        imputer_error[i] += error_sums(truth, kImputers[i] == imputer ? imputed : impute_missing(s.values, mean, kImputers[i]));
+        const RowMatrix other = kImputers[i] == imputer                ? imputed
+                                : kImputers[i] == Imputer::kCombined ? impute_combined(m.model, s, m.posteriors[n], infer_options_from(a)).mean
+                                                                     : impute_missing(s.values, mean, kImputers[i]);
+        imputer_error[i] += error_sums(truth, other);
       }
       linear_error += error_sums(truth, fill_linear(s.values));
       spline_error += error_sums(truth, fill_cubic_spline(s.values));
       const int width = has_xyz_triplets(s.columns) ? 3 : 1;
       pca_error += error_sums(truth, fill_cubic_spline(fill_pca_regression(s.values, width)));
+
       if (width == 3) rigid_error += error_sums(truth, fill_cubic_spline(fill_rigid_body(s.values)));
       calibration += calibration_sums(truth, imputed, imputed_sd, 0);
       write_hidden_entries(folder + "/hidden.csv", m.data.originals[n], mask);
@@ -328,6 +334,7 @@ int run_impute(const std::vector<std::string>& args) {
     methods.push_back({"cubic_spline", &spline_error});
     methods.push_back({"pca_regression", &pca_error});
     methods.push_back({"rigid_body", &rigid_error});
+
     const ErrorSums& chosen = imputer_error[std::find(std::begin(kImputers), std::end(kImputers), imputer) - std::begin(kImputers)];
     if (!a.has("--quiet")) {
       std::printf("hidden entries (%ld), RMSE in the data's units (NRMSE %%); imputed_sd: %.1f%% of them within +-1.96 sd, "

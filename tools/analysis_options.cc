@@ -67,7 +67,7 @@ Imputer imputer_from(const Arguments& a) {
   // The residual spline by default: on the rolling recording's hidden gaps it is more accurate
   // than the linear residual, the posterior mean alone and cubic splines of the data
   // (docs/results.md).
-  return parse_imputer(a.text_or("--imputer", to_string(Imputer::kResidualSpline)));
+  return parse_imputer(a.text_or("--imputer", to_string(kDefaultImputer)));
 }
 
 }  // namespace switchdyn

@@ -1,6 +1,7 @@
 #include "solvers/evaluate/gap_filling.h"
 
 #include <cmath>
+#include <stdexcept>
 #include <vector>
 
 #include "datasets/errors.h"
@@ -140,6 +141,7 @@ RowMatrix residual_interpolation_sd(const RowMatrix& data, const RowMatrix& reco
 
 std::string to_string(Imputer imputer) {
   switch (imputer) {
+    case Imputer::kCombined: return "combined";
     case Imputer::kResidualSpline: return "residual-spline";
     case Imputer::kResidualInterpolation: return "residual-interpolation";
     case Imputer::kPosteriorMean: return "posterior-mean";
@@ -151,7 +153,8 @@ Imputer parse_imputer(const std::string& text) {
   for (Imputer i : kImputers) {
     if (text == to_string(i)) return i;
   }
-  throw InputError("--imputer: expected residual-spline, residual-interpolation or posterior-mean, got '" + text + "'");
+  throw InputError("--imputer: expected combined, residual-spline, residual-interpolation or posterior-mean, got '" + text +
+                   "'");
 }
 
 RowMatrix impute_missing(const RowMatrix& data, const RowMatrix& reconstruction, Imputer imputer) {
@@ -159,6 +162,7 @@ RowMatrix impute_missing(const RowMatrix& data, const RowMatrix& reconstruction,
     case Imputer::kResidualSpline: return fill_with_residual_spline(data, reconstruction);
     case Imputer::kResidualInterpolation: return fill_with_residual_interpolation(data, reconstruction);
     case Imputer::kPosteriorMean: break;
+    case Imputer::kCombined: throw std::invalid_argument("impute_missing: the combined imputer needs the model (impute_combined)");
   }
   return (data.array().isNaN()).select(reconstruction, data);
 }

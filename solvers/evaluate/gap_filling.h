@@ -35,14 +35,20 @@ RowMatrix fill_with_residual_spline(const RowMatrix& data, const RowMatrix& reco
 RowMatrix residual_interpolation_sd(const RowMatrix& data, const RowMatrix& reconstruction_sd,
                                     const Eigen::VectorXd& carry_sd);
 
-// How `switchdyn impute` fills a model's gaps: corrected by the residuals interpolated by a
-// spline (the default) or linearly, or the reconstruction alone.
-enum class Imputer { kResidualSpline, kResidualInterpolation, kPosteriorMean };
-constexpr Imputer kImputers[] = {Imputer::kResidualSpline, Imputer::kResidualInterpolation, Imputer::kPosteriorMean};
-std::string to_string(Imputer imputer);  // residual-spline, residual-interpolation, posterior-mean
+// How `switchdyn impute` fills a model's gaps: the weighted average of the residual spline and
+// the fills from the other markers, weighted by gap length on gaps hidden in the recording itself
+// (the default; impute_combined, solvers/infer/apply_model.h, as it needs the model), the
+// reconstruction corrected by the residuals interpolated by a spline or linearly, or the
+// reconstruction alone.
+enum class Imputer { kCombined, kResidualSpline, kResidualInterpolation, kPosteriorMean };
+constexpr Imputer kImputers[] = {Imputer::kCombined, Imputer::kResidualSpline, Imputer::kResidualInterpolation,
+                                 Imputer::kPosteriorMean};
+constexpr Imputer kDefaultImputer = Imputer::kCombined;
+std::string to_string(Imputer imputer);  // combined, residual-spline, residual-interpolation, posterior-mean
 Imputer parse_imputer(const std::string& text);  // InputError naming --imputer otherwise
 
-// The data with every missing entry filled from the reconstruction by `imputer`.
+// The data with every missing entry filled from the reconstruction by `imputer` (not kCombined:
+// std::invalid_argument).
 RowMatrix impute_missing(const RowMatrix& data, const RowMatrix& reconstruction,
                          Imputer imputer = Imputer::kResidualSpline);
 

@@ -186,6 +186,32 @@ RowMatrix fill_pca_regression(const RowMatrix& data, int width, const PcaRegress
   return out;
 }
 
+namespace {
+
+// The rigid motion that best takes the points `from` to `to` (Kabsch): x -> rotation (x - from_centre) + to_centre.
+// With fewer than three points, the centroid's translation alone.
+struct RigidMotion {
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d from_centre, to_centre;
+  Eigen::Vector3d apply(const Eigen::Vector3d& x) const { return rotation * (x - from_centre) + to_centre; }
+};
+
+RigidMotion rigid_motion(const Eigen::Matrix3Xd& from, const Eigen::Matrix3Xd& to) {
+  RigidMotion m;
+  m.from_centre = from.rowwise().mean();
+  m.to_centre = to.rowwise().mean();
+  if (from.cols() < 3) return m;
+  const Eigen::Matrix3d cov = (to.colwise() - m.to_centre) * (from.colwise() - m.from_centre).transpose();
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d fix = Eigen::Matrix3d::Identity();
+  const Eigen::Matrix3d rotation = svd.matrixU() * svd.matrixV().transpose();
+  fix(2, 2) = rotation.determinant() < 0 ? -1.0 : 1.0;  // no reflection
+  m.rotation = svd.matrixU() * fix * svd.matrixV().transpose();
+  return m;
+}
+
+}  // namespace
+
 RowMatrix fill_rigid_body(const RowMatrix& data, const RigidBodyOptions& options) {
   constexpr int kWidth = 3;
   if (data.cols() % kWidth != 0) throw std::invalid_argument("fill_rigid_body: channels are not x/y/z triplets");
@@ -213,30 +239,23 @@ RowMatrix fill_rigid_body(const RowMatrix& data, const RigidBodyOptions& options
       for (long i = 0; i < k; ++i) p.col(i) = position(t, donors[i]);
       return p;
     };
-    // The marker at edge frame `edge`, moved as the donors moved from `edge` to t.
-    auto carry = [&](long edge, long t) -> Eigen::Vector3d {
-      const Eigen::Matrix3Xd from = donor_positions(edge), to = donor_positions(t);
-      const Eigen::Vector3d c_from = from.rowwise().mean(), c_to = to.rowwise().mean();
-      const Eigen::Vector3d offset = position(edge, gap.marker) - c_from;
-      if (k < 3) return c_to + offset;
-      const Eigen::Matrix3d cov = (to.colwise() - c_to) * (from.colwise() - c_from).transpose();
-      const Eigen::JacobiSVD<Eigen::Matrix3d> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
-      Eigen::Matrix3d fix = Eigen::Matrix3d::Identity();
-      const Eigen::Matrix3d rotation = svd.matrixU() * svd.matrixV().transpose();
-      fix(2, 2) = rotation.determinant() < 0 ? -1.0 : 1.0;  // no reflection
-      return c_to + svd.matrixU() * fix * svd.matrixV().transpose() * offset;
-    };
-    for (long t = gap.first; t <= gap.last; ++t) {
-      Eigen::Vector3d fill;
-      if (has_left && has_right) {
-        const double u = static_cast<double>(t - left) / static_cast<double>(right - left);
-        fill = (1 - u) * carry(left, t) + u * carry(right, t);
-      } else {
-        fill = carry(has_left ? left : right, t);
-      }
+    auto write = [&](long t, const Eigen::Vector3d& fill) {
       for (int c = 0; c < kWidth; ++c) {
         double& entry = out(t, gap.marker * kWidth + c);
         if (std::isnan(entry)) entry = fill(c);
+      }
+    };
+    // The marker at an edge frame, moved as the donors moved from there to t; the two edges'
+    // carries blended linearly.
+    auto carry = [&](long edge, long t) -> Eigen::Vector3d {
+      return rigid_motion(donor_positions(edge), donor_positions(t)).apply(position(edge, gap.marker));
+    };
+    for (long t = gap.first; t <= gap.last; ++t) {
+      if (has_left && has_right) {
+        const double u = static_cast<double>(t - left) / static_cast<double>(right - left);
+        write(t, (1 - u) * carry(left, t) + u * carry(right, t));
+      } else {
+        write(t, carry(has_left ? left : right, t));
       }
     }
   }

@@ -51,4 +51,5 @@ struct RigidBodyOptions {
 };
 RowMatrix fill_rigid_body(const RowMatrix& data, const RigidBodyOptions& options = {});
 
+
 }  // namespace switchdyn

@@ -1,9 +1,15 @@
 #include "solvers/infer/apply_model.h"
 
+#include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "datasets/errors.h"
 
+#include "datasets/hide.h"
+#include "datasets/preprocess.h"
+#include "solvers/evaluate/fill_combination.h"
+#include "solvers/evaluate/marker_fills.h"
 #include "solvers/evaluate/metrics.h"
 #include "solvers/infer/predict.h"
 #include "solvers/infer/segment.h"
@@ -53,6 +59,56 @@ FrameForecast forecast_after(const Model& model, const RowMatrix& x, const Varia
   // Residual carry: what the emission does not represent at the last frame stays (and drifts).
   carry_forecast_residual(x.row(frames - 1), latents_to_frames(model.params, q.mean.bottomRows(1)).row(0), model.carry_sd, &f);
   return {model.normalization.invert(f.mean), model.normalization.invert_sd(f.sd), std::move(f.states)};
+}
+
+namespace {
+
+// The combined imputer's candidates, each with the marker's cubic spline where it has nothing to
+// go on. (Also measured and left out, as they made the average worse: the residual regressed on
+// the other markers' residuals, and the marker's position in the donors' frame splined across
+// the gap.)
+std::vector<RowMatrix> fill_candidates(const RowMatrix& values, const RowMatrix& reconstruction, int width) {
+  std::vector<RowMatrix> fills{fill_with_residual_spline(values, reconstruction), fill_cubic_spline(values),
+                               fill_cubic_spline(fill_pca_regression(values, width))};
+  if (width == 3) fills.push_back(fill_cubic_spline(fill_rigid_body(values)));
+  return fills;
+}
+
+constexpr double kValidationFraction = 0.1;
+constexpr double kValidationGapSeconds[2] = {0.1, 2.0};
+constexpr int kValidationGapFrames[2] = {2, 30};  // without a frame rate
+constexpr double kBinUpperSeconds[2] = {0.5, 1.0};
+constexpr double kBinUpperFrames[2] = {15, 30};
+constexpr uint64_t kValidationSeed = 0x5d1f;
+
+}  // namespace
+
+Imputation impute_combined(const Model& model, const Sequence& sequence, const VariationalParams& q, const InferOptions& infer) {
+  const RowMatrix& values = sequence.values;
+  const int width = has_xyz_triplets(sequence.columns) ? 3 : 1;
+  const double rate = sequence.frame_rate > 0 ? sequence.frame_rate : model.frame_rate;
+  HideOptions h;
+  h.fraction = kValidationFraction;
+  h.seed = kValidationSeed;
+  h.min_length = rate > 0 ? std::max(1, static_cast<int>(std::lround(kValidationGapSeconds[0] * rate))) : kValidationGapFrames[0];
+  h.max_length = rate > 0 ? std::max(h.min_length, static_cast<int>(std::lround(kValidationGapSeconds[1] * rate)))
+                          : kValidationGapFrames[1];
+  const HiddenSequence validation = hide_entries(sequence, h);
+  const VariationalParams q_validation =
+      infer_posteriors(model, normalise_for_model(model, {validation.sequence}), infer).front();
+  const RowMatrix recon_validation = model.normalization.invert(reconstruct(model.params, q_validation).mean);
+  const RowMatrix truth =
+      validation.mask.select(values, RowMatrix::Constant(values.rows(), values.cols(), std::nan("")));
+  std::vector<double> upper;
+  for (int b = 0; b < 2; ++b) upper.push_back(rate > 0 ? kBinUpperSeconds[b] * rate : kBinUpperFrames[b]);
+  const FillWeights weights = fit_fill_weights(truth, validation.sequence.values,
+                                               fill_candidates(validation.sequence.values, recon_validation, width), upper);
+  Imputation out;
+  out.recon_mean = model.normalization.invert(reconstruct(model.params, q).mean);
+  CombinedFill combined = combine_fills(values, fill_candidates(values, out.recon_mean, width), weights);
+  out.mean = std::move(combined.mean);
+  out.sd = std::move(combined.sd);
+  return out;
 }
 
 Imputation impute_from(const Model& model, const RowMatrix& values, const VariationalParams& q, Imputer imputer) {
