@@ -1,6 +1,7 @@
 #include "tools/analysis_commands.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -13,6 +14,7 @@
 #include "datasets/output_folder.h"
 #include "solvers/infer/apply_model.h"
 #include "solvers/evaluate/gap_filling.h"
+#include "solvers/evaluate/fill_combination.h"
 #include "solvers/evaluate/marker_fills.h"
 #include "datasets/preprocess.h"
 #include "solvers/infer/generate.h"
@@ -287,8 +289,12 @@ int run_impute(const std::vector<std::string>& args) {
   const std::string imputer_name = to_string(imputer);
   StagedFolder staged(out, "--out");  // before the inference: an unwritable --out fails at once
   const ModelAndData m = load_and_infer(a);
-  ErrorSums imputer_error[std::size(kImputers)], linear_error, spline_error, pca_error, rigid_error;  // imputer_error: as kImputers
+  const double frame_rate = data_frame_rate(m);
+  constexpr size_t kBins = std::size(kGapLengthBins);
+  // Per method, in the order of the first sequence: the error overall, then per gap-length bin.
+  std::vector<std::pair<std::string, std::array<ErrorSums, kBins + 1>>> errors;
   CalibrationSums calibration;  // of imputed_sd on the hidden entries
+  std::array<CalibrationSums, kBins> bin_calibration;
   long filled_total = 0;
   for (size_t n = 0; n < m.posteriors.size(); ++n) {
     const Sequence& s = m.data.sequences[n];
@@ -302,56 +308,84 @@ int run_impute(const std::vector<std::string>& args) {
     const std::string folder = sequence_folder(staged.path(), s.name);
     write_csv(folder + "/imputed.csv", s.columns, imputed);
     write_csv(folder + "/imputed_sd.csv", s.columns, imputed_sd);
-    if (!m.data.hidden.empty()) {
-      const HiddenMask& mask = m.data.hidden[n];
-      const RowMatrix truth = mask.select(m.data.originals[n].values, RowMatrix::Constant(mask.rows(), mask.cols(), std::nan("")));
-      for (size_t i = 0; i < std::size(kImputers); ++i) {
-        const RowMatrix other = kImputers[i] == imputer                ? imputed
-                                : kImputers[i] == Imputer::kCombined ? impute_combined(m.model, s, m.posteriors[n], infer_options_from(a)).mean
-                                                                     : impute_missing(s.values, mean, kImputers[i]);
-        imputer_error[i] += error_sums(truth, other);
-      }
-      linear_error += error_sums(truth, fill_linear(s.values));
-      spline_error += error_sums(truth, fill_cubic_spline(s.values));
-      const int width = has_xyz_triplets(s.columns) ? 3 : 1;
-      pca_error += error_sums(truth, fill_cubic_spline(fill_pca_regression(s.values, width)));
-
-      if (width == 3) rigid_error += error_sums(truth, fill_cubic_spline(fill_rigid_body(s.values)));
-      calibration += calibration_sums(truth, imputed, imputed_sd, 0);
-      write_hidden_entries(folder + "/hidden.csv", m.data.originals[n], mask);
+    if (m.data.hidden.empty()) continue;
+    const HiddenMask& mask = m.data.hidden[n];
+    const RowMatrix truth = mask.select(m.data.originals[n].values, RowMatrix::Constant(mask.rows(), mask.cols(), std::nan("")));
+    // "model" is the imputer that wrote imputed.csv; then every imputer and the baselines.
+    std::vector<std::pair<std::string, RowMatrix>> fills{{"model", imputed}};
+    for (Imputer other : kImputers) {
+      std::string name = to_string(other);  // residual-spline -> residual_spline
+      std::replace(name.begin(), name.end(), '-', '_');
+      fills.push_back({name, other == imputer               ? imputed
+                             : other == Imputer::kCombined ? impute_combined(m.model, s, m.posteriors[n], infer_options_from(a)).mean
+                                                           : impute_missing(s.values, mean, other)});
     }
+    const int width = has_xyz_triplets(s.columns) ? 3 : 1;
+    fills.push_back({"linear_interpolation", fill_linear(s.values)});
+    fills.push_back({"cubic_spline", fill_cubic_spline(s.values)});
+    fills.push_back({"pca_regression", fill_cubic_spline(fill_pca_regression(s.values, width))});
+    if (width == 3) fills.push_back({"rigid_body", fill_cubic_spline(fill_rigid_body(s.values))});
+    std::vector<RowMatrix> bin_truth;
+    for (const GapLengthBin& bin : kGapLengthBins) {
+      bin_truth.push_back(frame_rate > 0 ? truth_in_gap_bin(truth, s.values, frame_rate, bin) : RowMatrix());
+    }
+    for (const auto& [name, fill] : fills) {
+      auto found = std::find_if(errors.begin(), errors.end(), [&, &name = name](const auto& e) { return e.first == name; });
+      if (found == errors.end()) found = errors.insert(errors.end(), {name, {}});
+      found->second[0] += error_sums(truth, fill);
+      for (size_t b = 0; b < kBins && frame_rate > 0; ++b) found->second[b + 1] += error_sums(bin_truth[b], fill);
+    }
+    calibration += calibration_sums(truth, imputed, imputed_sd, 0);
+    for (size_t b = 0; b < kBins && frame_rate > 0; ++b) bin_calibration[b] += calibration_sums(bin_truth[b], imputed, imputed_sd, 0);
+    write_hidden_entries(folder + "/hidden.csv", m.data.originals[n], mask);
   }
   if (!a.has("--quiet")) std::printf("filled %ld missing entries in %zu sequences (%s): %s/NAME/imputed.csv\n", filled_total,
               m.data.sequences.size(), imputer_name.c_str(), out.c_str());
   if (!m.data.hidden.empty()) {
-    std::vector<std::pair<std::string, const ErrorSums*>> methods;
-    for (size_t i = 0; i < std::size(kImputers); ++i) {
-      std::string name = to_string(kImputers[i]);  // residual-spline -> residual_spline
-      std::replace(name.begin(), name.end(), '-', '_');
-      methods.push_back({name, &imputer_error[i]});
-    }
-    methods.push_back({"linear_interpolation", &linear_error});
-    methods.push_back({"cubic_spline", &spline_error});
-    methods.push_back({"pca_regression", &pca_error});
-    methods.push_back({"rigid_body", &rigid_error});
-
-    const ErrorSums& chosen = imputer_error[std::find(std::begin(kImputers), std::end(kImputers), imputer) - std::begin(kImputers)];
+    const ErrorSums& chosen = errors.front().second[0];
     if (!a.has("--quiet")) {
       std::printf("hidden entries (%ld), RMSE in the data's units (NRMSE %%); imputed_sd: %.1f%% of them within +-1.96 sd, "
                   "rms standardised error %.2f\n",
                   chosen.count, 100.0 * calibration.coverage_95(), calibration.z_rms());
+      std::printf("  %-24s %12s %8s", "", "all", "");
+      for (const GapLengthBin& bin : kGapLengthBins) std::printf(" %12s", frame_rate > 0 ? bin.label().c_str() : "");
+      std::printf("\n");
+      for (size_t e = 1; e < errors.size(); ++e) {
+        const auto& [name, error] = errors[e];
+        std::printf("  %-24s %12.6g  (%.4g%%)", name.c_str(), error[0].rmse(), error[0].nrmse_percent());
+        for (size_t b = 0; b < kBins && frame_rate > 0; ++b) std::printf(" %12.6g", error[b + 1].rmse());
+        std::printf("%s\n", name == imputer_name || (name == "residual_spline" && imputer == Imputer::kResidualSpline) ||
+                                     (name == "residual_interpolation" && imputer == Imputer::kResidualInterpolation) ||
+                                     (name == "posterior_mean" && imputer == Imputer::kPosteriorMean)
+                                 ? "  <- imputed.csv" : "");
+      }
+      if (frame_rate <= 0) std::printf("  (no frame rate: no gap-length bins)\n");
     }
-    for (const auto& [name, error] : methods) {
-      if (!a.has("--quiet")) std::printf("  %-24s %12.6g  (%.4g%%)%s\n", name.c_str(), error->rmse(), error->nrmse_percent(),
-                  error == &chosen ? "  <- imputed.csv" : "");
-    }
-    // "model" is the imputer that wrote imputed.csv.
     std::ostringstream json;
-    json << "{\"hidden_entries\": " << chosen.count << ", \"imputer\": \"" << imputer_name << "\", \"rmse\": {\"model\": " << chosen.rmse();
-    for (const auto& [name, error] : methods) json << ", \"" << name << "\": " << error->rmse();
-    json << "}, \"nrmse\": {\"model\": " << chosen.nrmse_percent();
-    for (const auto& [name, error] : methods) json << ", \"" << name << "\": " << error->nrmse_percent();
-    json << "}, \"sd_coverage_95\": " << calibration.coverage_95() << ", \"sd_z_rms\": " << calibration.z_rms() << "}\n";
+    json << "{\"hidden_entries\": " << chosen.count << ", \"imputer\": \"" << imputer_name << "\", \"rmse\": {";
+    for (size_t e = 0; e < errors.size(); ++e) json << (e ? ", \"" : "\"") << errors[e].first << "\": " << errors[e].second[0].rmse();
+    json << "}, \"nrmse\": {";
+    for (size_t e = 0; e < errors.size(); ++e) {
+      json << (e ? ", \"" : "\"") << errors[e].first << "\": " << errors[e].second[0].nrmse_percent();
+    }
+    json << "}, \"sd_coverage_95\": " << calibration.coverage_95() << ", \"sd_z_rms\": " << calibration.z_rms();
+    if (frame_rate > 0) {
+      // Per gap length (the run of missing frames that holds each hidden entry): RMSE of every
+      // method, the entries scored and the sd's coverage; null where a bin holds none.
+      auto number = [](double v) { std::ostringstream o; if (std::isfinite(v)) o << v; else o << "null"; return o.str(); };
+      json << ", \"by_gap_length\": {";
+      for (size_t b = 0; b < kBins; ++b) {
+        json << (b ? ", \"" : "\"") << kGapLengthBins[b].label() << "\": {\"hidden_entries\": " << errors.front().second[b + 1].count
+             << ", \"sd_coverage_95\": " << number(bin_calibration[b].count ? bin_calibration[b].coverage_95() : NAN) << ", \"rmse\": {";
+        for (size_t e = 0; e < errors.size(); ++e) {
+          const ErrorSums& error = errors[e].second[b + 1];
+          json << (e ? ", \"" : "\"") << errors[e].first << "\": " << number(error.count ? error.rmse() : NAN);
+        }
+        json << "}}";
+      }
+      json << "}";
+    }
+    json << "}\n";
     write_file_atomically((fs::path(staged.path()) / "metrics.json").string(), json.str());
   }
   staged.commit();

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <iterator>
 #include <stdexcept>
 
 #include <Eigen/LU>
@@ -60,6 +62,20 @@ RowMatrix missing_run_lengths(const RowMatrix& data) {
     }
   }
   return lengths;
+}
+
+std::string GapLengthBin::label() const {
+  char text[48];
+  std::snprintf(text, sizeof text, "%g-%g s", from_s, to_s);
+  return text;
+}
+
+RowMatrix truth_in_gap_bin(const RowMatrix& truth, const RowMatrix& gappy, double frame_rate, const GapLengthBin& bin) {
+  const RowMatrix seconds = missing_run_lengths(gappy) / frame_rate;
+  const bool last = bin.to_s == std::end(kGapLengthBins)[-1].to_s;
+  const double upper = last ? std::nextafter(bin.to_s, 1e300) : bin.to_s;
+  const auto inside = (seconds.array() >= bin.from_s) && (seconds.array() < upper);
+  return inside.select(truth, RowMatrix::Constant(truth.rows(), truth.cols(), std::nan("")));
 }
 
 RowMatrix bridge_variance(const RowMatrix& data) {

@@ -6,6 +6,7 @@
 // candidate's strength depends on the gap's length (a spline is hard to beat over a few frames,
 // the other markers carry the longer gaps), hence weights by length.
 
+#include <string>
 #include <vector>
 
 #include "datasets/sequence.h"
@@ -20,6 +21,17 @@ RowMatrix missing_run_lengths(const RowMatrix& data);
 // side of its gap (a alone where only one side is observed; the run's length where neither): the
 // variance of a Brownian bridge pinned at the gap's edges, per unit step variance. 0 where observed.
 RowMatrix bridge_variance(const RowMatrix& data);
+
+// The gap lengths the gap-filling tables report by, in seconds: [0.1, 0.5), [0.5, 1), [1, 2].
+struct GapLengthBin {
+  double from_s, to_s;
+  std::string label() const;  // "0.1-0.5 s"
+};
+inline constexpr GapLengthBin kGapLengthBins[] = {{0.1, 0.5}, {0.5, 1.0}, {1.0, 2.0}};
+
+// `truth` (NaN where not scored) less the entries whose run of missing frames in `gappy` is not
+// within the bin (the last bin includes its upper end); frame_rate in frames per second.
+RowMatrix truth_in_gap_bin(const RowMatrix& truth, const RowMatrix& gappy, double frame_rate, const GapLengthBin& bin);
 
 struct FillWeights {
   // Gap lengths in frames at which a bin ends: bin i holds runs shorter than upper_lengths[i],
