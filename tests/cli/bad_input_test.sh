@@ -281,7 +281,7 @@ forecast: one sample | 2 | --samples: expected an integer in 2..1000000, got 1 |
 forecast: holdout longer than the data | 2 | good.csv: 80 frames, but --holdout 79 with lags up to 2 needs at least 82 | forecast --model m.sdm --data good.csv --out bad_out --holdout 79
 forecast: second sequence too short (no partial output) | 2 | forty.csv: 40 frames, but --holdout 50 | forecast --model m.sdm --data good.csv forty.csv --out bad_out --holdout 50
 impute: missing model | 2 | nope.sdm: no such model file | impute --model nope.sdm --data good.csv --out bad_out
-impute: unknown imputer | 2 | --imputer: expected residual-spline, residual-interpolation or posterior-mean, got 'spline' | impute --model m.sdm --data good.csv --out bad_out --imputer spline
+impute: unknown imputer | 2 | --imputer: expected combined, residual-spline, residual-interpolation or posterior-mean, got 'spline' | impute --model m.sdm --data good.csv --out bad_out --imputer spline
 convert: missing input | 2 | nope.csv: no such file | convert --in nope.csv --out bad.csv
 convert: --data instead of --in | 2 | convert reads one file: use --in FILE, not --data | convert --data good.csv --out bad.csv
 convert: output in a missing folder | 2 | --out: no_dir/bad.csv: the folder no_dir does not exist | convert --in good.csv --out no_dir/bad.csv

@@ -47,16 +47,17 @@ check "filtered protocol writes each frame's log density, empty before max(lags)
   "head -4 '$work/outf/pendulum_test/log_density.csv' | tr '\n' ' ' | grep -Eq '^frame,log_density 0, 1, 2,-?[0-9]' && test \$(wc -l < '$work/outf/pendulum_test/log_density.csv') -eq $rows_in"
 check "filtered metrics report the mean predictive log density" grep -q '"predictive_log_density_per_frame": -*[0-9.e+-]*}' "$work/outf/metrics.json"
 
-# impute fills by default with the posterior mean corrected by its residuals interpolated by a
-# spline, and scores every imputer beside the interpolation baselines on hidden entries.
+# impute fills by default with the combined imputer (the residual spline and the baselines
+# averaged by gap length), and scores every imputer beside the baselines on hidden entries.
 check "impute (default imputer)" "$bin" impute --model "$work/m.sdm" --data "$test_csv" --out "$work/imp" \
   --hide 0.15 --hide-gap-frames 2,6 --hide-seed 3
-check "impute names the default imputer" grep -q '"imputer": "residual-spline"' "$work/imp/metrics.json"
+check "impute names the default imputer" grep -q '"imputer": "combined"' "$work/imp/metrics.json"
 check "impute scores imputed_sd on the hidden entries" grep -q '"sd_coverage_95": [0-9.]*, "sd_z_rms": [0-9.]*}' "$work/imp/metrics.json"
 rmse_of() { grep -o "\"$2\": [0-9.e+-]*" "$1" | head -1 | awk '{print $2}'; }
-check "imputed.csv is the residual-spline fill" \
-  test "$(rmse_of "$work/imp/metrics.json" model)" = "$(rmse_of "$work/imp/metrics.json" residual_spline)"
-check "default imputer beats linear interpolation" awk -v a="$(rmse_of "$work/imp/metrics.json" residual_spline)" \
+check "imputed.csv is the combined fill" \
+  test "$(rmse_of "$work/imp/metrics.json" model)" = "$(rmse_of "$work/imp/metrics.json" combined)"
+check "impute scores the PCA-regression baseline" grep -q '"pca_regression": [0-9.e+-]*' "$work/imp/metrics.json"
+check "default imputer beats linear interpolation" awk -v a="$(rmse_of "$work/imp/metrics.json" combined)" \
   -v b="$(rmse_of "$work/imp/metrics.json" linear_interpolation)" 'BEGIN { exit !(a < b) }'
 check "imputed.csv has no gaps left" bash -c "! tail -n +2 '$work/imp/pendulum_test/imputed.csv' | grep -q -e ',,' -e '^,' -e ',\$' -e nan"
 check "impute --imputer posterior-mean" "$bin" impute --model "$work/m.sdm" --data "$test_csv" --out "$work/imp_pm" \
