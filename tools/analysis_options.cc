@@ -64,9 +64,8 @@ const std::set<std::string>& impute_options() {
 }
 
 Imputer imputer_from(const Arguments& a) {
-  // The residual spline by default: on the rolling recording's hidden gaps it is more accurate
-  // than the linear residual, the posterior mean alone and cubic splines of the data
-  // (docs/results.md).
+  // Combined by default: on the rolling recording's hidden gaps it is more accurate than the
+  // residual spline alone and than every baseline (docs/results.md).
   return parse_imputer(a.text_or("--imputer", to_string(kDefaultImputer)));
 }
 

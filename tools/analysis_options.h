@@ -44,7 +44,7 @@ struct ForecastSettings {
 const std::set<std::string>& forecast_options();
 ForecastSettings forecast_settings_from(const Arguments& a);
 
-// impute: --imputer (default residual-spline).
+// impute: --imputer (default combined).
 const std::set<std::string>& impute_options();
 Imputer imputer_from(const Arguments& a);
 

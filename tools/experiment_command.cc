@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -17,7 +19,12 @@
 #include "datasets/switching_linear.h"
 #include "datasets/switching_oscillator.h"
 #include "solvers/evaluate/baseline_segmenters.h"
+#include "datasets/preprocess.h"
+#include "solvers/evaluate/fill_combination.h"
 #include "solvers/evaluate/gap_filling.h"
+#include "solvers/evaluate/marker_fills.h"
+#include "solvers/evaluate/metrics.h"
+#include "solvers/infer/apply_model.h"
 #include "solvers/evaluate/label_scoring.h"
 #include "solvers/infer/inference.h"
 #include "solvers/infer/segment.h"
@@ -485,14 +492,26 @@ std::string run_imputation(const DatasetSpec& d, const std::vector<uint64_t>& se
   if (gap.size() != 2) gap = {0.1, 1.0};
   std::ostringstream out;
   out << "### " << d.name << " (imputation)\n\nThe recording with its real gaps (" << 100 * missing_fraction(data.front())
-      << "% missing), a further " << 100 * d.number("hide", 0.1) << "% of the observed entries hidden in whole-marker gaps of "
-      << gap[0] << "–" << gap[1] << " s; the model is fitted to the gappy data and fills the hidden entries. RMSE on the "
-      << "hidden entries, in the data's units:\n\n| method | RMSE median (range) | fit s |\n|---|---|---|\n";
+      << "% missing, " << data.front().frame_rate << " fps), a further " << 100 * d.number("hide", 0.1)
+      << "% of the observed entries hidden in whole-marker gaps of " << gap[0] << "–" << gap[1]
+      << " s; the model is fitted to the gappy data and fills the hidden entries. RMSE on the hidden entries, in the "
+      << "data's units, median (range) over the seeds; by gap length: the run of missing frames that holds each hidden "
+      << "entry (a hidden gap that meets a real one is longer), medians; wins: seeds on which the row beats every "
+      << "baseline (the last four rows):\n\n| method | RMSE | ";
+  for (const GapLengthBin& bin : kGapLengthBins) out << bin.label() << " | ";
+  out << "wins | fit s |\n|---|---|---|---|---|---|---|\n";
   ModelConfig config;
   config.num_states = static_cast<int>(d.number("states", 2));
   config.latent_dim = static_cast<int>(d.number("latent", 8));
   config.lags = parse_lags(d.text("lags", "1,2"));
-  Scores model, corrected, residual_spline, linear, spline;
+  constexpr size_t kBins = std::size(kGapLengthBins);
+  const std::vector<std::string> names = {"combined (impute's default)", "residual spline", "residual interpolation",
+                                          "posterior mean", "linear interpolation", "cubic spline",
+                                          "PCA regression (Gløersen & Federolf)", "rigid body (3 donors)"};
+  constexpr size_t kFirstBaseline = 4;
+  std::vector<std::vector<double>> overall(names.size()), by_bin(names.size() * kBins);
+  std::vector<double> fit_seconds, coverage;
+  std::vector<int> wins(names.size(), 0);
   for (uint64_t seed : seeds) {
     std::vector<Sequence> hidden_data;
     std::vector<HiddenMask> masks;
@@ -513,40 +532,60 @@ std::string run_imputation(const DatasetSpec& d, const std::vector<uint64_t>& se
     const auto start = std::chrono::steady_clock::now();
     const FitResult fit = fit_model(hidden_data, config, options);
     options.on_round = nullptr;
-    model.fit_seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-    ErrorSums m, r, rs, l, c;
+    fit_seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    InferOptions infer;
+    infer.seed = seed;
+    infer.state_posterior = family;
+    std::vector<ErrorSums> sums(names.size() * (kBins + 1));
+    CalibrationSums calibration;
     for (size_t n = 0; n < data.size(); ++n) {
       const RowMatrix truth = masks[n].select(data[n].values, RowMatrix::Constant(masks[n].rows(), masks[n].cols(), std::nan("")));
-      const RowMatrix recon = fit.model.normalization.invert(reconstruct(fit.model.params, fit.posteriors[n]).mean);
-      m += error_sums(truth, recon);
-      r += error_sums(truth, fill_with_residual_interpolation(hidden_data[n].values, recon));
-      rs += error_sums(truth, fill_with_residual_spline(hidden_data[n].values, recon));
-      l += error_sums(truth, fill_linear(hidden_data[n].values));
-      c += error_sums(truth, fill_cubic_spline(hidden_data[n].values));
+      const RowMatrix& gappy = hidden_data[n].values;
+      const int width = has_xyz_triplets(data[n].columns) ? 3 : 1;
+      const Imputation combined = impute_combined(fit.model, hidden_data[n], fit.posteriors[n], infer);
+      const RowMatrix& recon = combined.recon_mean;
+      const std::vector<RowMatrix> fills = {combined.mean,
+                                            fill_with_residual_spline(gappy, recon),
+                                            fill_with_residual_interpolation(gappy, recon),
+                                            gappy.array().isNaN().select(recon, gappy),
+                                            fill_linear(gappy),
+                                            fill_cubic_spline(gappy),
+                                            fill_cubic_spline(fill_pca_regression(gappy, width)),
+                                            width == 3 ? fill_cubic_spline(fill_rigid_body(gappy)) : fill_cubic_spline(gappy)};
+      calibration += calibration_sums(truth, combined.mean, combined.sd, 0);
+      for (size_t m = 0; m < fills.size(); ++m) {
+        sums[m * (kBins + 1)] += error_sums(truth, fills[m]);
+        for (size_t b = 0; b < kBins; ++b) {
+          sums[m * (kBins + 1) + b + 1] += error_sums(truth_in_gap_bin(truth, gappy, data[n].frame_rate, kGapLengthBins[b]), fills[m]);
+        }
+      }
     }
-    model.nrmse.push_back(m.rmse());
-    corrected.nrmse.push_back(r.rmse());
-    residual_spline.nrmse.push_back(rs.rmse());
-    linear.nrmse.push_back(l.rmse());
-    spline.nrmse.push_back(c.rmse());
+    double best_baseline = std::numeric_limits<double>::infinity();
+    for (size_t m = kFirstBaseline; m < names.size(); ++m) best_baseline = std::min(best_baseline, sums[m * (kBins + 1)].rmse());
+    for (size_t m = 0; m < names.size(); ++m) {
+      overall[m].push_back(sums[m * (kBins + 1)].rmse());
+      if (overall[m].back() < best_baseline) ++wins[m];
+      for (size_t b = 0; b < kBins; ++b) {
+        const ErrorSums& e = sums[m * (kBins + 1) + b + 1];
+        if (e.count) by_bin[m * kBins + b].push_back(e.rmse());
+      }
+    }
+    coverage.push_back(calibration.coverage_95());
     if (!quiet) {
-      std::fprintf(stderr,
-                   "[%s] seed %llu: posterior mean %.4g, with residual interpolation %.4g, with residual spline %.4g, "
-                   "linear %.4g, spline %.4g (fit %.1f s)\n",
-                   d.name.c_str(), static_cast<unsigned long long>(seed), m.rmse(), r.rmse(), rs.rmse(), l.rmse(), c.rmse(),
-                   model.fit_seconds.back());
+      std::fprintf(stderr, "[%s] seed %llu:", d.name.c_str(), static_cast<unsigned long long>(seed));
+      for (size_t m = 0; m < names.size(); ++m) std::fprintf(stderr, " %s %.4g%s", names[m].c_str(), overall[m].back(), m + 1 < names.size() ? "," : "");
+      std::fprintf(stderr, " (fit %.1f s)\n", fit_seconds.back());
     }
   }
   const std::string shape = "S=" + std::to_string(config.num_states) + ", K=" + std::to_string(config.latent_dim) +
                             ", lags {" + format_lags(config.lags) + "}";
-  out << "| switchdyn posterior mean (" << shape << ") | " << median_range(model.nrmse, "%.4g") << " | "
-      << median_range(model.fit_seconds, "%.1f") << " |\n";
-  out << "| switchdyn + residual interpolation (" << shape << ") | " << median_range(corrected.nrmse, "%.4g")
-      << " | (same fit) |\n";
-  out << "| switchdyn + residual spline (impute's default) (" << shape << ") | " << median_range(residual_spline.nrmse, "%.4g")
-      << " | (same fit) |\n";
-  out << "| linear interpolation | " << median_range(linear.nrmse, "%.4g") << " | – |\n";
-  out << "| cubic spline | " << median_range(spline.nrmse, "%.4g") << " | – |\n\n";
+  for (size_t m = 0; m < names.size(); ++m) {
+    out << "| " << names[m] << (m < kFirstBaseline ? " (" + shape + ")" : std::string()) << " | " << median_range(overall[m], "%.4g");
+    for (size_t b = 0; b < kBins; ++b) out << " | " << median_range(by_bin[m * kBins + b], "%.4g").substr(0, median_range(by_bin[m * kBins + b], "%.4g").find(' '));
+    out << " | " << (m < kFirstBaseline ? std::to_string(wins[m]) + " of " + std::to_string(seeds.size()) : std::string("–")) << " | "
+        << (m == 0 ? median_range(fit_seconds, "%.1f") : m < kFirstBaseline ? std::string("(same fit)") : std::string("–")) << " |\n";
+  }
+  out << "\nThe combined imputer's sd: " << median_range(coverage, "%.3f") << " of the hidden entries within ±1.96 sd.\n\n";
   return out.str();
 }
 

@@ -77,12 +77,15 @@ usage:
                   roll the learned dynamics from the first max(lags) frames of SEED
   switchdyn forecast --model M --data PATH... --out DIR [--steps H] [--samples N] [--holdout H]
                   forecasts from the end of each sequence with sd (--holdout: score the last H frames)
-  switchdyn impute   --model M --data PATH... --out DIR [--imputer residual-spline|residual-interpolation|posterior-mean]
-                  [--hide F ...]
-                  fill missing entries (default: the posterior mean corrected by the channel's
-                  residual, interpolated across the gap by a cubic spline or linearly; sd: the
+  switchdyn impute   --model M --data PATH... --out DIR
+                  [--imputer combined|residual-spline|residual-interpolation|posterior-mean] [--hide F ...]
+                  fill missing entries (default combined: the posterior mean corrected by the
+                  channel's residual splined across the gap, averaged with a cubic spline, PCA
+                  regression on the other markers and a rigid-body fill, weighted by gap length
+                  on gaps hidden in the data itself; residual-spline, residual-interpolation: that
+                  residual correction alone; sd: the validation error spread over each gap, or the
                   posterior's widened by the residual's drift); with --hide, score every imputer
-                  beside linear interpolation and cubic splines of the data
+                  and baseline, overall and by gap length (0.1-0.5, 0.5-1, 1-2 s)
   switchdyn select --data PATH... --out DIR [--states 1..8] [--latent 2,5,10] [--lags 1,2 [1 ...]]
                   [--folds N | --holdout F] [--seeds N] [--restarts N] [--restart-criterion C] [--threads N]
                   [--criterion predictive|elbo|nrmse|bic] [--title T] [fit options]
