@@ -63,18 +63,21 @@ FrameForecast forecast_after(const Model& model, const RowMatrix& x, const Varia
 
 namespace {
 
-// The combined imputer's candidates, each with the marker's cubic spline where it has nothing to
-// go on. (Also measured and left out, as they made the average worse: the residual regressed on
-// the other markers' residuals, and the marker's position in the donors' frame splined across
-// the gap.)
+// The combined imputer's candidates. The fills from the other markers leave NaN where they have
+// nothing to go on: there the average takes the others (combine_fills), and the weights are
+// fitted where every candidate has a value, so that a fallback's errors do not count against
+// the method. (Also measured and left out, as they made the average worse: the residual
+// regressed on the other markers' residuals, and the marker's position in the donors' frame
+// splined across the gap.)
 std::vector<RowMatrix> fill_candidates(const RowMatrix& values, const RowMatrix& reconstruction, int width) {
   std::vector<RowMatrix> fills{fill_with_residual_spline(values, reconstruction), fill_cubic_spline(values),
-                               fill_cubic_spline(fill_pca_regression(values, width))};
-  if (width == 3) fills.push_back(fill_cubic_spline(fill_rigid_body(values)));
+                               fill_pca_regression(values, width)};
+  if (width == 3) fills.push_back(fill_rigid_body(values));
   return fills;
 }
 
 constexpr double kValidationFraction = 0.1;
+constexpr int kValidationDraws = 1;
 constexpr double kValidationGapSeconds[2] = {0.1, 2.0};
 constexpr int kValidationGapFrames[2] = {2, 30};  // without a frame rate
 constexpr double kBinUpperSeconds[2] = {0.5, 1.0};
@@ -89,20 +92,31 @@ Imputation impute_combined(const Model& model, const Sequence& sequence, const V
   const double rate = sequence.frame_rate > 0 ? sequence.frame_rate : model.frame_rate;
   HideOptions h;
   h.fraction = kValidationFraction;
-  h.seed = kValidationSeed;
   h.min_length = rate > 0 ? std::max(1, static_cast<int>(std::lround(kValidationGapSeconds[0] * rate))) : kValidationGapFrames[0];
   h.max_length = rate > 0 ? std::max(h.min_length, static_cast<int>(std::lround(kValidationGapSeconds[1] * rate)))
                           : kValidationGapFrames[1];
-  const HiddenSequence validation = hide_entries(sequence, h);
-  const VariationalParams q_validation =
-      infer_posteriors(model, normalise_for_model(model, {validation.sequence}), infer).front();
-  const RowMatrix recon_validation = model.normalization.invert(reconstruct(model.params, q_validation).mean);
-  const RowMatrix truth =
-      validation.mask.select(values, RowMatrix::Constant(values.rows(), values.cols(), std::nan("")));
+  // Each validation copy's rows one after another, an observed row of zeros between them so
+  // that no run of missing frames spans two copies.
+  const long rows = values.rows(), stride = rows + 1;
+  RowMatrix truth = RowMatrix::Constant(kValidationDraws * stride, values.cols(), std::nan(""));
+  RowMatrix gappy = RowMatrix::Zero(kValidationDraws * stride, values.cols());
+  std::vector<RowMatrix> candidates;
+  for (int draw = 0; draw < kValidationDraws; ++draw) {
+    h.seed = kValidationSeed + static_cast<uint64_t>(draw);
+    const HiddenSequence validation = hide_entries(sequence, h);
+    const VariationalParams q_validation =
+        infer_posteriors(model, normalise_for_model(model, {validation.sequence}), infer).front();
+    const RowMatrix recon_validation = model.normalization.invert(reconstruct(model.params, q_validation).mean);
+    truth.middleRows(draw * stride, rows) =
+        validation.mask.select(values, RowMatrix::Constant(rows, values.cols(), std::nan("")));
+    gappy.middleRows(draw * stride, rows) = validation.sequence.values;
+    const std::vector<RowMatrix> fills = fill_candidates(validation.sequence.values, recon_validation, width);
+    if (candidates.empty()) candidates.assign(fills.size(), RowMatrix::Zero(kValidationDraws * stride, values.cols()));
+    for (size_t i = 0; i < fills.size(); ++i) candidates[i].middleRows(draw * stride, rows) = fills[i];
+  }
   std::vector<double> upper;
   for (int b = 0; b < 2; ++b) upper.push_back(rate > 0 ? kBinUpperSeconds[b] * rate : kBinUpperFrames[b]);
-  const FillWeights weights = fit_fill_weights(truth, validation.sequence.values,
-                                               fill_candidates(validation.sequence.values, recon_validation, width), upper);
+  const FillWeights weights = fit_fill_weights(truth, gappy, candidates, upper);
   Imputation out;
   out.recon_mean = model.normalization.invert(reconstruct(model.params, q).mean);
   CombinedFill combined = combine_fills(values, fill_candidates(values, out.recon_mean, width), weights);

@@ -105,13 +105,14 @@ TEST(CombinedImputer, RollingRecordingBeatsTheResidualSplineAndTheBaselines) {
   const RowMatrix& gappy = hidden.sequence.values;
   const double error = error_sums(truth, combined.mean).rmse();
   const double residual_spline = error_sums(truth, fill_with_residual_spline(gappy, combined.recon_mean)).rmse();
-  // Measured: combined 25.9 mm, residual spline 35.7, rigid body 45.1, cubic spline 47.2.
-  EXPECT_LT(error, 30.0);
+  // Measured: combined 22.8 mm, residual spline 31.9, rigid body 40.8, cubic spline 44.3, PCA
+  // regression 83.1.
+  EXPECT_LT(error, 27.0);
   EXPECT_LT(error, 0.85 * residual_spline);
   EXPECT_LT(error, 0.7 * error_sums(truth, fill_cubic_spline(fill_rigid_body(gappy))).rmse());
   EXPECT_LT(error, 0.7 * error_sums(truth, fill_cubic_spline(gappy)).rmse());
   EXPECT_LT(error, 0.7 * error_sums(truth, fill_cubic_spline(fill_pca_regression(gappy, 3))).rmse());
-  // The sd: measured 90.6% of the hidden entries within +-1.96 sd.
+  // The sd: measured 93.7% of the hidden entries within +-1.96 sd.
   const CalibrationSums calibration = calibration_sums(truth, combined.mean, combined.sd, 0);
   EXPECT_GT(calibration.coverage_95(), 0.8);
   EXPECT_LT(calibration.coverage_95(), 0.99);
