@@ -77,7 +77,6 @@ std::vector<RowMatrix> fill_candidates(const RowMatrix& values, const RowMatrix&
 }
 
 constexpr double kValidationFraction = 0.1;
-constexpr int kValidationDraws = 1;
 constexpr double kValidationGapSeconds[2] = {0.1, 2.0};
 constexpr int kValidationGapFrames[2] = {2, 30};  // without a frame rate
 constexpr double kBinUpperSeconds[2] = {0.5, 1.0};
@@ -95,28 +94,17 @@ Imputation impute_combined(const Model& model, const Sequence& sequence, const V
   h.min_length = rate > 0 ? std::max(1, static_cast<int>(std::lround(kValidationGapSeconds[0] * rate))) : kValidationGapFrames[0];
   h.max_length = rate > 0 ? std::max(h.min_length, static_cast<int>(std::lround(kValidationGapSeconds[1] * rate)))
                           : kValidationGapFrames[1];
-  // Each validation copy's rows one after another, an observed row of zeros between them so
-  // that no run of missing frames spans two copies.
-  const long rows = values.rows(), stride = rows + 1;
-  RowMatrix truth = RowMatrix::Constant(kValidationDraws * stride, values.cols(), std::nan(""));
-  RowMatrix gappy = RowMatrix::Zero(kValidationDraws * stride, values.cols());
-  std::vector<RowMatrix> candidates;
-  for (int draw = 0; draw < kValidationDraws; ++draw) {
-    h.seed = kValidationSeed + static_cast<uint64_t>(draw);
-    const HiddenSequence validation = hide_entries(sequence, h);
-    const VariationalParams q_validation =
-        infer_posteriors(model, normalise_for_model(model, {validation.sequence}), infer).front();
-    const RowMatrix recon_validation = model.normalization.invert(reconstruct(model.params, q_validation).mean);
-    truth.middleRows(draw * stride, rows) =
-        validation.mask.select(values, RowMatrix::Constant(rows, values.cols(), std::nan("")));
-    gappy.middleRows(draw * stride, rows) = validation.sequence.values;
-    const std::vector<RowMatrix> fills = fill_candidates(validation.sequence.values, recon_validation, width);
-    if (candidates.empty()) candidates.assign(fills.size(), RowMatrix::Zero(kValidationDraws * stride, values.cols()));
-    for (size_t i = 0; i < fills.size(); ++i) candidates[i].middleRows(draw * stride, rows) = fills[i];
-  }
+  h.seed = kValidationSeed;
+  const HiddenSequence validation = hide_entries(sequence, h);
+  const VariationalParams q_validation =
+      infer_posteriors(model, normalise_for_model(model, {validation.sequence}), infer).front();
+  const RowMatrix recon_validation = model.normalization.invert(reconstruct(model.params, q_validation).mean);
+  const RowMatrix truth =
+      validation.mask.select(values, RowMatrix::Constant(values.rows(), values.cols(), std::nan("")));
   std::vector<double> upper;
   for (int b = 0; b < 2; ++b) upper.push_back(rate > 0 ? kBinUpperSeconds[b] * rate : kBinUpperFrames[b]);
-  const FillWeights weights = fit_fill_weights(truth, gappy, candidates, upper);
+  const FillWeights weights = fit_fill_weights(truth, validation.sequence.values,
+                                               fill_candidates(validation.sequence.values, recon_validation, width), upper);
   Imputation out;
   out.recon_mean = model.normalization.invert(reconstruct(model.params, q).mean);
   CombinedFill combined = combine_fills(values, fill_candidates(values, out.recon_mean, width), weights);
