@@ -112,7 +112,7 @@ TEST(CombinedImputer, RollingRecordingBeatsTheResidualSplineAndTheBaselines) {
   EXPECT_LT(error, 0.7 * error_sums(truth, fill_cubic_spline(fill_rigid_body(gappy))).rmse());
   EXPECT_LT(error, 0.7 * error_sums(truth, fill_cubic_spline(gappy)).rmse());
   EXPECT_LT(error, 0.7 * error_sums(truth, fill_cubic_spline(fill_pca_regression(gappy, 3))).rmse());
-  // The sd: measured 93.7% of the hidden entries within +-1.96 sd.
+  // The sd: measured 92.5% of the hidden entries within +-1.96 sd.
   const CalibrationSums calibration = calibration_sums(truth, combined.mean, combined.sd, 0);
   EXPECT_GT(calibration.coverage_95(), 0.8);
   EXPECT_LT(calibration.coverage_95(), 0.99);
