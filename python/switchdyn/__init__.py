@@ -442,7 +442,7 @@ class Model:
     def impute(self, sequences, imputer=None, seed=None, threads=None):
         """Fills the missing (NaN) entries, as ``switchdyn impute``; returns :class:`Results`:
         ``imputed`` (T x D, observed entries kept), ``imputed_sd`` (T x D, 0 where observed),
-        ``name``. imputer: "residual-spline" (default), "residual-interpolation" or
+        ``name``. imputer: "combined" (default), "residual-spline", "residual-interpolation" or
         "posterior-mean"."""
         motions = self._motions(sequences, "impute")
         tokens = _tokens("impute", dict(imputer=imputer, seed=seed, threads=threads))
