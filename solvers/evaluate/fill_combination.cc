@@ -102,7 +102,21 @@ FillWeights fit_fill_weights(const RowMatrix& truth, const RowMatrix& gappy, con
   const long n = static_cast<long>(candidates.size());
   const size_t bins = upper_lengths.size() + 1;
   const RowMatrix lengths = missing_run_lengths(gappy), bridge = bridge_variance(gappy);
-  // Per bin (and pooled, last): the Gram matrix of the candidates' errors' ingredients.
+  // A candidate without a value on most validation entries (a fill from the other markers where
+  // the markers are few) takes no weight; the others are fitted where all of them have one.
+  std::vector<long> finite(static_cast<size_t>(n), 0);
+  long entries = 0;
+  for (long t = 0; t < truth.rows(); ++t) {
+    for (long c = 0; c < truth.cols(); ++c) {
+      if (std::isnan(truth(t, c))) continue;
+      ++entries;
+      for (long i = 0; i < n; ++i) finite[static_cast<size_t>(i)] += std::isfinite(candidates[static_cast<size_t>(i)](t, c));
+    }
+  }
+  std::vector<bool> active(static_cast<size_t>(n));
+  for (long i = 0; i < n; ++i) active[static_cast<size_t>(i)] = 2 * finite[static_cast<size_t>(i)] >= entries && entries > 0;
+  // Per bin (and pooled, last): the Gram matrix of the candidates' fills and their products with
+  // the truth (inactive candidates' rows left zero).
   std::vector<Eigen::MatrixXd> gram(bins + 1, Eigen::MatrixXd::Zero(n, n));
   std::vector<Eigen::VectorXd> cross(bins + 1, Eigen::VectorXd::Zero(n));
   std::vector<long> count(bins + 1, 0);
@@ -112,7 +126,7 @@ FillWeights fit_fill_weights(const RowMatrix& truth, const RowMatrix& gappy, con
       if (std::isnan(truth(t, c))) continue;
       bool usable = true;
       for (long i = 0; i < n; ++i) {
-        f(i) = candidates[static_cast<size_t>(i)](t, c);
+        f(i) = active[static_cast<size_t>(i)] ? candidates[static_cast<size_t>(i)](t, c) : 0.0;
         usable = usable && std::isfinite(f(i));
       }
       if (!usable) continue;
@@ -125,9 +139,28 @@ FillWeights fit_fill_weights(const RowMatrix& truth, const RowMatrix& gappy, con
   }
   FillWeights w;
   w.upper_lengths = std::move(upper_lengths);
-  const Eigen::VectorXd equal = Eigen::VectorXd::Constant(n, 1.0 / static_cast<double>(n));
-  const Eigen::VectorXd pooled = count[bins] > 0 ? simplex_least_squares(gram[bins], cross[bins]) : equal;
-  for (size_t b = 0; b < bins; ++b) w.weights.push_back(count[b] >= min_entries ? simplex_least_squares(gram[b], cross[b]) : pooled);
+  w.validation_entries = count[bins];
+  // Without validation entries, all the weight on the first candidate.
+  const Eigen::VectorXd first = Eigen::VectorXd::Unit(n, 0);
+  std::vector<long> on;
+  for (long i = 0; i < n; ++i) {
+    if (active[static_cast<size_t>(i)]) on.push_back(i);
+  }
+  auto solve = [&](size_t b) {  // over the active candidates alone
+    const long k = static_cast<long>(on.size());
+    Eigen::MatrixXd g(k, k);
+    Eigen::VectorXd x(k);
+    for (long i = 0; i < k; ++i) {
+      x(i) = cross[b](on[i]);
+      for (long j = 0; j < k; ++j) g(i, j) = gram[b](on[i], on[j]);
+    }
+    const Eigen::VectorXd sub = simplex_least_squares(g, x);
+    Eigen::VectorXd weights = Eigen::VectorXd::Zero(n);
+    for (long i = 0; i < k; ++i) weights(on[i]) = sub(i);
+    return weights;
+  };
+  const Eigen::VectorXd pooled = count[bins] > 0 && !on.empty() ? solve(bins) : first;
+  for (size_t b = 0; b < bins; ++b) w.weights.push_back(count[b] >= min_entries ? solve(b) : pooled);
   // The average's squared error per unit of bridge variance, per bin (pooled where thin).
   std::vector<double> squared(bins + 1, 0.0), per_bridge(bins + 1, 0.0);
   std::vector<long> used(bins + 1, 0);
@@ -138,6 +171,7 @@ FillWeights fit_fill_weights(const RowMatrix& truth, const RowMatrix& gappy, con
       const size_t b = bin_of(lengths(t, c), w.upper_lengths);
       bool usable = true;
       for (long i = 0; i < n; ++i) {
+        if (!active[static_cast<size_t>(i)]) continue;
         const double v = candidates[static_cast<size_t>(i)](t, c);
         usable = usable && std::isfinite(v);
         mean += w.weights[b](i) * v;

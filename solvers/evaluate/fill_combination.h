@@ -41,11 +41,13 @@ struct FillWeights {
   // Per bin, the squared error of the average per unit of bridge_variance on the validation
   // entries: the fill's sd is sqrt(error_per_bridge * bridge_variance).
   std::vector<double> error_per_bridge;
+  long validation_entries = 0;  // the entries the weights were fitted on
 };
 
 // Weights from the validation entries: `truth` holds the hidden values (NaN elsewhere),
 // `candidates` each candidate's fill of the data they were hidden from (`gappy`). A bin with
-// fewer than min_entries validation entries takes the weights fitted on all of them.
+// fewer than min_entries validation entries takes the weights fitted on all of them. A candidate
+// without a value on more than half of the validation entries gets no weight.
 FillWeights fit_fill_weights(const RowMatrix& truth, const RowMatrix& gappy, const std::vector<RowMatrix>& candidates,
                              std::vector<double> upper_lengths, long min_entries = 50);
 

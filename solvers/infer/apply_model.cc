@@ -77,6 +77,7 @@ std::vector<RowMatrix> fill_candidates(const RowMatrix& values, const RowMatrix&
 }
 
 constexpr double kValidationFraction = 0.1;
+constexpr long kMinValidationEntries = 50;
 constexpr double kValidationGapSeconds[2] = {0.1, 2.0};
 constexpr int kValidationGapFrames[2] = {2, 30};  // without a frame rate
 constexpr double kBinUpperSeconds[2] = {0.5, 1.0};
@@ -105,6 +106,8 @@ Imputation impute_combined(const Model& model, const Sequence& sequence, const V
   for (int b = 0; b < 2; ++b) upper.push_back(rate > 0 ? kBinUpperSeconds[b] * rate : kBinUpperFrames[b]);
   const FillWeights weights = fit_fill_weights(truth, validation.sequence.values,
                                                fill_candidates(validation.sequence.values, recon_validation, width), upper);
+  // Too little to learn the weights from (a short recording, few gaps): the residual spline.
+  if (weights.validation_entries < kMinValidationEntries) return impute_from(model, values, q, Imputer::kResidualSpline);
   Imputation out;
   out.recon_mean = model.normalization.invert(reconstruct(model.params, q).mean);
   CombinedFill combined = combine_fills(values, fill_candidates(values, out.recon_mean, width), weights);

@@ -60,7 +60,8 @@ Imputation impute_from(const Model& model, const RowMatrix& values, const Variat
 // of the marker's own values, averaged with weights per gap length (0.5 s and 1 s bounds: under
 // 15 and 30 frames without a frame rate) fitted on a further 10% of the observed entries hidden
 // in gaps of 0.1-2 s, which the model's posterior is inferred again to fill (fill_combination.h).
-// Its sd: the validation error of the average, spread over each gap as a Brownian bridge.
+// Its sd: the validation error of the average, spread over each gap as a Brownian bridge. Fewer
+// than 50 validation entries to fit the weights on (a short recording): the residual spline.
 Imputation impute_combined(const Model& model, const Sequence& sequence, const VariationalParams& posterior,
                            const InferOptions& infer);
 

@@ -77,6 +77,25 @@ TEST(FillCombination, WeightsFollowEachCandidateWhereItIsRight) {
   EXPECT_EQ(partial.mean(5, 0), a(5, 0));
 }
 
+// A candidate with no value on most validation entries (PCA regression with no other marker)
+// takes no weight instead of keeping the others from being fitted; no validation entry at all
+// leaves the weight on the first candidate.
+TEST(FillCombination, ACandidateMostlyWithoutValuesTakesNoWeight) {
+  RowMatrix gappy = RowMatrix::Zero(100, 1);
+  for (long t = 0; t < 100; ++t) gappy(t, 0) = 0.1 * t;
+  RowMatrix truth = RowMatrix::Constant(100, 1, std::nan(""));
+  for (long t = 20; t < 80; t += 3) truth(t, 0) = gappy(t, 0), gappy(t, 0) = std::nan("");
+  RowMatrix exact = gappy, noisy = gappy, empty = gappy;
+  for (long t = 20; t < 80; t += 3) exact(t, 0) = truth(t, 0), noisy(t, 0) = truth(t, 0) + (t % 2 ? 1.0 : -1.0);
+  const FillWeights w = fit_fill_weights(truth, gappy, {noisy, empty, exact}, {}, /*min_entries=*/5);
+  EXPECT_EQ(w.validation_entries, 20);
+  EXPECT_EQ(w.weights[0](1), 0.0);
+  EXPECT_GT(w.weights[0](2), 0.99);
+  const FillWeights none = fit_fill_weights(RowMatrix::Constant(100, 1, std::nan("")), gappy, {noisy, exact}, {});
+  EXPECT_EQ(none.validation_entries, 0);
+  EXPECT_EQ(none.weights[0](0), 1.0);
+}
+
 const std::string kRolling = std::string(SWITCHDYN_SHARED_DATASETS) + "/c3d/03_rolling.c3d";
 
 // The rolling recording at 17.5 fps with its 22.9% real gaps, a further 10% hidden in gaps of
