@@ -30,8 +30,10 @@ target_sources(switchdyn PRIVATE
   infer/predict.cc
   infer/segment.cc
   evaluate/baseline_segmenters.cc
+  evaluate/fill_combination.cc
   evaluate/frame_features.cc
   evaluate/gap_filling.cc
+  evaluate/marker_fills.cc
   evaluate/kmeans.cc
   evaluate/label_scoring.cc
   evaluate/metrics.cc
