@@ -9,7 +9,11 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 bin=${1:-$root/build}/tools/switchdyn
 data=${SWITCHDYN_SHARED_DATASETS:-$root/../shared/datasets}
 work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
-field() { grep -o "\"$1\": [-0-9.e]*" "$2" | head -1 | awk '{print $2}'; }  # first: the overall value
+field() {  # field KEY[.KEY...] FILE: a value of metrics.json (overall.X, sequences.NAME.X)
+  python3 -c "import json, sys; v = json.load(open(sys.argv[2]))
+for k in sys.argv[1].split('.'): v = v[k]
+print(v)" "$1" "$2"
+}
 median3() { printf '%s\n' "$@" | sort -g | sed -n 2p; }
 recording() {  # recording LABEL COORDINATES FILE [CONVERT_ARGS...]
   local label=$1 coords=$2 file=$3; shift 3
@@ -24,15 +28,15 @@ recording() {  # recording LABEL COORDINATES FILE [CONVERT_ARGS...]
     "$bin" fit --data "$work/train.csv" --states 2 --latent 8 --seed "$seed" --model "$work/m.sdm" --quiet >/dev/null
     "$bin" infer --model "$work/m.sdm" --data "$work/test.csv" --out "$work/o" --seed "$seed" --quiet >/dev/null
     m=$work/o/metrics.json
-    corrected+=("$(field corrected_prediction_nrmse "$m")"); combined+=("$(field combined_prediction_nrmse "$m")")
-    carry+=("$(field residual_carry_prediction_nrmse "$m")"); recon+=("$(field reconstruction_nrmse "$m")")
-    w_model+=("$(grep -o '"combined_weights": {"corrected": [0-9.e-]*' "$m" | awk '{print $NF}')")
-    w_persist+=("$(grep -o '"persistence": [0-9.e-]*' "$m" | awk '{print $NF}')")
-    w_velocity+=("$(grep -o '"constant_velocity": [0-9.e-]*' "$m" | tail -1 | awk '{print $NF}')")
+    corrected+=("$(field overall.corrected_prediction_nrmse "$m")"); combined+=("$(field overall.combined_prediction_nrmse "$m")")
+    carry+=("$(field overall.residual_carry_prediction_nrmse "$m")"); recon+=("$(field overall.reconstruction_nrmse "$m")")
+    w_model+=("$(field sequences.test.combined_weights.corrected "$m")")
+    w_persist+=("$(field sequences.test.combined_weights.persistence "$m")")
+    w_velocity+=("$(field sequences.test.combined_weights.constant_velocity "$m")")
   done
   printf '| %s | %s | %d / %d | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.2f / %.2f / %.2f |\n' "$label" "$coords" \
     "$train" "$((frames - train))" "$(median3 "${corrected[@]}")" "$(median3 "${combined[@]}")" "$(median3 "${carry[@]}")" \
-    "$(field persistence_nrmse "$m")" "$(field constant_velocity_nrmse "$m")" "$(median3 "${recon[@]}")" \
+    "$(field overall.persistence_nrmse "$m")" "$(field overall.constant_velocity_nrmse "$m")" "$(median3 "${recon[@]}")" \
     "$(median3 "${w_model[@]}")" "$(median3 "${w_persist[@]}")" "$(median3 "${w_velocity[@]}")"
 }
 echo "| recording | coordinates | frames fit / predicted | corrected (default) | combined | residual-carry | persistence | constant velocity | reconstruction | combined's weights: model / persistence / velocity |"

@@ -14,7 +14,7 @@ row() {  # row LABEL PREDICTOR PROTOCOL FIT_ARGS...
     "$bin" fit --data "$data/train.csv" --seed "$seed" --model "$work/m.sdm" --quiet "$@" >/dev/null
     "$bin" infer --model "$work/m.sdm" --data "$data/test.csv" --out "$work/o" --seed "$seed" \
       --predictor "$predictor" --protocol "$protocol" >/dev/null
-    scores+=("$(grep -o '"prediction_nrmse": [0-9.]*' "$work/o/metrics.json" | head -1 | awk '{print $2}')")
+    scores+=("$(python3 -c "import json, sys; print(json.load(open(sys.argv[1]))['overall']['prediction_nrmse'])" "$work/o/metrics.json")")
   done
   end=$(date +%s.%N)
   printf '%s\n' "${scores[@]}" | sort -g | awk -v label="$label" -v t="$(echo "($end - $start) / 5" | bc -l)" \

@@ -6,11 +6,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <iterator>
-#include <sstream>
 #include <utility>
 
 #include "datasets/csv.h"
 #include "datasets/errors.h"
+#include "datasets/json_output.h"
 #include "datasets/output_folder.h"
 #include "solvers/infer/apply_model.h"
 #include "solvers/evaluate/gap_filling.h"
@@ -268,13 +268,14 @@ int run_forecast(const std::vector<std::string>& args) {
                 "error %.2f\n",
                 holdout, model_error.nrmse_percent(), persistence_error.nrmse_percent(), velocity_error.nrmse_percent(),
                 100.0 * calibration.coverage_95(), calibration.z_rms());
-    std::ostringstream json;
-    json << "{\"holdout\": " << holdout << ", \"steps\": " << steps << ", \"forecast_nrmse\": " << model_error.nrmse_percent()
-         << ", \"persistence_nrmse\": " << persistence_error.nrmse_percent()
-         << ", \"constant_velocity_nrmse\": " << velocity_error.nrmse_percent()
-         << ", \"forecast_coverage_95\": " << calibration.coverage_95() << ", \"forecast_z_rms\": " << calibration.z_rms()
-         << "}\n";
-    write_file_atomically((fs::path(staged.path()) / "metrics.json").string(), json.str());
+    const Json json = {{"holdout", holdout},
+                       {"steps", steps},
+                       {"forecast_nrmse", model_error.nrmse_percent()},
+                       {"persistence_nrmse", persistence_error.nrmse_percent()},
+                       {"constant_velocity_nrmse", velocity_error.nrmse_percent()},
+                       {"forecast_coverage_95", calibration.coverage_95()},
+                       {"forecast_z_rms", calibration.z_rms()}};
+    write_file_atomically((fs::path(staged.path()) / "metrics.json").string(), json_text(json));
   }
   staged.commit();
   return 0;
@@ -361,32 +362,31 @@ int run_impute(const std::vector<std::string>& args) {
       }
       if (frame_rate <= 0) std::printf("  (no frame rate: no gap-length bins)\n");
     }
-    std::ostringstream json;
-    json << "{\"hidden_entries\": " << chosen.count << ", \"imputer\": \"" << imputer_name << "\", \"rmse\": {";
-    for (size_t e = 0; e < errors.size(); ++e) json << (e ? ", \"" : "\"") << errors[e].first << "\": " << errors[e].second[0].rmse();
-    json << "}, \"nrmse\": {";
-    for (size_t e = 0; e < errors.size(); ++e) {
-      json << (e ? ", \"" : "\"") << errors[e].first << "\": " << errors[e].second[0].nrmse_percent();
+    Json json = {{"hidden_entries", chosen.count}, {"imputer", imputer_name}};
+    Json rmse, nrmse;
+    for (const auto& [name, error] : errors) {
+      rmse[name] = error[0].rmse();
+      nrmse[name] = error[0].nrmse_percent();
     }
-    json << "}, \"sd_coverage_95\": " << calibration.coverage_95() << ", \"sd_z_rms\": " << calibration.z_rms();
+    json["rmse"] = rmse;
+    json["nrmse"] = nrmse;
+    json["sd_coverage_95"] = calibration.coverage_95();
+    json["sd_z_rms"] = calibration.z_rms();
     if (frame_rate > 0) {
       // Per gap length (the run of missing frames that holds each hidden entry): RMSE of every
       // method, the entries scored and the sd's coverage; null where a bin holds none.
-      auto number = [](double v) { std::ostringstream o; if (std::isfinite(v)) o << v; else o << "null"; return o.str(); };
-      json << ", \"by_gap_length\": {";
+      Json by_length;
       for (size_t b = 0; b < kBins; ++b) {
-        json << (b ? ", \"" : "\"") << kGapLengthBins[b].label() << "\": {\"hidden_entries\": " << errors.front().second[b + 1].count
-             << ", \"sd_coverage_95\": " << number(bin_calibration[b].count ? bin_calibration[b].coverage_95() : NAN) << ", \"rmse\": {";
-        for (size_t e = 0; e < errors.size(); ++e) {
-          const ErrorSums& error = errors[e].second[b + 1];
-          json << (e ? ", \"" : "\"") << errors[e].first << "\": " << number(error.count ? error.rmse() : NAN);
-        }
-        json << "}}";
+        Json bin_rmse;
+        for (const auto& [name, error] : errors) bin_rmse[name] = error[b + 1].count ? error[b + 1].rmse() : NAN;
+        by_length[kGapLengthBins[b].label()] = {
+            {"hidden_entries", errors.front().second[b + 1].count},
+            {"sd_coverage_95", bin_calibration[b].count ? bin_calibration[b].coverage_95() : NAN},
+            {"rmse", bin_rmse}};
       }
-      json << "}";
+      json["by_gap_length"] = by_length;
     }
-    json << "}\n";
-    write_file_atomically((fs::path(staged.path()) / "metrics.json").string(), json.str());
+    write_file_atomically((fs::path(staged.path()) / "metrics.json").string(), json_text(json));
   }
   staged.commit();
   return 0;

@@ -4,9 +4,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <sstream>
 
 #include "datasets/csv.h"
+#include "datasets/json_output.h"
 #include "solvers/variational/elbo.h"
 #include "solvers/infer/forecast_combination.h"
 #include "solvers/evaluate/gap_filling.h"
@@ -142,23 +142,6 @@ struct LikelihoodPerFrame {
   double log_density() const { return predicted ? density_sum / static_cast<double>(predicted) : std::nan(""); }
 };
 
-std::string json_number(double v) {
-  if (!std::isfinite(v)) return "null";
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.6g", v);
-  return buffer;
-}
-
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) continue;
-    out += c;
-  }
-  return out + "\"";
-}
-
 void write_states(const SequenceInference& s, const std::string& path) {
   const RowMatrix& q = s.posterior.state_prob;
   std::vector<std::string> header{"frame", "state"};
@@ -192,10 +175,9 @@ void write_log_density(const SequenceInference& s, const std::string& path) {
   write_csv(path, {"frame", "log_density"}, table);
 }
 
-std::string likelihood_json(const LikelihoodPerFrame& l, PredictionProtocol protocol) {
-  std::string out = ", \"elbo_per_frame\": " + json_number(l.elbo());
-  if (protocol == PredictionProtocol::kFiltered) out += ", \"predictive_log_density_per_frame\": " + json_number(l.log_density());
-  return out;
+void add_likelihood(const LikelihoodPerFrame& l, PredictionProtocol protocol, Json* out) {
+  (*out)["elbo_per_frame"] = l.elbo();
+  if (protocol == PredictionProtocol::kFiltered) (*out)["predictive_log_density_per_frame"] = l.log_density();
 }
 
 LikelihoodPerFrame pooled_likelihood(const InferenceRun& run) {
@@ -210,67 +192,72 @@ double elbo_per_frame(const InferenceRun& run) { return pooled_likelihood(run).e
 double predictive_log_density_per_frame(const InferenceRun& run) { return pooled_likelihood(run).log_density(); }
 
 std::string metrics_json(const InferenceRun& run) {
-  std::ostringstream out;
-  out << "{\n  \"protocol\": " << json_string(to_string(run.protocol)) << ",\n";
-  out << "  \"predictor\": " << json_string(to_string(run.predictor)) << ",\n";
-  out << "  \"error_autocorrelation\": " << json_number(run.error_autocorrelation)
-      << ",\n  \"error_autocorrelation_definition\": \"rho of the corrected predictor: lag-1 regression of residual-carry's "
-         "one-step errors on the training fit\",\n";
-  out << "  \"combined_definition\": \"the corrected, persistence and constant-velocity forecasts averaged with weights "
-         "inversely proportional to the square of each one's discounted (0.9 per frame) mean squared error over the frames before, "
-         "the corrected one alone before any; combined_weights = each one's mean weight over the sequence's predicted frames\",\n";
-  out << "  \"nrmse_definition\": \"100*sqrt(mean((x-xhat)^2))/sqrt(mean(x^2)) over observed entries, data units; "
-         "prediction, persistence (x^_t = x_{t-1}) and constant velocity (x^_t = 2 x_{t-1} - x_{t-2}) over frames >= max lag\",\n";
-  out << "  \"calibration_definition\": \"of the predictor's sd over the same entries: coverage_95 = share with "
-         "|x-xhat| <= 1.96 sd (0.95 when calibrated), z_rms = sqrt(mean(((x-xhat)/sd)^2)) (1 when calibrated)\",\n";
-  out << "  \"likelihood_definition\": \"in the data's units, the model fixed: elbo_per_frame = ELBO of the inferred "
-         "posterior over frames; predictive_log_density_per_frame (filtered protocol) = mean of log p(x_t | x_{<t}) over "
-         "frames >= max lag, each frame's in NAME/log_density.csv\",\n";
-  out << "  \"overall\": {\"prediction_nrmse\": " << json_number(run.prediction_error.nrmse_percent())
-      << ", \"latent_prediction_nrmse\": " << json_number(run.latent_prediction_error.nrmse_percent())
-      << ", \"residual_carry_prediction_nrmse\": " << json_number(run.carry_prediction_error.nrmse_percent())
-      << ", \"corrected_prediction_nrmse\": " << json_number(run.corrected_prediction_error.nrmse_percent())
-      << ", \"combined_prediction_nrmse\": " << json_number(run.combined_prediction_error.nrmse_percent())
-      << ", \"reconstruction_nrmse\": " << json_number(run.reconstruction_error.nrmse_percent())
-      << ", \"persistence_nrmse\": " << json_number(run.persistence_error.nrmse_percent())
-      << ", \"constant_velocity_nrmse\": " << json_number(run.velocity_error.nrmse_percent())
-      << ", \"prediction_rmse\": " << json_number(run.prediction_error.rmse())
-      << ", \"prediction_coverage_95\": " << json_number(run.prediction_calibration.coverage_95())
-      << ", \"prediction_z_rms\": " << json_number(run.prediction_calibration.z_rms());
-  out << likelihood_json(pooled_likelihood(run), run.protocol);
+  Json json;
+  json["protocol"] = to_string(run.protocol);
+  json["predictor"] = to_string(run.predictor);
+  json["error_autocorrelation"] = run.error_autocorrelation;
+  json["error_autocorrelation_definition"] =
+      "rho of the corrected predictor: lag-1 regression of residual-carry's one-step errors on the training fit";
+  json["combined_definition"] =
+      "the corrected, persistence and constant-velocity forecasts averaged with weights inversely proportional to the "
+      "square of each one's discounted (0.9 per frame) mean squared error over the frames before, the corrected one alone "
+      "before any; combined_weights = each one's mean weight over the sequence's predicted frames";
+  json["nrmse_definition"] =
+      "100*sqrt(mean((x-xhat)^2))/sqrt(mean(x^2)) over observed entries, data units; prediction, persistence (x^_t = "
+      "x_{t-1}) and constant velocity (x^_t = 2 x_{t-1} - x_{t-2}) over frames >= max lag";
+  json["calibration_definition"] =
+      "of the predictor's sd over the same entries: coverage_95 = share with |x-xhat| <= 1.96 sd (0.95 when calibrated), "
+      "z_rms = sqrt(mean(((x-xhat)/sd)^2)) (1 when calibrated)";
+  json["likelihood_definition"] =
+      "in the data's units, the model fixed: elbo_per_frame = ELBO of the inferred posterior over frames; "
+      "predictive_log_density_per_frame (filtered protocol) = mean of log p(x_t | x_{<t}) over frames >= max lag, each "
+      "frame's in NAME/log_density.csv";
+  Json overall = {{"prediction_nrmse", run.prediction_error.nrmse_percent()},
+                  {"latent_prediction_nrmse", run.latent_prediction_error.nrmse_percent()},
+                  {"residual_carry_prediction_nrmse", run.carry_prediction_error.nrmse_percent()},
+                  {"corrected_prediction_nrmse", run.corrected_prediction_error.nrmse_percent()},
+                  {"combined_prediction_nrmse", run.combined_prediction_error.nrmse_percent()},
+                  {"reconstruction_nrmse", run.reconstruction_error.nrmse_percent()},
+                  {"persistence_nrmse", run.persistence_error.nrmse_percent()},
+                  {"constant_velocity_nrmse", run.velocity_error.nrmse_percent()},
+                  {"prediction_rmse", run.prediction_error.rmse()},
+                  {"prediction_coverage_95", run.prediction_calibration.coverage_95()},
+                  {"prediction_z_rms", run.prediction_calibration.z_rms()}};
+  add_likelihood(pooled_likelihood(run), run.protocol, &overall);
   if (run.scored_imputation) {
-    out << ", \"imputation_rmse\": " << json_number(run.imputation_error.rmse())
-        << ", \"imputation_nrmse\": " << json_number(run.imputation_error.nrmse_percent())
-        << ", \"imputation_rmse_residual_interpolated\": " << json_number(run.corrected_imputation_error.rmse())
-        << ", \"imputation_rmse_residual_spline\": " << json_number(run.spline_imputation_error.rmse())
-        << ", \"hidden_entries\": " << run.imputation_error.count;
+    overall["imputation_rmse"] = run.imputation_error.rmse();
+    overall["imputation_nrmse"] = run.imputation_error.nrmse_percent();
+    overall["imputation_rmse_residual_interpolated"] = run.corrected_imputation_error.rmse();
+    overall["imputation_rmse_residual_spline"] = run.spline_imputation_error.rmse();
+    overall["hidden_entries"] = run.imputation_error.count;
   }
-  out << "},\n";
-  out << "  \"sequences\": {";
-  for (size_t i = 0; i < run.sequences.size(); ++i) {
-    const auto& s = run.sequences[i];
-    out << (i ? "," : "") << "\n    " << json_string(s.name) << ": {\"frames\": " << s.posterior.num_frames()
-        << ", \"prediction_nrmse\": " << json_number(s.prediction_error.nrmse_percent())
-        << ", \"latent_prediction_nrmse\": " << json_number(s.latent_prediction_error.nrmse_percent())
-        << ", \"residual_carry_prediction_nrmse\": " << json_number(s.carry_prediction_error.nrmse_percent())
-        << ", \"corrected_prediction_nrmse\": " << json_number(s.corrected_prediction_error.nrmse_percent())
-        << ", \"combined_prediction_nrmse\": " << json_number(s.combined_prediction_error.nrmse_percent())
-        << ", \"combined_weights\": {\"corrected\": " << json_number(s.combined_weights(0))
-        << ", \"persistence\": " << json_number(s.combined_weights(1))
-        << ", \"constant_velocity\": " << json_number(s.combined_weights(2)) << "}"
-        << ", \"reconstruction_nrmse\": " << json_number(s.reconstruction_error.nrmse_percent())
-        << ", \"persistence_nrmse\": " << json_number(s.persistence_error.nrmse_percent())
-        << ", \"constant_velocity_nrmse\": " << json_number(s.velocity_error.nrmse_percent())
-        << ", \"prediction_coverage_95\": " << json_number(s.prediction_calibration.coverage_95())
-        << ", \"prediction_z_rms\": " << json_number(s.prediction_calibration.z_rms());
-    LikelihoodPerFrame one;
-    one.add(s);
-    out << likelihood_json(one, run.protocol);
-    if (run.scored_imputation) out << ", \"imputation_rmse\": " << json_number(s.imputation_error.rmse());
-    out << "}";
+  json["overall"] = overall;
+  Json sequences = Json::object();
+  for (const SequenceInference& s : run.sequences) {
+    Json one = {{"frames", s.posterior.num_frames()},
+                {"prediction_nrmse", s.prediction_error.nrmse_percent()},
+                {"latent_prediction_nrmse", s.latent_prediction_error.nrmse_percent()},
+                {"residual_carry_prediction_nrmse", s.carry_prediction_error.nrmse_percent()},
+                {"corrected_prediction_nrmse", s.corrected_prediction_error.nrmse_percent()},
+                {"combined_prediction_nrmse", s.combined_prediction_error.nrmse_percent()},
+                {"combined_weights",
+                 {{"corrected", s.combined_weights(0)},
+                  {"persistence", s.combined_weights(1)},
+                  {"constant_velocity", s.combined_weights(2)}}},
+                {"reconstruction_nrmse", s.reconstruction_error.nrmse_percent()},
+                {"persistence_nrmse", s.persistence_error.nrmse_percent()},
+                {"constant_velocity_nrmse", s.velocity_error.nrmse_percent()},
+                {"prediction_coverage_95", s.prediction_calibration.coverage_95()},
+                {"prediction_z_rms", s.prediction_calibration.z_rms()}};
+    LikelihoodPerFrame likelihood;
+    likelihood.add(s);
+    add_likelihood(likelihood, run.protocol, &one);
+    if (run.scored_imputation) one["imputation_rmse"] = s.imputation_error.rmse();
+    sequences[s.name] = one;
   }
-  out << "\n  },\n  \"seconds\": " << json_number(run.seconds) << "\n}\n";
-  return out.str();
+  json["sequences"] = sequences;
+  json["seconds"] = run.seconds;
+  return json_text(json);
 }
 
 void write_fit_history(const FitReport& report, const std::string& path) {

@@ -30,33 +30,40 @@ check "prediction has the input's rows" test "$rows_in" -eq "$rows_out"
 check "prediction has the input's header" test "$(head -1 "$test_csv")" = "$(head -1 "$work/out/pendulum_test/prediction.csv")"
 check "states header" grep -q '^frame,state,p_state0,p_state1$' "$work/out/pendulum_test/states.csv"
 check "metrics.json" grep -q '"prediction_nrmse"' "$work/out/metrics.json"
-nrmse_of() { grep -o "\"overall\": {.*" "$1" | grep -o "\"$2_nrmse\": [0-9.e+-]*" | head -1 | awk '{print $2}'; }
+nrmse_of() { json_value "$1" "overall.$2_nrmse"; }
 check "metrics.json reports the constant-velocity baseline, better than persistence on a smooth swing" awk \
   -v v="$(nrmse_of "$work/out/metrics.json" constant_velocity)" -v p="$(nrmse_of "$work/out/metrics.json" persistence)" \
   'BEGIN { exit !(v != "" && v + 0 < p + 0) }'
-check "metrics.json names the corrected predictor's rho" grep -q '"error_autocorrelation": -*[0-9.e-]*,' "$work/out/metrics.json"
-check "metrics.json reports the predictive sd's calibration" grep -q '"prediction_coverage_95": [0-9.]*, "prediction_z_rms": [0-9.]*,' "$work/out/metrics.json"
-check "metrics.json reports the ELBO per frame, and the smoothed protocol no predictive density" bash -c \
-  "grep -q '\"elbo_per_frame\": -*[0-9.e+-]*}' '$work/out/metrics.json' && ! grep -q '\"predictive_log_density_per_frame\": ' '$work/out/metrics.json' && test ! -e '$work/out/pendulum_test/log_density.csv'"
+is_number() { awk -v x="$1" 'BEGIN { exit !(x != "" && x == x + 0) }'; }
+numbers() {  # numbers FILE KEY...: every key of the JSON file holds a number
+  local file=$1 key; shift
+  for key in "$@"; do is_number "$(json_value "$file" "$key")" || { echo "$file: $key is not a number"; return 1; }; done
+}
+check "metrics.json names the corrected predictor's rho" is_number "$(json_value "$work/out/metrics.json" error_autocorrelation)"
+check "metrics.json reports the predictive sd's calibration" \
+  numbers "$work/out/metrics.json" overall.prediction_coverage_95 overall.prediction_z_rms
+check "metrics.json reports the ELBO per frame" numbers "$work/out/metrics.json" overall.elbo_per_frame
+check "the smoothed protocol reports no predictive density" bash -c \
+  "! grep -q '\"predictive_log_density_per_frame\": ' '$work/out/metrics.json' && test ! -e '$work/out/pendulum_test/log_density.csv'"
 check "forecast --holdout" "$bin" forecast --model "$work/m.sdm" --data "$test_csv" --out "$work/fc" --holdout 10 --samples 50
-check "forecast scores its sd" grep -q '"forecast_coverage_95": [0-9.]*, "forecast_z_rms": [0-9.]*}' "$work/fc/metrics.json"
-check "forecast reports the constant-velocity baseline" grep -q '"constant_velocity_nrmse": [0-9.]*, "forecast_coverage_95"' "$work/fc/metrics.json"
+check "forecast scores its sd" numbers "$work/fc/metrics.json" forecast_coverage_95 forecast_z_rms
+check "forecast reports the constant-velocity baseline" is_number "$(json_value "$work/fc/metrics.json" constant_velocity_nrmse)"
 check "filtered protocol" "$bin" infer --model "$work/m.sdm" --data "$test_csv" --out "$work/outf" --protocol filtered
 check "filtered named in metrics" grep -q '"protocol": "filtered"' "$work/outf/metrics.json"
 check "filtered protocol writes each frame's log density, empty before max(lags)" bash -c \
   "head -4 '$work/outf/pendulum_test/log_density.csv' | tr '\n' ' ' | grep -Eq '^frame,log_density 0, 1, 2,-?[0-9]' && test \$(wc -l < '$work/outf/pendulum_test/log_density.csv') -eq $rows_in"
-check "filtered metrics report the mean predictive log density" grep -q '"predictive_log_density_per_frame": -*[0-9.e+-]*}' "$work/outf/metrics.json"
+check "filtered metrics report the mean predictive log density" is_number "$(json_value "$work/outf/metrics.json" overall.predictive_log_density_per_frame)"
 
 # impute fills by default with the combined imputer (the residual spline and the baselines
 # averaged by gap length), and scores every imputer beside the baselines on hidden entries.
 check "impute (default imputer)" "$bin" impute --model "$work/m.sdm" --data "$test_csv" --out "$work/imp" \
   --hide 0.15 --hide-gap-frames 2,6 --hide-seed 3
 check "impute names the default imputer" grep -q '"imputer": "combined"' "$work/imp/metrics.json"
-check "impute scores imputed_sd on the hidden entries" grep -q '"sd_coverage_95": [0-9.]*, "sd_z_rms": [0-9.]*}' "$work/imp/metrics.json"
-rmse_of() { grep -o "\"$2\": [0-9.e+-]*" "$1" | head -1 | awk '{print $2}'; }
+check "impute scores imputed_sd on the hidden entries" numbers "$work/imp/metrics.json" sd_coverage_95 sd_z_rms
+rmse_of() { json_value "$1" "rmse.$2"; }
 check "imputed.csv is the combined fill" \
   test "$(rmse_of "$work/imp/metrics.json" model)" = "$(rmse_of "$work/imp/metrics.json" combined)"
-check "impute scores the PCA-regression baseline" grep -q '"pca_regression": [0-9.e+-]*' "$work/imp/metrics.json"
+check "impute scores the PCA-regression baseline" is_number "$(rmse_of "$work/imp/metrics.json" pca_regression)"
 check "default imputer beats linear interpolation" awk -v a="$(rmse_of "$work/imp/metrics.json" combined)" \
   -v b="$(rmse_of "$work/imp/metrics.json" linear_interpolation)" 'BEGIN { exit !(a < b) }'
 check "imputed.csv has no gaps left" bash -c "! tail -n +2 '$work/imp/pendulum_test/imputed.csv' | grep -q -e ',,' -e '^,' -e ',\$' -e nan"

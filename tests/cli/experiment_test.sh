@@ -47,7 +47,7 @@ cli_nrmse() {  # cli_nrmse KEY FIT_ARGS...
   local key=$1; shift
   "$bin" fit --data demo/pendulum_train.csv --seed 0 --model m.sdm --quiet "$@" >/dev/null 2>&1 &&
     "$bin" infer --model m.sdm --data demo/pendulum_test.csv --out inf --seed 0 >/dev/null 2>&1 &&
-    grep -o "\"$key\": [0-9.]*" inf/metrics.json | head -1 | awk '{printf "%.2f", $2}'
+    json_value inf/metrics.json "overall.$key" | awk '{printf "%.2f", $1}'
 }
 check "the full model's row is fit + infer's" test "$(first_number 'full model (gated')" = "$(cli_nrmse prediction_nrmse)"
 check "the full model's combined column is infer's" \
