@@ -152,43 +152,7 @@ TEST(DistributedFit, ARecordingSolvedInChunksIsSharedLikeTheOthers) {
   expect_ranks_fit_the_one_process_model(data, 3);
 }
 
-TEST(DistributedFit, ThreeRanksFitTheOneProcessModelBitForBit) {
-  const std::vector<Sequence> data = oscillators();
-  ModelConfig config;
-  config.num_states = 2;
-  config.latent_dim = 2;
-  FitOptions options;
-  options.seed = 3;
-  options.max_rounds = options.min_rounds = 8;
-  options.prefit_rounds = 3;
-  options.transition_frames = 64;  // fewer than half the frames: the sampled transition solves
-  const FitResult one = fit_model(data, config, options);
-
-  constexpr int kRanks = 3;
-  ThreadWorld world(kRanks);
-  std::vector<FitResult> results(kRanks);
-  std::vector<std::thread> ranks;
-  for (int r = 0; r < kRanks; ++r) {
-    ranks.emplace_back([&, r] {
-      ThreadRank group(&world, r);
-      FitOptions o = options;
-      o.processes = &group;
-      o.num_threads = 2;  // each sub-problem is solved on one thread: the count changes no result
-      results[r] = fit_model(data, config, o);
-    });
-  }
-  for (std::thread& t : ranks) t.join();
-  for (int r = 0; r < kRanks; ++r) {
-    SCOPED_TRACE("rank " + std::to_string(r));
-    expect_same_model(one.model.params, results[r].model.params);
-    EXPECT_EQ(one.report.rounds, results[r].report.rounds);
-    ASSERT_EQ(one.posteriors.size(), results[r].posteriors.size());
-    for (size_t n = 0; n < one.posteriors.size(); ++n) {
-      EXPECT_TRUE(one.posteriors[n].mean == results[r].posteriors[n].mean) << "sequence " << n;
-      EXPECT_TRUE(one.posteriors[n].state_prob == results[r].posteriors[n].state_prob) << "sequence " << n;
-    }
-  }
-}
+TEST(DistributedFit, ThreeRanksFitTheOneProcessModelBitForBit) { expect_ranks_fit_the_one_process_model(oscillators(), 8); }
 
 TEST(DistributedFit, RanksGivenOtherDataRefuseToStart) {
   std::vector<Sequence> data = oscillators();
