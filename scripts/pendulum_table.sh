@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Test one-step NRMSE on the authors' pendulum split over seeds 0-4 for each model variant:
-# the numbers of the README's pendulum table. usage: scripts/pendulum_table.sh [BUILD_DIR]
+# the numbers of the pendulum table (docs/guide.md). usage: scripts/pendulum_table.sh [BUILD_DIR]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 bin=${1:-$root/build}/tools/switchdyn
