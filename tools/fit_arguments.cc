@@ -147,6 +147,7 @@ const std::set<std::string>& fit_model_options() {
 std::string latent_dim_from_data(const Arguments& a, const std::vector<Sequence>& sequences, const FitOptions& options,
                                  ModelConfig* config) {
   if (a.has("--latent")) return "";
+  validate_training_data(sequences, *config);  // the PCA below needs the fit's checks first
   const LatentSizeChoice choice = choose_latent_dim(sequences, options.normalization);
   config->latent_dim = choice.latent_dim;
   config->validate();

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
+#include <string>
 
 namespace switchdyn {
 
@@ -27,6 +29,12 @@ LatentSizeChoice choose_latent_dim(const std::vector<Sequence>& sequences, Norma
   for (const Sequence& s : sequences) raw.push_back(&s.values);
   const Normalization normalization = Normalization::compute(raw, mode);
   const int d = sequences.empty() ? 0 : sequences.front().num_channels();
+  for (const Sequence& s : sequences) {
+    if (s.num_channels() != d) {
+      throw std::invalid_argument("choose_latent_dim: sequences of " + std::to_string(d) + " and " +
+                                  std::to_string(s.num_channels()) + " channels (validate_training_data first)");
+    }
+  }
   Eigen::MatrixXd scatter = Eigen::MatrixXd::Zero(d, d);
   Eigen::VectorXd sum = Eigen::VectorXd::Zero(d);
   long frames = 0;

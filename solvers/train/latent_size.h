@@ -27,7 +27,8 @@ struct LatentSizeChoice {
 
 // PCA of the training data as the fit normalises it (missing entries at their channel's mean):
 // the smallest number of components whose eigenvalues sum to rule.variance_share of the total,
-// clamped to [rule.min_dim, min(rule.max_dim, channels)].
+// clamped to [rule.min_dim, min(rule.max_dim, channels)]. The sequences must have the same
+// channels (validate_training_data); std::invalid_argument otherwise.
 LatentSizeChoice choose_latent_dim(const std::vector<Sequence>& sequences, NormalizationMode mode,
                                    const LatentSizeRule& rule = LatentSizeRule());
 

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <stdexcept>
 
 namespace switchdyn {
 namespace {
@@ -58,6 +59,12 @@ TEST(LatentSize, MissingEntriesAndSeveralSequences) {
   for (int t = 40; t < 90; ++t) a.values.block(t, 0, 1, 3).setConstant(std::numeric_limits<double>::quiet_NaN());
   const LatentSizeChoice choice = choose_latent_dim({a, b}, NormalizationMode::kChannelMeanGlobalScale);
   EXPECT_EQ(choice.latent_dim, 3);
+}
+
+TEST(LatentSize, RefusesSequencesOfOtherChannels) {
+  EXPECT_THROW(choose_latent_dim({mixed_sources(100, 6, 2, 0.01, 6), mixed_sources(100, 5, 2, 0.01, 7)},
+                                 NormalizationMode::kChannelMeanGlobalScale),
+               std::invalid_argument);
 }
 
 }  // namespace
