@@ -8,7 +8,8 @@ target_compile_options(switchdyn_options PRIVATE -Wall -Wextra)
 
 # The subcommands as a library (run_command in cli.h), so that the whole-pipeline fuzz target and
 # property test run them in-process; the switchdyn executable is main() around it.
-add_library(switchdyn_commands STATIC cli.cc analysis_commands.cc state_usage.cc commands.cc experiment_command.cc)
+add_library(switchdyn_commands STATIC cli.cc analysis_commands.cc state_usage.cc commands.cc experiment_command.cc
+            experiment_config.cc experiment_report.cc forecast_experiment.cc)
 target_link_libraries(switchdyn_commands PUBLIC switchdyn_options switchdyn)
 target_compile_options(switchdyn_commands PRIVATE -Wall -Wextra)
 

@@ -29,87 +29,14 @@
 #include "solvers/infer/inference.h"
 #include "solvers/infer/segment.h"
 #include "tools/arguments.h"
+#include "tools/experiment_config.h"
+#include "tools/experiment_report.h"
+#include "tools/forecast_experiment.h"
 #include "tools/progress.h"
 
 namespace switchdyn {
 namespace fs = std::filesystem;
 namespace {
-
-// One [dataset] block of the config: "key value..." lines.
-struct DatasetSpec {
-  std::string name;
-  std::map<std::string, std::vector<std::string>> fields;
-  long line = 0;
-
-  bool has(const std::string& key) const { return fields.count(key) > 0; }
-  std::string text(const std::string& key, const std::string& fallback) const {
-    return has(key) ? fields.at(key).front() : fallback;
-  }
-  double number(const std::string& key, double fallback) const { return has(key) ? std::stod(fields.at(key).front()) : fallback; }
-};
-
-struct ExperimentConfig {
-  std::vector<uint64_t> seeds = {0, 1, 2};
-  std::vector<DatasetSpec> datasets;
-};
-
-ExperimentConfig read_config(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open the experiment config");
-  ExperimentConfig config;
-  const std::set<std::string> known = {"train", "test", "holdout", "states", "latent", "lags", "skeleton", "fps", "labels",
-                                       "simulate", "frames", "hide", "hide_gap", "joints", "root_relative", "sequence",
-                                       "first_frame"};
-  std::string line;
-  long number = 0;
-  while (std::getline(in, line)) {
-    ++number;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    const size_t hash = line.find('#');
-    if (hash != std::string::npos) line = line.substr(0, hash);
-    std::istringstream words(line);
-    std::string key;
-    if (!(words >> key)) continue;
-    if (key.front() == '[') {
-      const size_t open = line.find('['), close = line.rfind(']');
-      if (close == std::string::npos || close <= open + 1) {
-        throw InputError(located(path, number, "expected [name], found '" + line + "'"));
-      }
-      config.datasets.push_back({line.substr(open + 1, close - open - 1), {}, number});
-      continue;
-    }
-    std::vector<std::string> values;
-    for (std::string v; words >> v;) values.push_back(v);
-    if (values.empty()) throw InputError(located(path, number, "'" + key + "' needs a value"));
-    if (key == "seeds" && config.datasets.empty()) {
-      config.seeds.clear();
-      for (const std::string& v : values) config.seeds.push_back(std::stoull(v));
-      continue;
-    }
-    if (config.datasets.empty()) throw InputError(located(path, number, "'" + key + "' before the first [dataset]"));
-    if (!known.count(key)) throw InputError(located(path, number, "unknown key '" + key + "'"));
-    // Paths are relative to the config file's folder.
-    auto resolve = [&](std::string* v) {
-      if (fs::path(*v).is_relative()) *v = (fs::path(path).parent_path() / *v).lexically_normal().string();
-    };
-    if (key == "train" || key == "test" || key == "skeleton") {
-      for (std::string& v : values) resolve(&v);
-    }
-    if (key == "sequence") {
-      // "sequence LABEL PATH [LABEL PATH...]", one line per sequence: kept one after another,
-      // each line's pairs followed by an empty entry.
-      if (values.size() % 2 != 0) throw InputError(located(path, number, "'sequence' expects LABEL PATH pairs"));
-      for (size_t i = 1; i < values.size(); i += 2) resolve(&values[i]);
-      auto& all = config.datasets.back().fields[key];
-      all.insert(all.end(), values.begin(), values.end());
-      all.push_back("");
-      continue;
-    }
-    config.datasets.back().fields[key] = values;
-  }
-  if (config.datasets.empty()) throw InputError(path + ": no [dataset] blocks");
-  return config;
-}
 
 struct Split {
   std::vector<Sequence> train, test;
@@ -246,16 +173,6 @@ struct Scores {
   std::vector<double> nrmse, combined_nrmse, carry_nrmse, latent_nrmse, fit_seconds, accuracy, nmi;
 };
 
-std::string median_range(std::vector<double> v, const char* format) {
-  if (v.empty()) return "–";
-  std::sort(v.begin(), v.end());
-  char buffer[128], lo[32], hi[32], mid[32];
-  std::snprintf(mid, sizeof mid, format, v[v.size() / 2]);
-  std::snprintf(lo, sizeof lo, format, v.front());
-  std::snprintf(hi, sizeof hi, format, v.back());
-  std::snprintf(buffer, sizeof buffer, "%s (%s–%s)", mid, lo, hi);
-  return buffer;
-}
 
 // The baseline segmenters on the test sequences themselves (they have no model to carry over):
 // rows with their state accuracy and NMI, no prediction.
@@ -589,6 +506,12 @@ std::string run_imputation(const DatasetSpec& d, const std::vector<uint64_t>& se
   return out.str();
 }
 
+// The file's text, or "" when there is none yet.
+std::string read_text_if_exists(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return in ? std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()) : std::string();
+}
+
 }  // namespace
 
 int run_experiment(const std::vector<std::string>& args) {
@@ -610,11 +533,13 @@ int run_experiment(const std::vector<std::string>& args) {
   report << "` (switchdyn " << library_version() << "; q(s): " << to_string(family) << ").\n\n";
   for (const DatasetSpec& d : config.datasets) {
     if (a.has("--only") && d.name != a.text("--only")) continue;
-    report << (d.has("hide")       ? run_imputation(d, config.seeds, family, quiet)
-               : d.has("sequence") ? run_segmentation(d, config.seeds, family, quiet)
-                                   : run_dataset(d, config.seeds, family, quiet));
+    const std::vector<uint64_t> seeds = a.has("--seeds") ? config.seeds : d.seeds_or(config.seeds);
+    report << (d.has("hide")        ? run_imputation(d, seeds, family, quiet)
+               : d.has("sequence")  ? run_segmentation(d, seeds, family, quiet)
+               : d.has("recording") ? run_forecast_block(d, seeds, family, quiet)
+                                    : run_dataset(d, seeds, family, quiet));
   }
-  write_file_atomically(out, report.str());
+  write_file_atomically(out, merge_generated_sections(read_text_if_exists(out), report.str()));
   std::fputs(report.str().c_str(), stdout);
   return 0;
 }

@@ -6,6 +6,12 @@ check() {  # check NAME COMMAND... : the command must succeed
   local name=$1; shift
   if "$@" >"$check_log" 2>&1; then passed=$((passed + 1)); else echo "FAIL: $name"; cat "$check_log"; failures=$((failures + 1)); fi
 }
+check_fails_with() {  # check_fails_with NAME MESSAGE COMMAND... : must exit non-zero, saying MESSAGE
+  local name=$1 message=$2; shift 2
+  if "$@" >"$check_log" 2>&1; then echo "FAIL: $name (exit 0)"; cat "$check_log"; failures=$((failures + 1))
+  elif ! grep -qF -- "$message" "$check_log"; then echo "FAIL: $name (no '$message')"; cat "$check_log"; failures=$((failures + 1))
+  else passed=$((passed + 1)); fi
+}
 report_checks() {
   echo "$passed passed, $failures failed"
   [ "$failures" -eq 0 ]

@@ -72,4 +72,46 @@ seg_accuracy=$(rows "stitched (segmentation)" | grep -F "| switchdyn, full model
 check "its accuracy is a share in [0.5, 1]" awk -v a="$seg_accuracy" 'BEGIN { exit !(a >= 0.5 && a <= 1) }'
 check "--only runs one block" "$bin" experiment --config small.cfg --only "simulated pendulum" --out only.md --quiet
 check "--only's table has that block alone" bash -c "grep -q '^### simulated pendulum' only.md && ! grep -q '^### demo pendulum' only.md"
+# A forecast block: a recording split in time, predicted under the filtered protocol; its row is
+# what fit on the first 70% and infer --protocol filtered on the rest give.
+cat > forecast.cfg <<'CFG'
+[split in time]
+seeds 0
+recording demo/pendulum_train.csv
+holdout 0.3
+states 2
+latent 2
+CFG
+check "a forecast block runs" "$bin" experiment --config forecast.cfg --out forecast.md --quiet
+forecast_row() { awk '/^### split in time \(forecast\)/{on = 1} on && /^\| pendulum_train/' forecast.md; }
+check "one row for the recording" test "$(forecast_row | wc -l)" -eq 1
+frames=$(($(wc -l < demo/pendulum_train.csv) - 1)); held=$((frames * 3 / 10))
+head -n $((frames - held + 1)) demo/pendulum_train.csv > split_train.csv
+{ head -n 1 demo/pendulum_train.csv; tail -n "$held" demo/pendulum_train.csv; } > split_test.csv
+"$bin" fit --data split_train.csv --states 2 --latent 2 --seed 0 --model split.sdm --quiet >/dev/null 2>&1
+"$bin" infer --model split.sdm --data split_test.csv --out split_inf --protocol filtered --seed 0 --quiet >/dev/null 2>&1
+cell() { forecast_row | awk -F'|' -v c="$1" '{print $c}' | tr -d '*' | awk '{print $1}'; }
+filtered() { json_value split_inf/metrics.json "overall.$1" | awk '{printf "%.3f", $1}'; }
+check "its frames are the split's" test "$(cell 4 | tr -d ' ')" = "$((frames - held))"
+check "its corrected column is infer --protocol filtered's" test "$(cell 6)" = "$(filtered corrected_prediction_nrmse)"
+check "its combined column is infer's" test "$(cell 7)" = "$(filtered combined_prediction_nrmse)"
+check "its constant-velocity column is infer's" test "$(cell 11)" = "$(filtered constant_velocity_nrmse)"
+check "it counts the rows the model wins" grep -q "beats both baselines on [01] of 1 rows" forecast.md
+printf '[bad]\nrecording a.csv b.asf c\n' > bad_recording.cfg
+check_fails_with "a recording line of three words" "bad_recording.cfg:2: 'recording' expects PATH [SKELETON]" \
+  "$bin" experiment --config bad_recording.cfg --out bad.md
+printf '[bad]\nrecording demo/pendulum_train.csv\ncoordinates room\n' > bad_coordinates.cfg
+check_fails_with "unknown coordinates" "coordinates: expected world or root-relative, got 'room'" \
+  "$bin" experiment --config bad_coordinates.cfg --out bad.md
+check "no output after an error" test ! -e bad.md
+
+# A results file with prose above the marker: a rerun replaces its own sections only.
+{ echo "# Results"; echo "prose kept"; grep -F "<!-- switchdyn experiment" "$here/../../docs/results.md";
+  echo "### other block"; echo "other kept"; echo "### simulated pendulum"; echo "stale table"; } > results.md
+check "the marker is in docs/results.md" grep -q "^<!-- switchdyn experiment" results.md
+check "--only into a results file" "$bin" experiment --config small.cfg --only "simulated pendulum" --out results.md --quiet
+check "the prose is kept" grep -q "^prose kept" results.md
+check "the other block's section is kept" grep -q "^other kept" results.md
+check "the stale section is replaced" bash -c "! grep -q 'stale table' results.md && grep -q '| full model (gated' results.md"
+check "one section of that name" test "$(grep -c '^### simulated pendulum' results.md)" -eq 1
 report_checks
