@@ -24,6 +24,7 @@ target_sources(switchdyn PRIVATE
   variational/state_posterior.cc
   infer/apply_model.cc
   infer/forecast_combination.cc
+  infer/adaptive_forecast.cc
   infer/generate.cc
   infer/inference.cc
   infer/posterior_inference.cc

@@ -14,7 +14,7 @@ const std::set<std::string>& inference_options() {
 
 PredictionProtocol protocol_from(const Arguments& a) { return parse_prediction_protocol(a.text_or("--protocol", "smoothed")); }
 
-Predictor predictor_from(const Arguments& a) { return parse_predictor(a.text_or("--predictor", "corrected")); }
+Predictor predictor_from(const Arguments& a) { return parse_predictor(a.text_or("--predictor", "combined")); }
 
 const std::set<std::string>& segment_options() {
   static const std::set<std::string> options = {"--method", "--min-duration"};

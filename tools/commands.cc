@@ -67,9 +67,11 @@ void print_inference_summary(const InferenceRun& run) {
               to_string(run.predictor).c_str(), run.seconds);
   std::printf("baselines: persistence x^_t = x_{t-1}; velocity x^_t = 2 x_{t-1} - x_{t-2} (constant velocity)\n");
   std::printf("prediction NRMSE%% by predictor: corrected (rho %.2f, from the training fit) %.3f, combined (with "
-              "persistence and constant velocity, online) %.3f, residual-carry %.3f, latent (paper: W z^ + b) %.3f\n",
+              "persistence and constant velocity, online) %.3f, adaptive (dynamics learnt online) %.3f, residual-carry %.3f, "
+              "latent (paper: W z^ + b) %.3f\n",
               run.error_autocorrelation, run.corrected_prediction_error.nrmse_percent(),
-              run.combined_prediction_error.nrmse_percent(), run.carry_prediction_error.nrmse_percent(),
+              run.combined_prediction_error.nrmse_percent(), run.adaptive_prediction_error.nrmse_percent(),
+              run.carry_prediction_error.nrmse_percent(),
               run.latent_prediction_error.nrmse_percent());
   std::printf("prediction sd (%s): %.1f%% of the entries within +-1.96 sd (95%% if calibrated), rms standardised "
               "error %.2f (1)\n",

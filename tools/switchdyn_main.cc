@@ -84,8 +84,12 @@ usage:
                   MPI ranks, the model byte-identical to one process's; rank 0 writes the files
                   (docs/scaling.md; `switchdyn --version` says whether this build has MPI)
   switchdyn infer --model MODEL --data PATH [PATH...] --out DIR [--protocol smoothed|filtered]
-                  [--predictor corrected|combined|residual-carry|latent] [--advanced state-posterior=chain|filtered]
+                  [--predictor corrected|combined|adaptive|residual-carry|latent] [--advanced state-posterior=chain|filtered]
                   [--seed N] [--threads N] [--quiet]
+                  --predictor: the one-step forecast; default combined: the fitted model's
+                  (corrected), dynamics learnt online on the data in the model's latent
+                  coordinates (adaptive), persistence and constant velocity, each frame weighted
+                  by their recent errors
                   --protocol filtered also writes each frame's one-step predictive log density
                   (NAME/log_density.csv)
   switchdyn segment  --model M --data PATH... --out DIR [--method marginal|viterbi] [--min-duration N]

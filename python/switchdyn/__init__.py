@@ -410,7 +410,7 @@ class Model:
         (T, the filtered protocol's log p(x_t | x_<t); None under smoothed), ``metrics`` (this
         sequence's scores) and ``name``; ``results.metrics`` is the whole metrics.json as a dict.
 
-        protocol: "smoothed" (default) or "filtered"; predictor: "corrected" (default),
+        protocol: "smoothed" (default) or "filtered"; predictor: "combined" (default),
         "residual-carry", "latent", ...; seed, threads as the CLI's options; advanced={"state_posterior":
         "filtered"} as ``--advanced state-posterior=filtered``.
         The arrays equal what ``switchdyn infer`` writes to DIR/NAME/*.csv."""

@@ -8,6 +8,7 @@
 #include "datasets/csv.h"
 #include "datasets/json_output.h"
 #include "solvers/variational/elbo.h"
+#include "solvers/infer/adaptive_forecast.h"
 #include "solvers/infer/forecast_combination.h"
 #include "solvers/evaluate/gap_filling.h"
 
@@ -71,14 +72,19 @@ InferenceRun run_inference(const Model& model, const std::vector<Sequence>& sequ
     const RowMatrix& truth = sequences[n].values;
     const RowMatrix persistence = persistence_forecast(truth), velocity = constant_velocity_forecast(truth);
     const RowMatrix corrected_sd_data = norm.invert_sd(corrected_sd);
+    const AdaptiveForecast adaptive_normalised = adaptive_forecast(model.params, data[n], lag);
+    const Prediction adaptive{norm.invert(adaptive_normalised.mean), norm.invert_sd(adaptive_normalised.sd), {}};
+    // The fitted dynamics first: before any error is measured the combination is theirs.
     const CombinedForecast combined =
-        combine_forecasts(truth, {&corrected, &persistence, &velocity}, {&corrected_sd_data, nullptr, nullptr}, lag);
+        combine_forecasts(truth, {&corrected, &adaptive.mean, &persistence, &velocity},
+                          {&corrected_sd_data, &adaptive.sd, nullptr, nullptr}, lag);
     out.combined_weights = combined.mean_weights();
     switch (predictor) {
       case Predictor::kLatent: out.prediction = {latent, norm.invert_sd(carry_sd), {}}; break;
       case Predictor::kResidualCarry: out.prediction = {carried, norm.invert_sd(carry_sd), {}}; break;
       case Predictor::kCorrected: out.prediction = {corrected, corrected_sd_data, {}}; break;
       case Predictor::kCombined: out.prediction = {combined.mean, combined.sd, {}}; break;
+      case Predictor::kAdaptive: out.prediction = adaptive; break;
     }
     out.reconstruction = {norm.invert(recon.mean), norm.invert_sd(recon.sd), {}};
     out.prediction_error = error_sums(truth, out.prediction.mean, lag);
@@ -87,6 +93,8 @@ InferenceRun run_inference(const Model& model, const std::vector<Sequence>& sequ
     out.corrected_prediction_error = error_sums(truth, corrected, lag);
     out.combined_prediction_error = error_sums(truth, combined.mean, lag);
     run.combined_prediction_error += out.combined_prediction_error;
+    out.adaptive_prediction_error = error_sums(truth, adaptive.mean, lag);
+    run.adaptive_prediction_error += out.adaptive_prediction_error;
     run.latent_prediction_error += out.latent_prediction_error;
     run.carry_prediction_error += out.carry_prediction_error;
     run.corrected_prediction_error += out.corrected_prediction_error;
@@ -199,9 +207,13 @@ std::string metrics_json(const InferenceRun& run) {
   json["error_autocorrelation_definition"] =
       "rho of the corrected predictor: lag-1 regression of residual-carry's one-step errors on the training fit";
   json["combined_definition"] =
-      "the corrected, persistence and constant-velocity forecasts averaged with weights inversely proportional to the "
+      "the corrected, adaptive, persistence and constant-velocity forecasts averaged with weights inversely proportional to the "
       "square of each one's discounted (0.9 per frame) mean squared error over the frames before, the corrected one alone "
       "before any; combined_weights = each one's mean weight over the sequence's predicted frames";
+  json["adaptive_definition"] =
+      "x^_t = x_{t-1} + W dm^_t + dr^_t: the increments of the frames' projections onto the emission (dm) and of what "
+      "it leaves (dr, pooled over channels) each regressed on their two previous increments over the frames before t, "
+      "discounted 0.95 per frame, ridge 0.05 (adaptive_forecast.h)";
   json["nrmse_definition"] =
       "100*sqrt(mean((x-xhat)^2))/sqrt(mean(x^2)) over observed entries, data units; prediction, persistence (x^_t = "
       "x_{t-1}) and constant velocity (x^_t = 2 x_{t-1} - x_{t-2}) over frames >= max lag";
@@ -217,6 +229,7 @@ std::string metrics_json(const InferenceRun& run) {
                   {"residual_carry_prediction_nrmse", run.carry_prediction_error.nrmse_percent()},
                   {"corrected_prediction_nrmse", run.corrected_prediction_error.nrmse_percent()},
                   {"combined_prediction_nrmse", run.combined_prediction_error.nrmse_percent()},
+                  {"adaptive_prediction_nrmse", run.adaptive_prediction_error.nrmse_percent()},
                   {"reconstruction_nrmse", run.reconstruction_error.nrmse_percent()},
                   {"persistence_nrmse", run.persistence_error.nrmse_percent()},
                   {"constant_velocity_nrmse", run.velocity_error.nrmse_percent()},
@@ -240,10 +253,12 @@ std::string metrics_json(const InferenceRun& run) {
                 {"residual_carry_prediction_nrmse", s.carry_prediction_error.nrmse_percent()},
                 {"corrected_prediction_nrmse", s.corrected_prediction_error.nrmse_percent()},
                 {"combined_prediction_nrmse", s.combined_prediction_error.nrmse_percent()},
+                {"adaptive_prediction_nrmse", s.adaptive_prediction_error.nrmse_percent()},
                 {"combined_weights",
                  {{"corrected", s.combined_weights(0)},
-                  {"persistence", s.combined_weights(1)},
-                  {"constant_velocity", s.combined_weights(2)}}},
+                  {"adaptive", s.combined_weights(1)},
+                  {"persistence", s.combined_weights(2)},
+                  {"constant_velocity", s.combined_weights(3)}}},
                 {"reconstruction_nrmse", s.reconstruction_error.nrmse_percent()},
                 {"persistence_nrmse", s.persistence_error.nrmse_percent()},
                 {"constant_velocity_nrmse", s.velocity_error.nrmse_percent()},

@@ -23,9 +23,10 @@ struct SequenceInference {
   ErrorSums latent_prediction_error;  // the paper's x^ = W z^ + b, same rows
   ErrorSums carry_prediction_error;   // residual-carry, same rows
   ErrorSums corrected_prediction_error;  // corrected (residual-carry + rho e_{t-1}), same rows
-  ErrorSums combined_prediction_error;   // corrected, persistence and constant velocity combined, same rows
-  // Mean weight of corrected, persistence and constant velocity in the combined predictor.
-  Eigen::Vector3d combined_weights = Eigen::Vector3d::Zero();
+  ErrorSums combined_prediction_error;   // corrected, adaptive, persistence and constant velocity combined, same rows
+  ErrorSums adaptive_prediction_error;   // dynamics learnt on the sequence itself (adaptive_forecast.h), same rows
+  // Mean weight of corrected, adaptive, persistence and constant velocity in the combined predictor.
+  Eigen::Vector4d combined_weights = Eigen::Vector4d::Zero();
   ErrorSums reconstruction_error;  // all rows
   ErrorSums persistence_error;     // x^_t = x_{t-1}, same rows as prediction_error
   ErrorSums velocity_error;        // x^_t = 2 x_{t-1} - x_{t-2} (constant_velocity_forecast), same rows
@@ -42,11 +43,11 @@ struct SequenceInference {
 
 struct InferenceRun {
   PredictionProtocol protocol = PredictionProtocol::kSmoothed;
-  Predictor predictor = Predictor::kCorrected;
+  Predictor predictor = Predictor::kCombined;
   double error_autocorrelation = 0.0;  // the model's rho, what kCorrected applied
   std::vector<SequenceInference> sequences;
   ErrorSums prediction_error, latent_prediction_error, carry_prediction_error, corrected_prediction_error,
-      combined_prediction_error, reconstruction_error,
+      combined_prediction_error, adaptive_prediction_error, reconstruction_error,
       persistence_error,
       velocity_error, imputation_error, corrected_imputation_error,
       spline_imputation_error;
@@ -64,7 +65,7 @@ Eigen::VectorXd filtered_log_densities(const Model& model, const RowMatrix& raw,
                                        RowMatrix* reconstruction_before = nullptr);
 
 InferenceRun run_inference(const Model& model, const std::vector<Sequence>& sequences, PredictionProtocol protocol,
-                           const InferOptions& options, Predictor predictor = Predictor::kCorrected);
+                           const InferOptions& options, Predictor predictor = Predictor::kCombined);
 
 // Scores the reconstruction on the entries that were hidden (masks[n] true) against the
 // values before hiding, alone and corrected by interpolated residuals (gap_filling.h).

@@ -28,6 +28,7 @@ std::string to_string(Predictor predictor) {
     case Predictor::kLatent: return "latent";
     case Predictor::kCorrected: return "corrected";
     case Predictor::kCombined: return "combined";
+    case Predictor::kAdaptive: return "adaptive";
     case Predictor::kResidualCarry: break;
   }
   return "residual-carry";
@@ -38,7 +39,8 @@ Predictor parse_predictor(const std::string& text) {
   if (text == "residual-carry") return Predictor::kResidualCarry;
   if (text == "corrected") return Predictor::kCorrected;
   if (text == "combined") return Predictor::kCombined;
-  throw InputError("--predictor: expected corrected, combined, residual-carry or latent, got '" + text + "'");
+  if (text == "adaptive") return Predictor::kAdaptive;
+  throw InputError("--predictor: expected corrected, combined, adaptive, residual-carry or latent, got '" + text + "'");
 }
 
 RowMatrix carry_residual(const RowMatrix& latent, const RowMatrix& reconstruction, const RowMatrix& data, int first_row) {

@@ -28,11 +28,15 @@ enum class Predictor {
   // the training fit and on held-out data alike, so x^_t = carry_t + rho e_{t-1}, rho that of
   // the training fit (Model::error_autocorrelation). (Measurements: docs/design_measurements.md.)
   kCorrected,
-  // kCorrected combined online with persistence and constant velocity, each frame weighted by
-  // the inverse square of each one's discounted error over the frames before it (forecast_combination.h):
-  // on a recording unlike the training data, where the model's forecast can be worse than
-  // repeating the last frame, it follows the better of those instead.
+  // The default: kCorrected, kAdaptive, persistence and constant velocity combined online, each
+  // frame weighted by the inverse square of each one's discounted error over the frames before
+  // it (forecast_combination.h). On data like the training data the fitted dynamics predict
+  // best and take the weight; on a recording unlike it, where they do not carry over, the
+  // dynamics learnt online (or, where the motion is a random walk frame to frame, persistence).
   kCombined,
+  // Dynamics learnt on the sequence itself as it is predicted, in the model's latent
+  // coordinates (adaptive_forecast.h): for recordings unlike the training data.
+  kAdaptive,
 };
 std::string to_string(Predictor predictor);
 Predictor parse_predictor(const std::string& text);

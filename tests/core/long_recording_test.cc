@@ -1,8 +1,8 @@
 // One-step prediction on a long real recording split in time: the HDM05 marker file, its first
 // 70% fitted (S = 2, K = 8, the defaults otherwise, world coordinates at 30 fps), the rest
 // predicted. The subject walks where the fitted part never went, so the model's own forecast
-// is worse than repeating the last frame there (docs/results.md, scripts/long_recordings.sh);
-// the combined predictor must then follow the better of the baselines.
+// is worse than repeating the last frame there (docs/results.md, the experiment's forecast
+// block); the combined predictor (the default) must then follow the dynamics learnt online.
 
 #include <gtest/gtest.h>
 
@@ -17,7 +17,7 @@ namespace {
 
 const std::string kHdm = std::string(SWITCHDYN_SHARED_DATASETS) + "/c3d/HDM_bd_05-01_01_120.c3d";
 
-TEST(LongRecording, CombinedPredictorFollowsTheBaselinesWhereTheModelCannot) {
+TEST(LongRecording, CombinedPredictorFollowsTheDynamicsLearntOnlineWhereTheFitCannot) {
   if (!std::filesystem::exists(kHdm)) GTEST_SKIP() << "reference data not found at " << kHdm;
   const Sequence all = load_motion_file(kHdm, LoadOptions());
   ASSERT_EQ(all.num_frames(), 1480);  // 5,920 frames at 120 fps, every fourth
@@ -32,17 +32,21 @@ TEST(LongRecording, CombinedPredictorFollowsTheBaselinesWhereTheModelCannot) {
   const InferenceRun run = run_inference(fit.model, split.test, PredictionProtocol::kSmoothed, infer, Predictor::kCombined);
   const double combined = run.prediction_error.nrmse_percent();
   EXPECT_EQ(combined, run.combined_prediction_error.nrmse_percent());
-  // Measured (seed 0): combined 0.658%, constant velocity 0.717%, persistence 1.554%, the
-  // corrected predictor 3.43%.
+  // Measured (seed 0): combined 0.494%, the adaptive forecast 0.489%, constant velocity 0.717%,
+  // persistence 1.554%, the corrected predictor 1.30%.
   EXPECT_LT(combined, run.velocity_error.nrmse_percent());
   EXPECT_LT(combined, run.persistence_error.nrmse_percent());
   EXPECT_LT(combined, 0.5 * run.corrected_prediction_error.nrmse_percent());
-  // Mostly constant velocity's weight, some of the model's (measured 0.24 / 0.06 / 0.70).
-  const Eigen::Vector3d& weights = run.sequences.front().combined_weights;
+  // The dynamics learnt on the recording itself beat both baselines on their own.
+  EXPECT_LT(run.adaptive_prediction_error.nrmse_percent(), 0.8 * run.velocity_error.nrmse_percent());
+  // Mostly the adaptive forecast's weight, a little of the fitted model's (measured corrected
+  // 0.09, adaptive 0.72, persistence 0.02, constant velocity 0.18).
+  const Eigen::Vector4d& weights = run.sequences.front().combined_weights;
   EXPECT_NEAR(weights.sum(), 1.0, 1e-9);
-  EXPECT_GT(weights(2), weights(0));
-  EXPECT_GT(weights(0), 0.05);
-  // Its sd: measured 97.6% of the entries within +-1.96 sd (the corrected predictor's 79%, z_rms 34).
+  EXPECT_GT(weights(1), weights(3));
+  EXPECT_GT(weights(1), weights(0));
+  EXPECT_GT(weights(0), 0.02);
+  // Its sd: measured 98.4% of the entries within +-1.96 sd (z_rms 0.66: a little wide).
   EXPECT_GT(run.prediction_calibration.coverage_95(), 0.9);
   EXPECT_LT(run.prediction_calibration.coverage_95(), 0.995);
 }

@@ -43,7 +43,7 @@ TEST(WalkingPrediction, CorrectedPredictorBeatsResidualCarryAndTheBaselinesOnHel
     EXPECT_LT(fit.model.error_autocorrelation, 0.9) << "seed " << seed;
     InferOptions infer;
     infer.seed = seed;
-    const InferenceRun run = run_inference(fit.model, test, PredictionProtocol::kSmoothed, infer);
+    const InferenceRun run = run_inference(fit.model, test, PredictionProtocol::kSmoothed, infer, Predictor::kCorrected);
     ASSERT_EQ(run.predictor, Predictor::kCorrected);
     const double corrected = run.prediction_error.nrmse_percent();
     EXPECT_EQ(corrected, run.corrected_prediction_error.nrmse_percent());

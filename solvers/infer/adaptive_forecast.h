@@ -1,0 +1,44 @@
+#pragma once
+// A one-step forecast whose dynamics are learnt on the recording itself, as it is predicted,
+// in the fitted model's latent coordinates. Why: on a recording the fit never saw (the rest of
+// a long recording, another subject), the fitted dynamics do not carry over — measured on the
+// long recordings of docs/results.md, not even linear dynamics of the latents' increments
+// fitted to the training posteriors beat constant velocity on the held-out part — so the
+// dynamics must be re-learnt where the forecast is made. What the fit contributes is the
+// latent space: the emission's K directions, in which a few coefficients describe how the
+// whole body's motion continues.
+//
+// At frame t, with m_s the projection of frame s onto the emission (least squares, the causal
+// hold-last fill where entries are missing) and r_s = x_s - (W m_s + b) what the emission
+// cannot represent:
+//   x^_t = x_{t-1} + W dm^_t + dr^_t,
+//   dm^_t = A_t [dm_{t-1}; dm_{t-2}]       (dm_s = m_s - m_{s-1}; A_t: K x 2K),
+//   dr^_t = rho1_t dr_{t-1} + rho2_t dr_{t-2} (per channel; rho pooled over the channels),
+// A_t and rho_t the ridge regressions of each increment on the two before it over the frames
+// before t, each frame's terms discounted by `forgetting` per frame (recursive least squares
+// with exponential forgetting; Ljung & Söderström 1983). Before the first regression it is
+// constant velocity; the ridge pulls the coefficients towards 0 (no change) in proportion to
+// the regression's own scale. Its sd: each channel's discounted rms of its own errors, shrunk
+// towards the rms over all channels.
+
+#include "ceres_model/parameters.h"
+#include "datasets/sequence.h"
+
+namespace switchdyn {
+
+struct AdaptiveForecastOptions {
+  double forgetting = 0.95;  // a frame's weight one frame later: about the last 20 frames count
+  double ridge = 0.05;       // shrinkage, relative to the mean diagonal of the normal equations
+};
+
+struct AdaptiveForecast {
+  RowMatrix mean;  // T x D, normalised units; rows < first_row: NaN
+  RowMatrix sd;    // T x D
+};
+
+// `normalised` is T x D in the model's normalised units (NaN: missing). Rows >= max(first_row, 2)
+// are predicted (rows 2 and 3 by constant velocity, there being no increments to regress yet).
+AdaptiveForecast adaptive_forecast(const GenerativeParams& params, const RowMatrix& normalised, int first_row,
+                                   const AdaptiveForecastOptions& options = AdaptiveForecastOptions());
+
+}  // namespace switchdyn
