@@ -170,7 +170,7 @@ std::vector<Variant> variants_for(const DatasetSpec& d) {
 }
 
 struct Scores {
-  std::vector<double> nrmse, combined_nrmse, carry_nrmse, latent_nrmse, fit_seconds, accuracy, nmi;
+  std::vector<double> nrmse, combined_nrmse, adaptive_nrmse, carry_nrmse, latent_nrmse, fit_seconds, accuracy, nmi;
 };
 
 
@@ -196,7 +196,7 @@ std::string baseline_segmenter_rows(const Split& split, int states, const std::v
       scores.accuracy.push_back(matched_accuracy(path, truth, states, labels));
       scores.nmi.push_back(normalized_mutual_information(path, truth));
     }
-    out << "| " << b.name << " (on the test sequences) | – | – | – | – | – | " << median_range(scores.accuracy, "%.3f") << " | "
+    out << "| " << b.name << " (on the test sequences) | – | – | – | – | – | – | " << median_range(scores.accuracy, "%.3f") << " | "
         << median_range(scores.nmi, "%.3f") << " |\n";
   }
   return out.str();
@@ -212,8 +212,8 @@ std::string run_dataset(const DatasetSpec& d, const std::vector<uint64_t>& seeds
       << split.test.size() << " test sequences (" << test_frames << " frames), D = " << split.train.front().num_channels()
       << "; seeds " << seeds.size() << ". Test one-step NRMSE % (smoothed protocol): median (range).\n\n";
   const bool labelled = !split.test_labels.empty();
-  out << "| model | NRMSE (corrected, default) | NRMSE (combined) | NRMSE (residual-carry) | NRMSE (paper's W z^ + b) | fit s |"
-      << (labelled ? " state accuracy | NMI |" : "") << "\n|---|---|---|---|---|---|" << (labelled ? "---|---|" : "") << "\n";
+  out << "| model | NRMSE (corrected) | NRMSE (combined, default) | NRMSE (adaptive) | NRMSE (residual-carry) | NRMSE (paper's W z^ + b) | fit s |"
+      << (labelled ? " state accuracy | NMI |" : "") << "\n|---|---|---|---|---|---|---|" << (labelled ? "---|---|" : "") << "\n";
   ErrorSums persistence, velocity;
   for (const Variant& v : variants_for(d)) {
     Scores scores;
@@ -237,6 +237,7 @@ std::string run_dataset(const DatasetSpec& d, const std::vector<uint64_t>& seeds
       const InferenceRun run = run_inference(fit.model, split.test, PredictionProtocol::kSmoothed, infer);
       scores.nrmse.push_back(run.corrected_prediction_error.nrmse_percent());
       scores.combined_nrmse.push_back(run.combined_prediction_error.nrmse_percent());
+      scores.adaptive_nrmse.push_back(run.adaptive_prediction_error.nrmse_percent());
       scores.carry_nrmse.push_back(run.carry_prediction_error.nrmse_percent());
       scores.latent_nrmse.push_back(run.latent_prediction_error.nrmse_percent());
       persistence = run.persistence_error;
@@ -260,16 +261,17 @@ std::string run_dataset(const DatasetSpec& d, const std::vector<uint64_t>& seeds
     }
     out << "| " << v.name << " (S=" << v.config.num_states << ", K=" << v.config.latent_dim << ", lags {"
         << format_lags(v.config.lags) << "}) | " << median_range(scores.nrmse, "%.2f") << " | "
-        << median_range(scores.combined_nrmse, "%.2f") << " | "
+        << median_range(scores.combined_nrmse, "%.2f") << " | " << median_range(scores.adaptive_nrmse, "%.2f") << " | "
         << median_range(scores.carry_nrmse, "%.2f") << " | " << median_range(scores.latent_nrmse, "%.2f") << " | " << median_range(scores.fit_seconds, "%.2f") << " |";
     if (labelled) out << " " << median_range(scores.accuracy, "%.3f") << " | " << median_range(scores.nmi, "%.3f") << " |";
     out << "\n";
   }
   // A baseline predicts the same whatever the predictor column, and has no fit or states.
   auto baseline_row = [&](const char* name, const ErrorSums& error) {
-    char line[160];
-    std::snprintf(line, sizeof line, "| %s | %.2f | %.2f | %.2f | %.2f | – |%s\n", name, error.nrmse_percent(),
-                  error.nrmse_percent(), error.nrmse_percent(), error.nrmse_percent(), labelled ? " – | – |" : "");
+    char line[256];
+    std::snprintf(line, sizeof line, "| %s | %.2f | %.2f | %.2f | %.2f | %.2f | – |%s\n", name, error.nrmse_percent(),
+                  error.nrmse_percent(), error.nrmse_percent(), error.nrmse_percent(), error.nrmse_percent(),
+                  labelled ? " – | – |" : "");
     out << line;
   };
   baseline_row("persistence x^_t = x_{t-1}", persistence);

@@ -49,7 +49,7 @@ double median(std::vector<double> v) {
 
 // Test NRMSE % of each predictor over the seeds, and the baselines (the same for every seed).
 struct ForecastScores {
-  std::vector<double> corrected, combined, carry, latent, reconstruction, fit_seconds;
+  std::vector<double> corrected, adaptive, combined, carry, latent, reconstruction, fit_seconds;
   double persistence = 0.0, velocity = 0.0;
   int latent_dim = 0;
   long train_frames = 0, test_frames = 0;
@@ -89,6 +89,7 @@ ForecastScores score_recording(const DatasetSpec& d, const Recording& r, bool ro
     const InferenceRun run = run_inference(fit.model, test, PredictionProtocol::kFiltered, infer);
     scores.corrected.push_back(run.corrected_prediction_error.nrmse_percent());
     scores.combined.push_back(run.combined_prediction_error.nrmse_percent());
+    scores.adaptive.push_back(run.adaptive_prediction_error.nrmse_percent());
     scores.carry.push_back(run.carry_prediction_error.nrmse_percent());
     scores.latent.push_back(run.latent_prediction_error.nrmse_percent());
     scores.reconstruction.push_back(run.reconstruction_error.nrmse_percent());
@@ -106,17 +107,18 @@ std::string run_forecast_block(const DatasetSpec& d, const std::vector<uint64_t>
       << "Each recording's last " << d.number("holdout", 0.3) * 100 << "% is predicted by a model fitted to the rest, "
       << "under the filtered protocol (frame t from the frames before t only); S = " << d.number("states", 2)
       << ", K " << (d.has("latent") ? "= " + d.text("latent", "") : std::string("from the data")) << ", seeds "
-      << seeds.size() << ". Test one-step NRMSE %: median (range). \"corrected\" is the model's own forecast (the "
-      << "default predictor), \"combined\" mixes it online with the two baselines; **bold**: the row's best.\n\n"
-      << "| recording | coordinates | frames fit / predicted | K | corrected (model) | combined | residual-carry | "
-         "paper's W z^ + b | persistence | constant velocity | reconstruction | fit s |\n"
-      << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  int rows = 0, model_wins = 0, combined_wins = 0;
+      << seeds.size() << ". Test one-step NRMSE %: median (range). \"corrected\" is the fitted dynamics' forecast, "
+      << "\"adaptive\" the dynamics learnt online on the recording in the model's latent coordinates, \"combined\" "
+      << "(the default) the two mixed online with persistence and constant velocity; **bold**: the row's best.\n\n"
+      << "| recording | coordinates | frames fit / predicted | K | corrected (fitted dynamics) | adaptive | combined "
+         "(default) | residual-carry | paper's W z^ + b | persistence | constant velocity | reconstruction | fit s |\n"
+      << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  int rows = 0, model_wins = 0, adaptive_wins = 0, combined_wins = 0;
   for (const Recording& r : recordings_of(d)) {
     for (const std::string& coordinates : coordinates_of(d)) {
       const ForecastScores s = score_recording(d, r, coordinates == "root-relative", seeds, family, quiet);
       const double baseline = std::min(s.persistence, s.velocity);
-      const double best = std::min({baseline, median(s.corrected), median(s.combined)});
+      const double best = std::min({baseline, median(s.corrected), median(s.adaptive), median(s.combined)});
       auto cell = [&](const std::vector<double>& v) {
         const std::string text = median_range(v, "%.3f");
         return median(v) == best ? "**" + text + "**" : text;
@@ -128,16 +130,17 @@ std::string run_forecast_block(const DatasetSpec& d, const std::vector<uint64_t>
       };
       ++rows;
       model_wins += median(s.corrected) < baseline;
+      adaptive_wins += median(s.adaptive) < baseline;
       combined_wins += median(s.combined) < baseline;
       out << "| " << std::filesystem::path(r.path).filename().string() << " | " << coordinates << " | " << s.train_frames
-          << " / " << s.test_frames << " | " << s.latent_dim << " | " << cell(s.corrected) << " | " << cell(s.combined)
+          << " / " << s.test_frames << " | " << s.latent_dim << " | " << cell(s.corrected) << " | " << cell(s.adaptive) << " | " << cell(s.combined)
           << " | " << median_range(s.carry, "%.3f") << " | " << median_range(s.latent, "%.3f") << " | "
           << baseline_cell(s.persistence) << " | " << baseline_cell(s.velocity) << " | "
           << median_range(s.reconstruction, "%.2f") << " | " << median_range(s.fit_seconds, "%.1f") << " |\n";
     }
   }
-  out << "\nThe model's own forecast (corrected) beats both baselines on " << model_wins << " of " << rows
-      << " rows; the combined predictor on " << combined_wins << " of " << rows << " (medians).\n\n";
+  out << "\nBoth baselines beaten (medians) on " << rows << " rows: by the fitted dynamics (corrected) on " << model_wins
+      << ", by the adaptive forecast on " << adaptive_wins << ", by the combined predictor on " << combined_wins << ".\n\n";
   return out.str();
 }
 

@@ -258,7 +258,7 @@ model: fewer channels than the model | 2 | two.csv: channels do not match the mo
 model: joint names differ | 2 | renamed.csv: channels do not match the model (column 1 is 'b_x', the model expects 'a_x') | infer --model m.sdm --data renamed.csv --out bad_out
 model: sequence shorter than its lags | 2 | tiny_model.csv: 2 frames, but the model's lags need at least 3 | segment --model m.sdm --data tiny_model.csv --out bad_out
 infer: unknown protocol | 2 | --protocol: expected smoothed or filtered, got 'foo' | infer --model m.sdm --data good.csv --out bad_out --protocol foo
-infer: unknown predictor | 2 | --predictor: expected corrected, combined, residual-carry or latent, got 'foo' | infer --model m.sdm --data good.csv --out bad_out --predictor foo
+infer: unknown predictor | 2 | --predictor: expected corrected, combined, adaptive, residual-carry or latent, got 'foo' | infer --model m.sdm --data good.csv --out bad_out --predictor foo
 infer: missing --out | 2 | missing required option --out | infer --model m.sdm --data good.csv
 infer: --out is a file | 2 | --out: plain_file exists and is not a folder | infer --model m.sdm --data good.csv --out plain_file
 infer: missing data file | 2 | nope.csv: no such file or folder | infer --model m.sdm --data nope.csv --out bad_out

@@ -40,7 +40,7 @@ for label in "full model (gated, recurrent)" "w/o switching (S=1)" "lags {1}" "T
 done
 # A row's first number (the corrected NRMSE, or the baseline's).
 first_number() { rows "demo pendulum" | grep -F "| $1" | head -1 | awk -F'|' '{print $3}' | awk '{print $1}'; }
-# The second (the combined predictor's).
+# The second (the combined predictor's, the default).
 second_number() { rows "demo pendulum" | grep -F "| $1" | head -1 | awk -F'|' '{print $4}' | awk '{print $1}'; }
 # What fit + infer give for the same data, seed and options, to the table's two decimals.
 cli_nrmse() {  # cli_nrmse KEY FIT_ARGS...
@@ -49,21 +49,21 @@ cli_nrmse() {  # cli_nrmse KEY FIT_ARGS...
     "$bin" infer --model m.sdm --data demo/pendulum_test.csv --out inf --seed 0 >/dev/null 2>&1 &&
     json_value inf/metrics.json "overall.$key" | awk '{printf "%.2f", $1}'
 }
-check "the full model's row is fit + infer's" test "$(first_number 'full model (gated')" = "$(cli_nrmse prediction_nrmse)"
-check "the full model's combined column is infer's" \
-  test "$(second_number 'full model (gated')" = "$(cli_nrmse combined_prediction_nrmse)"
+check "the full model's row is fit + infer's" test "$(first_number 'full model (gated')" = "$(cli_nrmse corrected_prediction_nrmse)"
+check "the full model's combined column is infer's default" \
+  test "$(second_number 'full model (gated')" = "$(cli_nrmse prediction_nrmse)"
 check "the paper's states' row is fit --advanced states-from=dynamics'" \
-  test "$(first_number "full model, the paper's states")" = "$(cli_nrmse prediction_nrmse --advanced states-from=dynamics)"
-check "the S = 1 row is fit --states 1's" test "$(first_number 'w/o switching')" = "$(cli_nrmse prediction_nrmse --states 1)"
+  test "$(first_number "full model, the paper's states")" = "$(cli_nrmse corrected_prediction_nrmse --advanced states-from=dynamics)"
+check "the S = 1 row is fit --states 1's" test "$(first_number 'w/o switching')" = "$(cli_nrmse corrected_prediction_nrmse --states 1)"
 check "the LDS row is fit --states 1 --transition linear's" \
-  test "$(first_number 'linear, one state')" = "$(cli_nrmse prediction_nrmse --states 1 --transition linear)"
+  test "$(first_number 'linear, one state')" = "$(cli_nrmse corrected_prediction_nrmse --states 1 --transition linear)"
 check "the validated full model's row is fit --stop validation's" \
-  test "$(first_number 'full model (gated, recurrent), --stop validation')" = "$(cli_nrmse prediction_nrmse --stop validation)"
+  test "$(first_number 'full model (gated, recurrent), --stop validation')" = "$(cli_nrmse corrected_prediction_nrmse --stop validation)"
 check "persistence is infer's" test "$(first_number persistence)" = "$(cli_nrmse persistence_nrmse)"
 check "constant velocity is infer's" test "$(first_number 'constant velocity')" = "$(cli_nrmse constant_velocity_nrmse)"
 # The simulated block knows its states: a state-accuracy column with values in [0.5, 1].
 check "the simulated block reports state accuracy" bash -c "grep -q 'state accuracy' small.md"
-accuracy=$(rows "simulated pendulum" | grep -F "| full model (gated" | awk -F'|' '{print $8}' | awk '{print $1}')
+accuracy=$(rows "simulated pendulum" | grep -F "| full model (gated" | awk -F'|' '{print $9}' | awk '{print $1}')
 check "its accuracy is a share in [0.5, 1]" awk -v a="$accuracy" 'BEGIN { exit !(a >= 0.5 && a <= 1) }'
 # A labelled block of stitched files: switchdyn's two rows and the three baseline segmenters'.
 check "the stitched block has its own table" bash -c "grep -q '^### stitched (segmentation)' small.md"
@@ -94,9 +94,10 @@ cell() { forecast_row | awk -F'|' -v c="$1" '{print $c}' | tr -d '*' | awk '{pri
 filtered() { json_value split_inf/metrics.json "overall.$1" | awk '{printf "%.3f", $1}'; }
 check "its frames are the split's" test "$(cell 4 | tr -d ' ')" = "$((frames - held))"
 check "its corrected column is infer --protocol filtered's" test "$(cell 6)" = "$(filtered corrected_prediction_nrmse)"
-check "its combined column is infer's" test "$(cell 7)" = "$(filtered combined_prediction_nrmse)"
-check "its constant-velocity column is infer's" test "$(cell 11)" = "$(filtered constant_velocity_nrmse)"
-check "it counts the rows the model wins" grep -q "beats both baselines on [01] of 1 rows" forecast.md
+check "its adaptive column is infer's" test "$(cell 7)" = "$(filtered adaptive_prediction_nrmse)"
+check "its combined column is infer's default" test "$(cell 8)" = "$(filtered prediction_nrmse)"
+check "its constant-velocity column is infer's" test "$(cell 12)" = "$(filtered constant_velocity_nrmse)"
+check "it counts the rows each forecast wins" grep -q "on 1 rows: by the fitted dynamics (corrected) on [01], by the adaptive forecast on [01], by the combined predictor on [01]" forecast.md
 printf '[bad]\nrecording a.csv b.asf c\n' > bad_recording.cfg
 check_fails_with "a recording line of three words" "bad_recording.cfg:2: 'recording' expects PATH [SKELETON]" \
   "$bin" experiment --config bad_recording.cfg --out bad.md
