@@ -1,1 +1,1 @@
-target_sources(switchdyn PRIVATE model_config.cc transition.cc parameters.cc reconstruction_cost.cc frame_reconstruction_cost.cc transition_derivatives.cc transition_kl_cost.cc categorical_kl_cost.cc stacked_cost.cc held_blocks_cost.cc finite_cost.cc)
+target_sources(switchdyn PRIVATE model_config.cc transition.cc parameters.cc reconstruction_cost.cc frame_reconstruction_cost.cc transition_derivatives.cc factored_weight_jacobian.cc transition_kl_cost.cc categorical_kl_cost.cc stacked_cost.cc held_blocks_cost.cc finite_cost.cc)

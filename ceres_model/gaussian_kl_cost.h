@@ -16,6 +16,7 @@
 #include <array>
 #include <vector>
 
+#include "ceres_model/factored_weight_jacobian.h"
 #include "ceres_model/kl_terms.h"
 #include "ceres_model/transition.h"
 
@@ -79,6 +80,10 @@ class TransitionKlCost : public ceres::CostFunction {
   TransitionKlCost(TransitionLayout layout, std::vector<const double*> lag_noise, const double* state_weight,
                    double kl_weight);
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+  // The residuals, and their Jacobian with respect to the weights (the last block) in factored
+  // form: what the transition-weight solves multiply by (solvers/train/transition_weight_solver.h).
+  bool EvaluateWithFactoredWeights(double const* const* parameters, double* residuals,
+                                   FactoredWeightJacobian* by_weights) const;
 
  private:
   TransitionLayout layout_;

@@ -23,7 +23,7 @@ void clamp_log_sd(const Vector& raw, Vector* log_sd, Vector* slope) {
 }
 
 void linear_transition(const TransitionLayout& layout, const double* w, const double* const* z, bool want_inputs,
-                       bool want_weights, TransitionDerivatives* out) {
+                       bool want_weights, TransitionDerivatives* out, FactoredWeightJacobian* factored) {
   const int k = layout.latent_dim();
   out->mean = vector_at(w, layout.linear_bias(), k);
   for (int j = 0; j < layout.num_lags(); ++j) out->mean += square_at(w, layout.linear(j), k) * vector_at(z[j], 0, k);
@@ -35,6 +35,16 @@ void linear_transition(const TransitionLayout& layout, const double* w, const do
       out->log_sd_by_input[j].setZero();
     }
   }
+  if (factored) {
+    // mean = c + sum_j L_j z_j, log sd = clamp(gamma).
+    factored->reset(2 * k, layout.size());
+    Eigen::MatrixXd by_mean = Eigen::MatrixXd::Zero(2 * k, k), by_log_sd = Eigen::MatrixXd::Zero(2 * k, k);
+    by_mean.topRows(k).setIdentity();
+    by_log_sd.bottomRows(k).diagonal() = clamp_slope;
+    for (int j = 0; j < layout.num_lags(); ++j) factored->add_layer(layout.linear(j), -1, by_mean, vector_at(z[j], 0, k));
+    factored->add_layer(-1, layout.linear_bias(), by_mean, Eigen::VectorXd());
+    factored->add_layer(-1, layout.log_sd_head(), by_log_sd, Eigen::VectorXd());
+  }
   if (!want_weights) return;
   for (int p = 0; p < k; ++p) {
     for (int j = 0; j < layout.num_lags(); ++j) {
@@ -45,13 +55,56 @@ void linear_transition(const TransitionLayout& layout, const double* w, const do
   }
 }
 
+// The network's layers into *factored, the outputs [mean; log sd]: a layer y feeding the mean
+// has d [mean; log sd] / d y = [U; (d log sd / d mean) U] with U = d mean / d y; the log sd
+// head's layer reaches the log sd alone.
+template <typename Vector, typename Square, typename Matrix>
+void add_network_layers(const TransitionLayout& layout, const double* w, const Matrix& z, const Matrix& unit_slope,
+                        const Vector& hidden, const Vector& hidden_by_alpha, const Square& mean_by_hidden,
+                        const Square& log_sd_by_mean, const Vector* gate, const Vector& mix_slope, const Vector& mean,
+                        const Vector& head_slope, const Vector& clamp_slope, FactoredWeightJacobian* factored) {
+  const int k = layout.latent_dim(), lags = layout.num_lags();
+  factored->reset(2 * k, layout.size());
+  Eigen::MatrixXd by_layer(2 * k, k);
+  auto through_mean = [&](const Eigen::MatrixXd& mean_by_layer) {
+    by_layer.topRows(k) = mean_by_layer;
+    by_layer.bottomRows(k).noalias() = log_sd_by_mean * mean_by_layer;
+    return by_layer;
+  };
+  for (int j = 0; j < lags; ++j) {
+    // Table 1's FC_{s,l}: pre_j = A_j z_j + a_j, through the PReLU into hidden.
+    const Eigen::MatrixXd u = mean_by_hidden * unit_slope.col(j).asDiagonal();
+    factored->add_layer(layout.lag_hidden(j), layout.lag_hidden(j) + k * k, through_mean(u), z.col(j));
+  }
+  const Eigen::VectorXd hidden_by_slope = mean_by_hidden * hidden_by_alpha;
+  by_layer.col(0).head(k) = hidden_by_slope;
+  by_layer.col(0).tail(k).noalias() = log_sd_by_mean * hidden_by_slope;
+  factored->add_column(layout.hidden_slope(), by_layer.col(0));
+  // FC_s: mlp = B hidden + beta (weighted by the gate where there is one).
+  const Eigen::VectorXd mean_by_mlp = gate ? Eigen::VectorXd(*gate) : Eigen::VectorXd::Ones(k);
+  factored->add_layer(layout.output(), layout.output() + k * k, through_mean(mean_by_mlp.asDiagonal()), hidden);
+  if (gate) {
+    const Eigen::VectorXd linear_weight = (1.0 - gate->array()).matrix();
+    for (int j = 0; j < lags; ++j) factored->add_layer(layout.linear(j), -1, through_mean(linear_weight.asDiagonal()), z.col(j));
+    factored->add_layer(-1, layout.linear_bias(), through_mean(linear_weight.asDiagonal()), Eigen::VectorXd());
+    factored->add_layer(layout.gate(), layout.gate() + k * k, through_mean(Eigen::VectorXd(mix_slope).asDiagonal()), hidden);
+  }
+  // FC'_s: raw log sd = C PReLU(mean) + gamma, then the soft clamp.
+  by_layer.setZero();
+  by_layer.bottomRows(k).diagonal() = clamp_slope;
+  factored->add_layer(layout.log_sd_head(), layout.log_sd_head() + k * k, by_layer, mean.cwiseProduct(head_slope));
+  Eigen::VectorXd head_by_slope = Eigen::VectorXd::Zero(2 * k);
+  head_by_slope.tail(k) = clamp_slope.cwiseProduct(square_at(w, layout.log_sd_head(), k) * mean.cwiseMin(0.0));
+  factored->add_column(layout.head_slope(), head_by_slope);
+}
+
 // MaxK bounds K and the number of lags at compile time so that every temporary lives on the
 // stack (this runs once per frame, state and solver iteration); Eigen::Dynamic lifts the bound.
 // K fixes the latent dimension at compile time (Eigen::Dynamic: any K up to MaxK), for the
 // small K where Eigen's fixed-size products beat its dynamic-size loops.
 template <int K, int MaxK>
 void network_transition(const TransitionLayout& layout, const double* w, const double* const* lagged, bool want_inputs,
-                        bool want_weights, TransitionDerivatives* out) {
+                        bool want_weights, TransitionDerivatives* out, FactoredWeightJacobian* factored) {
   using Vector = Eigen::Matrix<double, K, 1, 0, MaxK, 1>;
   using Square = Eigen::Matrix<double, K, K, 0, MaxK, MaxK>;
   using Matrix = Eigen::Matrix<double, K, Eigen::Dynamic, 0, MaxK, MaxK == Eigen::Dynamic ? Eigen::Dynamic : kMaxLagsOnStack>;
@@ -103,6 +156,10 @@ void network_transition(const TransitionLayout& layout, const double* w, const d
       out->log_sd_by_input[j] = log_sd_by_mean * d;
     }
   }
+  if (factored) {
+    add_network_layers(layout, w, z, unit_slope, hidden, hidden_by_alpha, mean_by_hidden, log_sd_by_mean, gated ? &gate : nullptr,
+                       mix_slope, mean, head_slope, clamp_slope, factored);
+  }
   if (!want_weights) return;
   Eigen::MatrixXd& dm = out->mean_by_weights;
   for (int j = 0; j < lags; ++j) {
@@ -137,7 +194,8 @@ void network_transition(const TransitionLayout& layout, const double* w, const d
 }  // namespace
 
 void transition_with_derivatives(const TransitionLayout& layout, const double* weights, const double* const* lagged,
-                                 bool want_inputs, bool want_weights, TransitionDerivatives* out) {
+                                 bool want_inputs, bool want_weights, TransitionDerivatives* out,
+                                 FactoredWeightJacobian* factored) {
   const int k = layout.latent_dim(), lags = layout.num_lags();
   // Sizes change only when *out is reused for another shape, so a reused out allocates nothing.
   if (want_inputs) {
@@ -154,15 +212,15 @@ void transition_with_derivatives(const TransitionLayout& layout, const double* w
   }
   constexpr int kStackBound = 16;
   if (layout.type() == TransitionType::kLinear) {
-    linear_transition(layout, weights, lagged, want_inputs, want_weights, out);
+    linear_transition(layout, weights, lagged, want_inputs, want_weights, out, factored);
   } else if (lags > kMaxLagsOnStack || k > kStackBound) {
-    network_transition<Eigen::Dynamic, Eigen::Dynamic>(layout, weights, lagged, want_inputs, want_weights, out);
+    network_transition<Eigen::Dynamic, Eigen::Dynamic>(layout, weights, lagged, want_inputs, want_weights, out, factored);
   } else if (k == 2) {
-    network_transition<2, 2>(layout, weights, lagged, want_inputs, want_weights, out);
+    network_transition<2, 2>(layout, weights, lagged, want_inputs, want_weights, out, factored);
   } else if (k == 5) {
-    network_transition<5, 5>(layout, weights, lagged, want_inputs, want_weights, out);
+    network_transition<5, 5>(layout, weights, lagged, want_inputs, want_weights, out, factored);
   } else {
-    network_transition<Eigen::Dynamic, kStackBound>(layout, weights, lagged, want_inputs, want_weights, out);
+    network_transition<Eigen::Dynamic, kStackBound>(layout, weights, lagged, want_inputs, want_weights, out, factored);
   }
 }
 

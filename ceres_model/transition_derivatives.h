@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "ceres_model/factored_weight_jacobian.h"
 #include "ceres_model/transition.h"
 
 namespace switchdyn {
@@ -18,8 +19,10 @@ struct TransitionDerivatives {
   Eigen::MatrixXd log_sd_by_weights;             // K x layout.size()
 };
 
-// lagged[j] points at z_{t - lags[j]}. Jacobians are filled only when asked for.
+// lagged[j] points at z_{t - lags[j]}. Jacobians are filled only when asked for; with
+// `factored`, also d [mean; log sd] / d weights there, in factored form (2K outputs).
 void transition_with_derivatives(const TransitionLayout& layout, const double* weights, const double* const* lagged,
-                                 bool want_inputs, bool want_weights, TransitionDerivatives* out);
+                                 bool want_inputs, bool want_weights, TransitionDerivatives* out,
+                                 FactoredWeightJacobian* factored = nullptr);
 
 }  // namespace switchdyn

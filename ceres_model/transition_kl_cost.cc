@@ -16,29 +16,59 @@ TransitionKlCost::TransitionKlCost(TransitionLayout layout, std::vector<const do
   set_num_residuals(2 * k);
 }
 
+namespace {
+
+// Per-thread scratch reused across evaluations (Ceres evaluates residual blocks from several
+// threads): an allocation cache, not state; every field is overwritten before it is read.
+struct Workspace {
+  Eigen::MatrixXd samples, sample_by_log_sd;  // K x lags
+  std::vector<const double*> lagged;
+  TransitionDerivatives derivatives;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> by_input;  // 2K x K
+  Eigen::VectorXd mean_slope, top_slope, own_slope;
+  Eigen::MatrixXd by_moments;  // 2K x 2K
+};
+
+// Reparameterised lagged samples z~_j = m_j + e^{ls_j} eps_j into ws.samples, ws.lagged.
+void sample_lags(int k, int lags, double const* const* p, const std::vector<const double*>& lag_noise, Workspace* ws) {
+  ws->samples.resize(k, lags);
+  ws->sample_by_log_sd.resize(k, lags);
+  ws->lagged.resize(lags);
+  for (int j = 0; j < lags; ++j) {
+    const Eigen::Map<const Eigen::VectorXd> mean(p[2 + 2 * j], k), log_sd(p[3 + 2 * j], k), noise(lag_noise[j], k);
+    ws->sample_by_log_sd.col(j) = log_sd.array().exp() * noise.array();
+    ws->samples.col(j) = mean + ws->sample_by_log_sd.col(j);
+    ws->lagged[j] = ws->samples.col(j).data();
+  }
+}
+
+}  // namespace
+
+bool TransitionKlCost::EvaluateWithFactoredWeights(double const* const* p, double* residuals,
+                                                   FactoredWeightJacobian* by_weights) const {
+  const int k = layout_.latent_dim(), lags = layout_.num_lags();
+  thread_local Workspace ws;
+  sample_lags(k, lags, p, lag_noise_, &ws);
+  TransitionDerivatives& d = ws.derivatives;
+  transition_with_derivatives(layout_, p[2 + 2 * lags], ws.lagged.data(), false, false, &d, by_weights);
+  gaussian_kl_residuals(k, p[0], p[1], d.mean.data(), d.log_sd.data(), *state_weight_ * kl_weight_, residuals);
+  // d r / d [mean; log sd]: the diagonal blocks of Evaluate's chain rule below.
+  const double root_weight = std::sqrt(*state_weight_ * kl_weight_);
+  ws.by_moments.setZero(2 * k, 2 * k);
+  for (int i = 0; i < k; ++i) {
+    ws.by_moments(i, i) = -root_weight * std::exp(-d.log_sd(i));
+    ws.by_moments(i, k + i) = -residuals[i];
+    ws.by_moments(k + i, k + i) = -2 * root_weight * excess_root_derivative(2 * (p[1][i] - d.log_sd(i)));
+  }
+  by_weights->left_multiply(ws.by_moments);
+  return true;
+}
+
 bool TransitionKlCost::Evaluate(double const* const* p, double* residuals, double** jacobians) const {
   const int k = layout_.latent_dim(), lags = layout_.num_lags();
   const int weights_block = 2 + 2 * lags;
-  // Per-thread scratch reused across evaluations (Ceres evaluates residual blocks from several
-  // threads): an allocation cache, not state; every field is overwritten before it is read.
-  struct Workspace {
-    Eigen::MatrixXd samples, sample_by_log_sd;  // K x lags
-    std::vector<const double*> lagged;
-    TransitionDerivatives derivatives;
-    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> by_input;  // 2K x K
-    Eigen::VectorXd mean_slope, top_slope, own_slope;
-  };
   thread_local Workspace ws;
-  // Reparameterised lagged samples z~_j = m_j + e^{ls_j} eps_j.
-  ws.samples.resize(k, lags);
-  ws.sample_by_log_sd.resize(k, lags);
-  ws.lagged.resize(lags);
-  for (int j = 0; j < lags; ++j) {
-    const Eigen::Map<const Eigen::VectorXd> mean(p[2 + 2 * j], k), log_sd(p[3 + 2 * j], k), noise(lag_noise_[j], k);
-    ws.sample_by_log_sd.col(j) = log_sd.array().exp() * noise.array();
-    ws.samples.col(j) = mean + ws.sample_by_log_sd.col(j);
-    ws.lagged[j] = ws.samples.col(j).data();
-  }
+  sample_lags(k, lags, p, lag_noise_, &ws);
   bool want_inputs = false, want_weights = false;
   if (jacobians) {
     for (int b = 2; b < weights_block; ++b) want_inputs = want_inputs || jacobians[b];

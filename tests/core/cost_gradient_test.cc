@@ -8,6 +8,7 @@
 #include <random>
 
 #include "ceres_model/categorical_kl_cost.h"
+#include "ceres_model/factored_weight_jacobian.h"
 #include "ceres_model/gaussian_kl_cost.h"
 #include "ceres_model/held_blocks_cost.h"
 #include "ceres_model/reconstruction_cost.h"
@@ -142,6 +143,50 @@ TEST_P(TransitionKlCostTest, AnalyticMatchesAutodiffNearTheKlMinimum) {
   TransitionKlCost analytic(layout, {noise.data()}, &weight, 1.0);
   std::unique_ptr<ceres::CostFunction> autodiff(TransitionKlAutodiff::Create(layout, {noise.data()}, &weight, 1.0));
   expect_same_evaluation(analytic, *autodiff, blocks);
+}
+
+// The factored weight Jacobian that the transition-weight solves multiply by is the cost's own
+// weight Jacobian, and its products and column norms are those of that matrix; K = 10 with
+// two lags (the salsa fits' shape) and K = 3 with three.
+TEST_P(TransitionKlCostTest, FactoredWeightJacobianIsTheWeightJacobian) {
+  std::mt19937_64 rng(9);
+  for (const auto& [k, lags] : {std::pair<int, int>{10, 2}, {3, 3}}) {
+    const TransitionLayout layout(GetParam(), k, lags);
+    std::vector<std::vector<double>> noise;
+    for (int j = 0; j < lags; ++j) noise.push_back(random_vector(k, rng, 1.0));
+    std::vector<const double*> noise_pointers;
+    for (const auto& n : noise) noise_pointers.push_back(n.data());
+    const double weight = 0.7;
+    std::vector<std::vector<double>> blocks;
+    for (int i = 0; i < 2 + 2 * lags; ++i) blocks.push_back(random_vector(k, rng));
+    blocks.push_back(random_vector(layout.size(), rng));
+    std::vector<const double*> pointers;
+    for (const auto& b : blocks) pointers.push_back(b.data());
+    const TransitionKlCost cost(layout, noise_pointers, &weight, 0.5);
+    const int rows = cost.num_residuals(), p = layout.size();
+    std::vector<double> residuals(rows), factored_residuals(rows), weight_jacobian(rows * p);
+    std::vector<double*> jacobians(blocks.size(), nullptr);
+    jacobians.back() = weight_jacobian.data();
+    ASSERT_TRUE(cost.Evaluate(pointers.data(), residuals.data(), jacobians.data()));
+    FactoredWeightJacobian factored;
+    ASSERT_TRUE(cost.EvaluateWithFactoredWeights(pointers.data(), factored_residuals.data(), &factored));
+    for (int r = 0; r < rows; ++r) EXPECT_NEAR(factored_residuals[r], residuals[r], 1e-12 * (1 + std::abs(residuals[r])));
+    const Eigen::MatrixXd expected =
+        Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(weight_jacobian.data(), rows, p);
+    const Eigen::MatrixXd dense = factored.dense();
+    ASSERT_EQ(dense.rows(), rows);
+    ASSERT_EQ(dense.cols(), p);
+    EXPECT_LT((dense - expected).cwiseAbs().maxCoeff(), 1e-10 * (1 + expected.cwiseAbs().maxCoeff())) << "k " << k;
+    const Eigen::VectorXd v = Eigen::Map<const Eigen::VectorXd>(random_vector(p, rng).data(), p);
+    const Eigen::VectorXd y = Eigen::Map<const Eigen::VectorXd>(random_vector(rows, rng).data(), rows);
+    Eigen::VectorXd jv = Eigen::VectorXd::Zero(rows), jty = Eigen::VectorXd::Zero(p), norms = Eigen::VectorXd::Zero(p);
+    factored.multiply(v.data(), jv.data());
+    factored.multiply_transpose(y.data(), jty.data());
+    factored.add_squared_column_norms(norms.data());
+    EXPECT_LT((jv - expected * v).norm(), 1e-10 * (1 + jv.norm()));
+    EXPECT_LT((jty - expected.transpose() * y).norm(), 1e-10 * (1 + jty.norm()));
+    EXPECT_LT((norms - expected.colwise().squaredNorm().transpose()).norm(), 1e-10 * (1 + norms.norm()));
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(AllTransitionTypes, TransitionKlCostTest,
