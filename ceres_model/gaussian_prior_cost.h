@@ -17,6 +17,9 @@ class GaussianPriorCost : public ceres::CostFunction {
     mutable_parameter_block_sizes()->push_back(static_cast<int>(centre_->size()));
   }
 
+  // The Jacobian's diagonal, 1 / sd.
+  double inverse_sd() const { return inverse_sd_; }
+
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
     const long n = static_cast<long>(centre_->size());
     for (long i = 0; i < n; ++i) residuals[i] = (parameters[0][i] - (*centre_)[i]) * inverse_sd_;

@@ -15,6 +15,7 @@ target_sources(switchdyn PRIVATE
   train/prefit.cc
   train/restarts.cc
   train/round_solver.cc
+  train/transition_weight_solver.cc
   train/rounds.cc
   train/stop_rules.cc
   train/validated_rounds.cc

@@ -93,7 +93,6 @@ void solve_part(ceres::Problem* problem, int iterations, int num_threads, TrustR
   // round without a step, and the generative solve then fits the draw that the variational
   // solve has not absorbed (the ELBO falls sharply in that round); ten extra tries let the
   // variational solve find its step.
-  constexpr int kExtraTries = 10;
   StopAfterAcceptedSteps stop(iterations);
   options.max_num_iterations = 2 * iterations + kExtraTries;
   options.num_threads = num_threads;

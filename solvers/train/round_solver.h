@@ -15,6 +15,7 @@
 #include "solvers/runtime/distributed.h"
 #include "solvers/runtime/parallel.h"
 #include "solvers/train/rounds.h"
+#include "solvers/train/transition_weight_solver.h"
 #include "solvers/variational/elbo_problem.h"
 
 namespace switchdyn {
@@ -35,6 +36,9 @@ class TrustRegionMemory : public ceres::IterationCallback {
  private:
   double radius_ = 1e4;  // Ceres' default initial radius
 };
+
+// Rejected steps a solve may take beyond its accepted ones (see solve_part).
+constexpr int kExtraTries = 10;
 
 struct SolveMemory {
   TrustRegionMemory variational, generative;
@@ -150,6 +154,12 @@ class SplitSolver {
       const int n = order[i];
       if (owner[n] != rank) return;
       if (generative_->num_residual_blocks(n) == 0) return;  // a sampled state that holds no frame yet
+      if (const TransitionWeightTerms* terms = generative_->transition_terms(n)) {
+        double radius = generative_memory_[n].radius();
+        solve_transition_weights(*terms, settings_.generative_iterations, kExtraTries, &radius, &generative_times_[n]);
+        generative_memory_[n].set_radius(radius);
+        return;
+      }
       solve_part(&generative_->problem(n), settings_.generative_iterations, 1, &generative_memory_[n],
                  &generative_times_[n], true);
     });

@@ -299,6 +299,7 @@ GenerativeProblems::GenerativeProblems(GenerativeParams* params, const std::vect
   // Transition weights of each state: that state's KL terms, q_t(s) KL(q(z_t) || p(z_t | s)).
   transition_problem_.assign(s, -1);
   sampled_weights_.resize(s);
+  transition_terms_.resize(s);
   for (int state = 0; state < s; ++state) {
     add_problem();
     if (transition_frames_.empty()) continue;  // a sequence too short for any transition term
@@ -367,8 +368,27 @@ bool GenerativeProblems::samples_frames() const {
 }
 
 void GenerativeProblems::add_transition_term(ceres::Problem* problem, const FrameRef& frame, int state,
-                                             const double* weight) {
-  add_term(problem, transition_term(params_, *frame.terms, frame.t, state, weight, options_.kl_weight));
+                                             const double* weight, TransitionWeightTerms* terms) {
+  const CostTerm term = transition_term(params_, *frame.terms, frame.t, state, weight, options_.kl_weight);
+  terms->costs.push_back(static_cast<const TransitionKlCost*>(term.cost));
+  terms->blocks.emplace_back(term.blocks.begin(), term.blocks.end());
+  add_term(problem, term);
+}
+
+const TransitionWeightTerms* GenerativeProblems::transition_terms(int i) const {
+  for (size_t state = 0; state < transition_problem_.size(); ++state) {
+    if (transition_problem_[state] == i) return &transition_terms_[state];
+  }
+  return nullptr;
+}
+
+void GenerativeProblems::replace_transition_problem(int state, std::unique_ptr<ceres::Problem> problem,
+                                                    TransitionWeightTerms terms, std::vector<double> weights) {
+  terms.weights = params_->transition[state].data();
+  terms.size = static_cast<int>(params_->transition[state].size());
+  problems_[transition_problem_[state]] = std::move(problem);  // the old costs go before their weights
+  sampled_weights_[state] = std::move(weights);
+  transition_terms_[state] = std::move(terms);
 }
 
 void GenerativeProblems::sample_transition_frames(std::mt19937_64* rng) {
@@ -405,14 +425,14 @@ void GenerativeProblems::sample_transition_frames(std::mt19937_64* rng) {
     std::vector<double> weights;
     weights.reserve(hits.size());  // the costs point into it: no reallocation below
     auto problem = std::make_unique<ceres::Problem>(unowned_problem_options());
+    TransitionWeightTerms terms;
     for (const auto& [frame, count] : hits) {
       weights.push_back(count * step);
-      add_transition_term(problem.get(), transition_frames_[frame], state, &weights.back());
+      add_transition_term(problem.get(), transition_frames_[frame], state, &weights.back(), &terms);
     }
-    for (const SequenceTerms& terms : sequences_) hold_variational(problem.get(), terms);
-    add_transition_prior(problem.get(), state);
-    problems_[transition_problem_[state]] = std::move(problem);  // the old costs go before their weights
-    sampled_weights_[state] = std::move(weights);
+    for (const SequenceTerms& sequence : sequences_) hold_variational(problem.get(), sequence);
+    add_transition_prior(problem.get(), state, &terms);
+    replace_transition_problem(state, std::move(problem), std::move(terms), std::move(weights));
   }
 }
 
@@ -440,20 +460,21 @@ void GenerativeProblems::thin_transition_frames(int state, double u) {
   std::vector<double> weights;
   weights.reserve(kept.size());  // the costs point into it: no reallocation below
   auto problem = std::make_unique<ceres::Problem>(unowned_problem_options());
+  TransitionWeightTerms terms;
   for (const auto& [frame, weight] : kept) {
     weights.push_back(weight);
-    add_transition_term(problem.get(), transition_frames_[frame], state, &weights.back());
+    add_transition_term(problem.get(), transition_frames_[frame], state, &weights.back(), &terms);
   }
-  for (const SequenceTerms& terms : sequences_) hold_variational(problem.get(), terms);
-  add_transition_prior(problem.get(), state);
-  problems_[transition_problem_[state]] = std::move(problem);  // the old costs go before their weights
-  sampled_weights_[state] = std::move(weights);
+  for (const SequenceTerms& sequence : sequences_) hold_variational(problem.get(), sequence);
+  add_transition_prior(problem.get(), state, &terms);
+  replace_transition_problem(state, std::move(problem), std::move(terms), std::move(weights));
 }
 
-void GenerativeProblems::add_transition_prior(ceres::Problem* problem, int state) {
+void GenerativeProblems::add_transition_prior(ceres::Problem* problem, int state, TransitionWeightTerms* terms) {
   if (!(options_.transition_prior_sd > 0.0)) return;
-  problem->AddResidualBlock(new GaussianPriorCost(&options_.transition_prior_centre, options_.transition_prior_sd), nullptr,
-                            params_->transition[state].data());
+  auto* prior = new GaussianPriorCost(&options_.transition_prior_centre, options_.transition_prior_sd);
+  terms->prior = prior;
+  problem->AddResidualBlock(prior, nullptr, params_->transition[state].data());
 }
 
 ceres::Problem* GenerativeProblems::add_problem() {

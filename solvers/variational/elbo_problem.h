@@ -12,6 +12,8 @@
 #include <vector>
 
 #include "ceres_model/frame_reconstruction_cost.h"
+#include "ceres_model/gaussian_kl_cost.h"
+#include "ceres_model/gaussian_prior_cost.h"
 #include "ceres_model/parameters.h"
 
 namespace switchdyn {
@@ -111,6 +113,17 @@ class VariationalProblem {
 // state only), one per previous state for its switching logits (eq. 2), and one for the
 // initial priors when they are learnt. The emission is not here: given q(z) it is a linear
 // least-squares problem solved in closed form (solve_emission).
+// One state's transition-weight problem as its terms: the cost objects of the problem's residual
+// blocks (owned by it), each with its parameter blocks, the weights last. What the
+// transition-weight solver steps on (solvers/train/transition_weight_solver.h).
+struct TransitionWeightTerms {
+  std::vector<const TransitionKlCost*> costs;
+  std::vector<std::vector<const double*>> blocks;
+  const GaussianPriorCost* prior = nullptr;  // on the weights, or none
+  double* weights = nullptr;
+  int size = 0;  // of the weight block
+};
+
 class GenerativeProblems {
  public:
   GenerativeProblems(GenerativeParams* params, const std::vector<SequenceTerms>& sequences,
@@ -120,6 +133,8 @@ class GenerativeProblems {
   ceres::Problem& problem(int i) { return *problems_[i]; }
   // Residual blocks of problem i: a rough cost measure, for scheduling.
   int num_residual_blocks(int i) const { return problems_[i]->NumResidualBlocks(); }
+  // Problem i's terms where it is a state's transition-weight problem, else null.
+  const TransitionWeightTerms* transition_terms(int i) const;
 
   // With options.transition_frames = M > 0 and more than 2M frames, rebuilds each state's
   // transition problem on M frames drawn by systematic sampling with probability q_t(s), each
@@ -140,9 +155,13 @@ class GenerativeProblems {
   };
   ceres::Problem* add_problem();
   bool samples_frames() const;  // more than twice options_.transition_frames (> 0) frames
-  void add_transition_term(ceres::Problem* problem, const FrameRef& frame, int state, const double* weight);
+  void add_transition_term(ceres::Problem* problem, const FrameRef& frame, int state, const double* weight,
+                           TransitionWeightTerms* terms);
   void hold_variational(ceres::Problem* problem, const SequenceTerms& terms);
-  void add_transition_prior(ceres::Problem* problem, int state);
+  void add_transition_prior(ceres::Problem* problem, int state, TransitionWeightTerms* terms);
+  // Replaces state's transition problem (and its terms) by `problem`, whose terms point at `weights`.
+  void replace_transition_problem(int state, std::unique_ptr<ceres::Problem> problem, TransitionWeightTerms terms,
+                                  std::vector<double> weights);
   void thin_transition_frames(int state, double u);
 
   GenerativeParams* params_;
@@ -152,6 +171,7 @@ class GenerativeProblems {
   std::vector<std::unique_ptr<ceres::Problem>> problems_;
   std::vector<int> transition_problem_;  // per state: its index in problems_ (-1: none)
   std::vector<std::vector<double>> sampled_weights_;  // per state: weights the sampled terms point at
+  std::vector<TransitionWeightTerms> transition_terms_;  // per state
 };
 
 // Closed-form maximiser of the reconstruction term over W and b given q(z): per channel d,
