@@ -41,7 +41,6 @@ int free_parameters(const ceres::Problem& problem) {
 // O(rows P) per inner iteration. No preconditioner: Ceres' Jacobi preconditioner for a single
 // block is that block's full P x P matrix, the very cost avoided. An inexact step is enough:
 // the trust region judges it like any other.
-constexpr int kDenseGenerativeLimit = 128;
 void configure_generative_solver(int parameters, ceres::Solver::Options* options) {
   if (parameters <= kDenseGenerativeLimit) {
     options->linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;

@@ -39,6 +39,10 @@ class TrustRegionMemory : public ceres::IterationCallback {
 
 // Rejected steps a solve may take beyond its accepted ones (see solve_part).
 constexpr int kExtraTries = 10;
+// Generative problems of up to this many free weights take the exact step, their dense normal
+// equations factored (Ceres' DENSE_NORMAL_CHOLESKY); larger ones conjugate gradients, for the
+// transition weights in solve_transition_weights (see configure_generative_solver).
+constexpr int kDenseGenerativeLimit = 128;
 
 struct SolveMemory {
   TrustRegionMemory variational, generative;
@@ -154,7 +158,8 @@ class SplitSolver {
       const int n = order[i];
       if (owner[n] != rank) return;
       if (generative_->num_residual_blocks(n) == 0) return;  // a sampled state that holds no frame yet
-      if (const TransitionWeightTerms* terms = generative_->transition_terms(n)) {
+      const TransitionWeightTerms* terms = generative_->transition_terms(n);
+      if (terms && terms->size > kDenseGenerativeLimit) {
         double radius = generative_memory_[n].radius();
         solve_transition_weights(*terms, settings_.generative_iterations, kExtraTries, &radius, &generative_times_[n]);
         generative_memory_[n].set_radius(radius);

@@ -4,8 +4,6 @@
 #include <chrono>
 #include <cmath>
 
-#include <Eigen/Cholesky>
-
 namespace switchdyn {
 namespace {
 
@@ -108,18 +106,6 @@ class WeightProblem {
 
   const Eigen::VectorXd& scale() const { return scale_; }
 
-  // J'^T J' itself (small blocks only: P x P).
-  Eigen::MatrixXd normal_matrix() const {
-    Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(size(), size());
-    for (const FactoredWeightJacobian& j : jacobians_) {
-      const Eigen::MatrixXd dense = j.dense() * scale_.asDiagonal();
-      normal.selfadjointView<Eigen::Lower>().rankUpdate(dense.transpose());
-    }
-    normal = normal.selfadjointView<Eigen::Lower>();
-    if (terms_.prior) normal.diagonal() += (terms_.prior->inverse_sd() * terms_.prior->inverse_sd()) * scale_.cwiseAbs2();
-    return normal;
-  }
-
  private:
   Eigen::VectorXd squared_column_norms() const {
     Eigen::VectorXd norms = Eigen::VectorXd::Zero(size());
@@ -134,18 +120,6 @@ class WeightProblem {
   std::vector<FactoredWeightJacobian> jacobians_;
   Eigen::VectorXd scale_;
 };
-
-// Weight blocks up to this size get the exact step, (J'^T J' + D) factored densely, as Ceres'
-// DENSE_NORMAL_CHOLESKY gave them (kDenseGenerativeLimit in round_solver.cc); larger ones the
-// conjugate gradients below.
-constexpr int kDenseLimit = 128;
-
-Eigen::VectorXd solve_dense_normal_equations(const Eigen::MatrixXd& normal, const Eigen::VectorXd& damping,
-                                             const Eigen::VectorXd& b) {
-  Eigen::MatrixXd damped = normal;
-  damped.diagonal() += damping;
-  return damped.llt().solve(b);
-}
 
 // (J'^T J' + diag(damping)) x = b by conjugate gradients from x = 0, ended by the Nash-Sofer
 // test on the quadratic model (what Ceres' CGNR does with the identity preconditioner).
@@ -222,8 +196,6 @@ void solve_transition_weights(const TransitionWeightTerms& terms, int accepted_s
   }
   Eigen::VectorXd diagonal = problem.fix_scale_and_diagonal();
   Eigen::VectorXd gradient = problem.scaled_gradient();
-  const bool dense = terms.size <= kDenseLimit;
-  Eigen::MatrixXd normal = dense ? problem.normal_matrix() : Eigen::MatrixXd();
   TrustRegion region(std::clamp(*radius, 1e-8, 1e8));
   int accepted = 0;
   for (int iteration = 1; iteration <= 2 * accepted_steps + extra_tries; ++iteration) {
@@ -232,8 +204,7 @@ void solve_transition_weights(const TransitionWeightTerms& terms, int accepted_s
     const Eigen::VectorXd damping =
         (diagonal.array().max(kMinDiagonal).min(kMaxDiagonal) / region.radius()).matrix();
     const Eigen::VectorXd step = timed(&times->linear_solver, [&] {
-      return Eigen::VectorXd(dense ? -solve_dense_normal_equations(normal, damping, gradient)
-                                   : -solve_damped_normal_equations(problem, damping, gradient));
+      return Eigen::VectorXd(-solve_damped_normal_equations(problem, damping, gradient));
     });
     ++times->iterations;
     const double model_change = -problem.model_cost_change(step);
@@ -258,7 +229,6 @@ void solve_transition_weights(const TransitionWeightTerms& terms, int accepted_s
     if (!timed(&times->jacobian_evaluation, [&] { return problem.evaluate(true, &cost); })) break;
     diagonal = problem.scaled_diagonal();
     gradient = problem.scaled_gradient();
-    if (dense) normal = problem.normal_matrix();
   }
   *radius = region.radius();
   times->total += seconds_since(start);

@@ -1,6 +1,7 @@
-// The round's solve of one state's transition weights, with q(z) held: the Levenberg-Marquardt
-// steps that Ceres takes on that problem (Jacobi scaling, an inexact step by conjugate
-// gradients on the normal equations, the same trust-region rule), with each frame's Jacobian
+// The round's solve of one state's transition weights, with q(z) held, where the block is too
+// large for a dense step (kDenseGenerativeLimit): the Levenberg-Marquardt steps that Ceres'
+// CGNR path takes on that problem (Jacobi scaling, an inexact step by conjugate gradients on
+// the normal equations, the same trust-region rule), with each frame's Jacobian
 // kept in the factored form of its network (FactoredWeightJacobian). Ceres' CGNR multiplies by
 // the dense 2K x P rows of every frame, 40 times per step; the factored rows cost about a tenth
 // of that (K = 10), and nothing is copied into a block-sparse matrix.

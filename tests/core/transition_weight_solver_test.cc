@@ -1,6 +1,7 @@
 // solve_transition_weights takes the steps that Ceres' Levenberg-Marquardt takes on the same
-// transition-weight problem (solve_part with the generative solves' linear solver): the dense
-// exact step at K = 2, conjugate gradients at K = 10; with and without the weights' prior.
+// transition-weight problem (solve_part with the generative solves' linear solver, conjugate
+// gradients above kDenseGenerativeLimit weights): K = 5 and K = 10, with and without the
+// weights' prior.
 
 #include <gtest/gtest.h>
 
@@ -64,6 +65,7 @@ TEST_P(TransitionWeightSolverTest, TakesCeresStepsFromTheSameRadius) {
     options.transition_prior_centre.assign(f.params.transition[0].size(), 0.05);
   }
   GenerativeProblems problems(&f.params, terms, options);
+  ASSERT_GT(f.params.layout().size(), kDenseGenerativeLimit);
   const std::vector<double> start = f.params.transition[0];
   for (int steps : {1, 4}) {
     for (double initial_radius : {1e4, 0.3}) {
@@ -87,10 +89,9 @@ TEST_P(TransitionWeightSolverTest, TakesCeresStepsFromTheSameRadius) {
       }
       const std::string where = std::to_string(steps) + " steps from radius " + std::to_string(initial_radius);
       EXPECT_GT(moved, 1e-3) << where;
-      // The dense step and every first step agree to rounding. Later conjugate-gradient steps
-      // can part by more: the Nash-Sofer stop of an inner iteration sits within rounding of its
-      // threshold now and then, and one side takes one inner iteration more (seen: 3e-4).
-      const bool to_rounding = c.latent_dim == 2 || steps == 1;
+      // Every first step agrees to rounding. Later steps can part by more, where rounding tips
+      // a stop of the inner iterations one way or the other (seen: 3e-4).
+      const bool to_rounding = steps == 1;
       EXPECT_LT(apart, (to_rounding ? 1e-9 : 1e-3) * moved) << where;
       EXPECT_NEAR(std::log(radius), std::log(ceres_memory.radius()), to_rounding ? 1e-9 : 1e-2) << where;
     }
@@ -98,8 +99,8 @@ TEST_P(TransitionWeightSolverTest, TakesCeresStepsFromTheSameRadius) {
   EXPECT_EQ(problems.transition_terms(2), nullptr);  // a switching problem
 }
 
-INSTANTIATE_TEST_SUITE_P(DenseAndConjugateGradients, TransitionWeightSolverTest,
-                         ::testing::Values(Case{2, false}, Case{2, true}, Case{10, false}, Case{10, true}));
+INSTANTIATE_TEST_SUITE_P(ConjugateGradients, TransitionWeightSolverTest,
+                         ::testing::Values(Case{5, false}, Case{5, true}, Case{10, false}, Case{10, true}));
 
 }  // namespace
 }  // namespace switchdyn
