@@ -14,6 +14,7 @@ target_sources(switchdyn PRIVATE
   train/model_selection.cc
   train/prefit.cc
   train/restarts.cc
+  train/banded_variational_solver.cc
   train/round_solver.cc
   train/transition_weight_solver.cc
   train/rounds.cc

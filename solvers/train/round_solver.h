@@ -14,6 +14,7 @@
 
 #include "solvers/runtime/distributed.h"
 #include "solvers/runtime/parallel.h"
+#include "solvers/train/banded_variational_solver.h"
 #include "solvers/train/rounds.h"
 #include "solvers/train/transition_weight_solver.h"
 #include "solvers/variational/elbo_problem.h"
@@ -212,12 +213,30 @@ class SplitSolver {
     }
   }
 
+  // A variational solve: the banded solver (banded_variational_solver.h) with q(z)'s blocks in
+  // frame order, which couple within (max lag + 1) frames; Ceres where a problem is not banded.
+  void solve_variational_problem(ceres::Problem* problem, int sequence, int n) {
+    const VariationalParams& q = *terms_[sequence].posterior;
+    std::vector<double*> order;
+    for (int t = 0; t < q.num_frames(); ++t) {
+      order.push_back(const_cast<double*>(q.mean.row(t).data()));
+      order.push_back(const_cast<double*>(q.log_sd.row(t).data()));
+    }
+    const int band = (params_->config.max_lag() + 1) * 2 * params_->config.latent_dim;
+    double radius = variational_memory_[n].radius();
+    if (solve_banded(problem, order, band, settings_.iterations, kExtraTries, &radius, &variational_times_[n])) {
+      variational_memory_[n].set_radius(radius);
+      return;
+    }
+    solve_part(problem, settings_.iterations, 1, &variational_memory_[n], &variational_times_[n]);
+  }
+
   void solve_unit(int n) {
     Unit& unit = units_[n];
     if (unit.problem) {
       unit.problem->refresh_emission();
       unit.problem->prepare_round();
-      solve_part(&unit.problem->problem(), settings_.iterations, 1, &variational_memory_[n], &variational_times_[n]);
+      solve_variational_problem(&unit.problem->problem(), unit.sequence, n);
       return;
     }
     const SequenceTerms& whole = terms_[unit.sequence];
@@ -227,7 +246,7 @@ class SplitSolver {
     chunk.end = unit.end;
     VariationalProblem problem(params_, chunk, options_, *chunked_[unit.chunked].projections,
                                std::min(sequence_end, unit.end + params_->config.max_lag()));
-    solve_part(&problem.problem(), settings_.iterations, 1, &variational_memory_[n], &variational_times_[n]);
+    solve_variational_problem(&problem.problem(), unit.sequence, n);
   }
 
   // Across ranks: each sequence's q(z) (means and log sds, what its variational solves moved)

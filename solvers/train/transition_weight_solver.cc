@@ -4,18 +4,16 @@
 #include <chrono>
 #include <cmath>
 
+#include "solvers/train/levenberg_marquardt.h"
+
 namespace switchdyn {
 namespace {
 
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
-// Ceres' defaults (Solver::Options), which the Ceres path of these solves ran with.
-constexpr double kMinDiagonal = 1e-6, kMaxDiagonal = 1e32;  // of the LM damping, J^T J's diagonal clamped
-constexpr double kMaxRadius = 1e16, kMinRadius = 1e-32;
-constexpr double kMinRelativeDecrease = 1e-3;  // of the cost against the model's, to accept a step
-constexpr double kParameterTolerance = 1e-8;
-constexpr double kGradientTolerance = 1e-10;
+using namespace levenberg_marquardt;
+
 // The conjugate gradients of configure_generative_solver (round_solver.cc): at most 20
 // iterations, ended early by the Nash-Sofer test on the quadratic model at Ceres' eta.
 constexpr int kMaxLinearIterations = 20;
@@ -156,25 +154,6 @@ Eigen::VectorXd solve_damped_normal_equations(const WeightProblem& problem, cons
   return x;
 }
 
-// The trust region of Ceres' Levenberg-Marquardt strategy: the radius grows with a good step's
-// quality and halves, then quarters..., with each rejection in a row.
-class TrustRegion {
- public:
-  explicit TrustRegion(double radius) : radius_(radius) {}
-  double radius() const { return radius_; }
-  void accepted(double quality) {
-    radius_ = std::min(kMaxRadius, radius_ / std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * quality - 1.0, 3)));
-    decrease_factor_ = 2.0;
-  }
-  void rejected() {
-    radius_ /= decrease_factor_;
-    decrease_factor_ *= 2.0;
-  }
-
- private:
-  double radius_, decrease_factor_ = 2.0;
-};
-
 }  // namespace
 
 void solve_transition_weights(const TransitionWeightTerms& terms, int accepted_steps, int extra_tries, double* radius,
@@ -196,11 +175,11 @@ void solve_transition_weights(const TransitionWeightTerms& terms, int accepted_s
   }
   Eigen::VectorXd diagonal = problem.fix_scale_and_diagonal();
   Eigen::VectorXd gradient = problem.scaled_gradient();
-  TrustRegion region(std::clamp(*radius, 1e-8, 1e8));
+  TrustRegion region(*radius);
   int accepted = 0;
   for (int iteration = 1; iteration <= 2 * accepted_steps + extra_tries; ++iteration) {
-    // Ceres' gradient test, in the scaled coordinates (no bounds: the projection is the step).
-    if (gradient.lpNorm<Eigen::Infinity>() <= kGradientTolerance) break;
+    // Ceres' gradient test, on the unscaled gradient (no bounds: the projection is the step).
+    if ((gradient.array() / problem.scale().array()).abs().maxCoeff() <= kGradientTolerance) break;
     const Eigen::VectorXd damping =
         (diagonal.array().max(kMinDiagonal).min(kMaxDiagonal) / region.radius()).matrix();
     const Eigen::VectorXd step = timed(&times->linear_solver, [&] {
@@ -215,6 +194,10 @@ void solve_transition_weights(const TransitionWeightTerms& terms, int accepted_s
     double candidate = 0.0;
     const bool finite = step.allFinite() && model_change > 0.0 &&
                         timed(&times->residual_evaluation, [&] { return problem.evaluate(false, &candidate); });
+    if (finite && std::abs(cost - candidate) <= kFunctionTolerance * cost) {
+      weights = before;  // Ceres' function tolerance: converged, the candidate not taken
+      break;
+    }
     const double quality = finite ? (cost - candidate) / model_change : 0.0;
     if (!(finite && quality > kMinRelativeDecrease)) {
       weights = before;

@@ -108,11 +108,6 @@ class VariationalProblem {
   std::unique_ptr<ceres::Problem> problem_;
 };
 
-// The generative half with every variational block held constant, split in the independent
-// problems it falls into: one per state for its transition weights (the KL terms of that
-// state only), one per previous state for its switching logits (eq. 2), and one for the
-// initial priors when they are learnt. The emission is not here: given q(z) it is a linear
-// least-squares problem solved in closed form (solve_emission).
 // One state's transition-weight problem as its terms: the cost objects of the problem's residual
 // blocks (owned by it), each with its parameter blocks, the weights last. What the
 // transition-weight solver steps on (solvers/train/transition_weight_solver.h).
@@ -124,6 +119,11 @@ struct TransitionWeightTerms {
   int size = 0;  // of the weight block
 };
 
+// The generative half with every variational block held constant, split in the independent
+// problems it falls into: one per state for its transition weights (the KL terms of that
+// state only), one per previous state for its switching logits (eq. 2), and one for the
+// initial priors when they are learnt. The emission is not here: given q(z) it is a linear
+// least-squares problem solved in closed form (solve_emission).
 class GenerativeProblems {
  public:
   GenerativeProblems(GenerativeParams* params, const std::vector<SequenceTerms>& sequences,

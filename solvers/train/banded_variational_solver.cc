@@ -1,0 +1,286 @@
+#include "solvers/train/banded_variational_solver.h"
+
+#include <ceres/cost_function.h>
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <unordered_map>
+
+#include "solvers/train/levenberg_marquardt.h"
+
+namespace switchdyn {
+namespace {
+
+using namespace levenberg_marquardt;
+using Clock = std::chrono::steady_clock;
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+// One residual block: its cost and blocks, and where each block's columns start (-1: held).
+struct Residual {
+  const ceres::CostFunction* cost;
+  std::vector<double*> blocks;
+  std::vector<int> column;
+};
+
+// The free columns, frame by frame, and every residual block over them.
+struct Layout {
+  std::vector<double*> blocks;
+  std::vector<int> offset, size;
+  int columns = 0, band = 0;  // band: the widest reach of a residual block below the diagonal
+  std::vector<Residual> residuals;
+};
+
+bool build_layout(ceres::Problem* problem, const std::vector<double*>& order, int max_band, Layout* layout) {
+  std::unordered_map<const double*, int> column_of;
+  for (double* block : order) {
+    if (!problem->HasParameterBlock(block) || problem->IsParameterBlockConstant(block)) continue;
+    const int size = problem->ParameterBlockSize(block);
+    column_of[block] = layout->columns;
+    layout->blocks.push_back(block);
+    layout->offset.push_back(layout->columns);
+    layout->size.push_back(size);
+    layout->columns += size;
+  }
+  std::vector<ceres::ResidualBlockId> ids;
+  problem->GetResidualBlocks(&ids);
+  for (ceres::ResidualBlockId id : ids) {
+    if (problem->GetLossFunctionForResidualBlock(id) != nullptr) return false;
+    Residual r;
+    r.cost = problem->GetCostFunctionForResidualBlock(id);
+    problem->GetParameterBlocksForResidualBlock(id, &r.blocks);
+    int low = layout->columns, high = -1;
+    for (double* block : r.blocks) {
+      const auto found = column_of.find(block);
+      if (found == column_of.end()) {
+        if (!problem->IsParameterBlockConstant(block)) return false;
+        r.column.push_back(-1);
+        continue;
+      }
+      r.column.push_back(found->second);
+      low = std::min(low, found->second);
+      high = std::max(high, found->second + problem->ParameterBlockSize(block) - 1);
+    }
+    if (high >= 0) layout->band = std::max(layout->band, high - low);
+    layout->residuals.push_back(std::move(r));
+  }
+  return layout->band <= max_band;
+}
+
+// The lower band of a symmetric matrix: band(d, j) = A(j + d, j), d = 0..width.
+class Band {
+ public:
+  Band(int columns, int width) : values_(Eigen::MatrixXd::Zero(width + 1, columns)), width_(width) {}
+  int columns() const { return static_cast<int>(values_.cols()); }
+  int width() const { return width_; }
+  double& at(int i, int j) { return values_(i - j, j); }  // i >= j, i - j <= width
+  Eigen::VectorXd diagonal() const { return values_.row(0).transpose(); }
+  void set_zero() { values_.setZero(); }
+  // A -> S A S with S = diag(scale).
+  void scale(const Eigen::VectorXd& s) {
+    for (int j = 0; j < columns(); ++j) {
+      const int reach = std::min(width_, columns() - 1 - j);
+      values_.col(j).head(reach + 1).array() *= s(j) * s.segment(j, reach + 1).array();
+    }
+  }
+  // A x.
+  Eigen::VectorXd multiply(const Eigen::VectorXd& x) const {
+    Eigen::VectorXd y = values_.row(0).transpose().cwiseProduct(x);
+    for (int j = 0; j < columns(); ++j) {
+      const int reach = std::min(width_, columns() - 1 - j);
+      if (reach == 0) continue;
+      const auto below = values_.col(j).segment(1, reach);
+      y.segment(j + 1, reach) += below * x(j);
+      y(j) += below.dot(x.segment(j + 1, reach));
+    }
+    return y;
+  }
+  // (A + diag(damping))^{-1} b by a banded Cholesky factorisation; false where it is not
+  // positive definite.
+  bool solve(const Eigen::VectorXd& damping, const Eigen::VectorXd& b, Eigen::VectorXd* x) const {
+    Eigen::MatrixXd l = values_;
+    l.row(0) += damping.transpose();
+    const int n = columns();
+    for (int j = 0; j < n; ++j) {
+      if (!(l(0, j) > 0.0)) return false;
+      const double pivot = std::sqrt(l(0, j));
+      l(0, j) = pivot;
+      const int reach = std::min(width_, n - 1 - j);
+      l.col(j).segment(1, reach) /= pivot;
+      for (int k = 1; k <= reach; ++k) {
+        l.col(j + k).head(reach - k + 1) -= l(k, j) * l.col(j).segment(k, reach - k + 1);
+      }
+    }
+    *x = b;
+    for (int j = 0; j < n; ++j) {  // L y = b
+      (*x)(j) /= l(0, j);
+      const int reach = std::min(width_, n - 1 - j);
+      x->segment(j + 1, reach) -= l.col(j).segment(1, reach) * (*x)(j);
+    }
+    for (int j = n - 1; j >= 0; --j) {  // L^T x = y
+      const int reach = std::min(width_, n - 1 - j);
+      (*x)(j) = ((*x)(j) - l.col(j).segment(1, reach).dot(x->segment(j + 1, reach))) / l(0, j);
+    }
+    return x->allFinite();
+  }
+
+ private:
+  Eigen::MatrixXd values_;
+  int width_;
+};
+
+// The least-squares problem 0.5 |r|^2 at the blocks' values now: its cost, and with the
+// Jacobian, the gradient J^T r and the band J^T J.
+class BandedProblem {
+ public:
+  explicit BandedProblem(Layout layout) : layout_(std::move(layout)), normal_(layout_.columns, layout_.band) {}
+
+  int columns() const { return layout_.columns; }
+  Band& normal() { return normal_; }
+  const Eigen::VectorXd& gradient() const { return gradient_; }
+
+  bool evaluate(bool with_jacobian, double* cost) {
+    *cost = 0.0;
+    if (with_jacobian) {
+      normal_.set_zero();
+      gradient_.setZero(columns());
+    }
+    for (const Residual& r : layout_.residuals) {
+      if (!evaluate_residual(r, with_jacobian, cost)) return false;
+    }
+    return std::isfinite(*cost);
+  }
+
+  Eigen::VectorXd values() const {
+    Eigen::VectorXd x(columns());
+    for (size_t b = 0; b < layout_.blocks.size(); ++b) {
+      x.segment(layout_.offset[b], layout_.size[b]) = Eigen::Map<const Eigen::VectorXd>(layout_.blocks[b], layout_.size[b]);
+    }
+    return x;
+  }
+  void set_values(const Eigen::VectorXd& x) {
+    for (size_t b = 0; b < layout_.blocks.size(); ++b) {
+      Eigen::Map<Eigen::VectorXd>(layout_.blocks[b], layout_.size[b]) = x.segment(layout_.offset[b], layout_.size[b]);
+    }
+  }
+
+ private:
+  bool evaluate_residual(const Residual& r, bool with_jacobian, double* cost) {
+    const int rows = r.cost->num_residuals();
+    residual_.resize(rows);
+    jacobians_.resize(r.blocks.size());
+    pointers_.assign(r.blocks.size(), nullptr);
+    int width = 0;
+    for (size_t b = 0; b < r.blocks.size(); ++b) {
+      if (!with_jacobian || r.column[b] < 0) continue;
+      const int size = r.cost->parameter_block_sizes()[b];
+      jacobians_[b].resize(rows, size);
+      pointers_[b] = jacobians_[b].data();
+      width += size;
+    }
+    if (!r.cost->Evaluate(r.blocks.data(), residual_.data(), with_jacobian ? pointers_.data() : nullptr)) return false;
+    *cost += 0.5 * residual_.squaredNorm();
+    if (!with_jacobian || width == 0) return true;
+    // The block's free columns side by side, then its J^T J into the band.
+    local_.resize(rows, width);
+    columns_.clear();
+    for (size_t b = 0, at = 0; b < r.blocks.size(); ++b) {
+      if (!pointers_[b]) continue;
+      const int size = static_cast<int>(jacobians_[b].cols());
+      local_.middleCols(at, size) = jacobians_[b];
+      for (int c = 0; c < size; ++c) columns_.push_back(r.column[b] + c);
+      at += size;
+    }
+    for (int c = 0; c < width; ++c) gradient_(columns_[c]) += local_.col(c).dot(residual_);
+    product_.noalias() = local_.transpose() * local_;
+    for (int a = 0; a < width; ++a) {
+      for (int c = 0; c < width; ++c) {
+        if (columns_[a] >= columns_[c]) normal_.at(columns_[a], columns_[c]) += product_(a, c);
+      }
+    }
+    return true;
+  }
+
+  Layout layout_;
+  Band normal_;
+  Eigen::VectorXd gradient_;
+  // Scratch of evaluate_residual, kept between calls.
+  Eigen::VectorXd residual_;
+  std::vector<RowMatrix> jacobians_;
+  std::vector<double*> pointers_;
+  Eigen::MatrixXd local_, product_;
+  std::vector<int> columns_;
+};
+
+}  // namespace
+
+bool solve_banded(ceres::Problem* problem, const std::vector<double*>& order, int max_band, int accepted_steps,
+                  int extra_tries, double* radius, SolveTimes* times) {
+  const auto start = Clock::now();
+  Layout layout;
+  if (!build_layout(problem, order, max_band, &layout)) return false;
+  ++times->solves;
+  BandedProblem banded(std::move(layout));
+  auto timed = [](double* total, auto&& work) {
+    const auto t0 = Clock::now();
+    auto result = work();
+    *total += std::chrono::duration<double>(Clock::now() - t0).count();
+    return result;
+  };
+  double cost = 0.0;
+  if (banded.columns() == 0 || !timed(&times->jacobian_evaluation, [&] { return banded.evaluate(true, &cost); })) {
+    times->total += seconds_since(start);
+    return true;
+  }
+  // Ceres' Jacobi scaling, fixed at the solve's first evaluation: J' = J S, S = 1 / (1 + |J_c|).
+  const Eigen::VectorXd scale = (1.0 + banded.normal().diagonal().array().sqrt()).inverse().matrix();
+  auto rescale = [&]() { banded.normal().scale(scale); };
+  rescale();
+  Eigen::VectorXd x = banded.values();
+  TrustRegion region(*radius);
+  int accepted = 0;
+  for (int iteration = 1; iteration <= 2 * accepted_steps + extra_tries; ++iteration) {
+    if (banded.gradient().lpNorm<Eigen::Infinity>() <= kGradientTolerance) break;
+    const Eigen::VectorXd scaled_gradient = banded.gradient().cwiseProduct(scale);
+    const Eigen::VectorXd damping =
+        (banded.normal().diagonal().array().max(kMinDiagonal).min(kMaxDiagonal) / region.radius()).matrix();
+    Eigen::VectorXd solution;
+    const bool solved = timed(&times->linear_solver, [&] { return banded.normal().solve(damping, scaled_gradient, &solution); });
+    ++times->iterations;
+    // Step (scaled) = -solution; the model's cost change -(g'.step + step' N' step / 2).
+    const Eigen::VectorXd step = -solution;
+    const double model_change = solved ? -(scaled_gradient.dot(step) + 0.5 * step.dot(banded.normal().multiply(step))) : 0.0;
+    const Eigen::VectorXd delta = solved ? Eigen::VectorXd(step.cwiseProduct(scale)) : Eigen::VectorXd::Zero(x.size());
+    if (solved && delta.norm() <= kParameterTolerance * (x.norm() + kParameterTolerance)) break;
+    double candidate = 0.0;
+    bool finite = solved && model_change > 0.0;
+    if (finite) {
+      banded.set_values(x + delta);
+      finite = timed(&times->residual_evaluation, [&] { return banded.evaluate(false, &candidate); });
+    }
+    if (finite && std::abs(cost - candidate) <= kFunctionTolerance * cost) {
+      banded.set_values(x);  // Ceres' function tolerance: converged, the candidate not taken
+      break;
+    }
+    const double quality = finite ? (cost - candidate) / model_change : 0.0;
+    if (!(finite && quality > kMinRelativeDecrease)) {
+      banded.set_values(x);
+      region.rejected();
+      if (region.radius() < kMinRadius) break;
+      continue;
+    }
+    x += delta;
+    region.accepted(quality);
+    if (++accepted >= accepted_steps) break;
+    if (!timed(&times->jacobian_evaluation, [&] { return banded.evaluate(true, &cost); })) break;
+    rescale();
+  }
+  *radius = region.radius();
+  times->total += seconds_since(start);
+  return true;
+}
+
+}  // namespace switchdyn
