@@ -1,5 +1,5 @@
 switchdyn_test(core_tests csv_test.cc cost_gradient_test.cc kl_terms_test.cc state_posterior_test.cc model_test.cc latent_size_test.cc
-               analysis_test.cc generative_problems_test.cc transition_weight_solver_test.cc variational_chunks_test.cc forecast_combination_test.cc)
+               analysis_test.cc generative_problems_test.cc transition_weight_solver_test.cc banded_variational_solver_test.cc variational_chunks_test.cc forecast_combination_test.cc)
 switchdyn_test(distributed_test distributed_test.cc)
 switchdyn_test(numeric_range_test numeric_range_test.cc)
 switchdyn_test(pendulum_regression_test pendulum_regression_test.cc)

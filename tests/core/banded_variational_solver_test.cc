@@ -1,0 +1,120 @@
+// solve_banded takes the steps that Ceres' Levenberg-Marquardt takes with its sparse normal
+// Cholesky (solve_part's variational path) on a banded problem with a held block, and
+// declines the problems that are not banded.
+
+#include <gtest/gtest.h>
+
+#include <ceres/autodiff_cost_function.h>
+
+#include <cmath>
+#include <random>
+
+#include "solvers/train/banded_variational_solver.h"
+#include "solvers/train/round_solver.h"
+
+namespace switchdyn {
+namespace {
+
+// r = (x_t - sin(x_{t-1}) - 0.5 x_{t-2} * y_t) over 2-value blocks: frames coupled two back.
+struct ChainCost {
+  template <typename T>
+  bool operator()(const T* now, const T* one_back, const T* two_back, T* r) const {
+    using std::sin;
+    r[0] = now[0] - sin(one_back[0]) - T(0.5) * two_back[1] * now[1];
+    r[1] = now[1] - T(0.3) * one_back[1] * one_back[1] + T(0.1) * two_back[0];
+    r[2] = T(0.2) * (now[0] * now[1] - T(target_));
+    return true;
+  }
+  double target_;
+};
+
+struct PriorCost {
+  template <typename T>
+  bool operator()(const T* x, T* r) const {
+    r[0] = x[0] - T(1.0);
+    r[1] = x[1] + T(0.5);
+    return true;
+  }
+};
+
+struct Chain {
+  std::vector<std::vector<double>> blocks;
+  std::unique_ptr<ceres::Problem> problem;
+  std::vector<double*> order;
+
+  explicit Chain(int frames, bool with_far_term = false) : blocks(frames) {
+    std::mt19937_64 rng(3);
+    std::normal_distribution<double> normal(0.0, 1.0);
+    for (auto& b : blocks) b = {normal(rng), normal(rng)};
+    problem = std::make_unique<ceres::Problem>();
+    problem->AddResidualBlock(new ceres::AutoDiffCostFunction<PriorCost, 2, 2>(new PriorCost), nullptr, blocks[0].data());
+    for (int t = 2; t < frames; ++t) {
+      problem->AddResidualBlock(new ceres::AutoDiffCostFunction<ChainCost, 3, 2, 2, 2>(new ChainCost{std::sin(0.3 * t)}),
+                                nullptr, blocks[t].data(), blocks[t - 1].data(), blocks[t - 2].data());
+    }
+    if (with_far_term) {
+      problem->AddResidualBlock(new ceres::AutoDiffCostFunction<ChainCost, 3, 2, 2, 2>(new ChainCost{0.0}), nullptr,
+                                blocks[frames - 1].data(), blocks[frames / 2].data(), blocks[0].data());
+    }
+    problem->SetParameterBlockConstant(blocks[1].data());  // a held block inside the band
+    for (auto& b : blocks) order.push_back(b.data());
+  }
+  std::vector<double> values() const {
+    std::vector<double> out;
+    for (const auto& b : blocks) out.insert(out.end(), b.begin(), b.end());
+    return out;
+  }
+  void set(const std::vector<double>& v) {
+    for (size_t t = 0; t < blocks.size(); ++t) blocks[t] = {v[2 * t], v[2 * t + 1]};
+  }
+};
+
+constexpr int kBand = 3 * 2 - 1;  // three frames of two values: the reach below the diagonal
+
+TEST(BandedVariationalSolver, TakesCeresSparseCholeskyStepsFromTheSameRadius) {
+  Chain chain(60);
+  const std::vector<double> start = chain.values();
+  for (int steps : {1, 2, 5}) {
+    for (double initial_radius : {1e4, 0.05}) {
+      chain.set(start);
+      TrustRegionMemory memory;
+      memory.set_radius(initial_radius);
+      SolveTimes ceres_times, own_times;
+      solve_part(chain.problem.get(), steps, 1, &memory, &ceres_times);
+      const std::vector<double> by_ceres = chain.values();
+      chain.set(start);
+      double radius = initial_radius;
+      ASSERT_TRUE(solve_banded(chain.problem.get(), chain.order, kBand, steps, kExtraTries, &radius, &own_times));
+      const std::vector<double> own = chain.values();
+      double moved = 0.0, apart = 0.0;
+      for (size_t i = 0; i < start.size(); ++i) {
+        moved = std::max(moved, std::abs(by_ceres[i] - start[i]));
+        apart = std::max(apart, std::abs(own[i] - by_ceres[i]));
+      }
+      const std::string where = std::to_string(steps) + " steps from radius " + std::to_string(initial_radius);
+      EXPECT_GT(moved, 1e-3) << where;
+      EXPECT_LT(apart, 1e-9 * moved) << where;
+      EXPECT_NEAR(std::log(radius), std::log(memory.radius()), 1e-9) << where;
+      EXPECT_EQ(start[2], own[2]) << "the held block moved";
+      EXPECT_EQ(own_times.solves, 1);
+    }
+  }
+}
+
+TEST(BandedVariationalSolver, DeclinesProblemsThatAreNotBanded) {
+  Chain far(40, true);
+  const std::vector<double> start = far.values();
+  double radius = 1e4;
+  SolveTimes times;
+  EXPECT_FALSE(solve_banded(far.problem.get(), far.order, kBand, 2, kExtraTries, &radius, &times));
+  EXPECT_EQ(far.values(), start);
+  Chain chain(40);
+  std::vector<double*> missing(chain.order.begin() + 1, chain.order.end());  // a free block left out
+  EXPECT_FALSE(solve_banded(chain.problem.get(), missing, kBand, 2, kExtraTries, &radius, &times));
+  EXPECT_FALSE(solve_banded(chain.problem.get(), chain.order, kBand - 1, 2, kExtraTries, &radius, &times));
+  EXPECT_EQ(chain.values(), Chain(40).values());
+  EXPECT_EQ(times.solves, 0);
+}
+
+}  // namespace
+}  // namespace switchdyn
