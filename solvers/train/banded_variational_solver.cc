@@ -70,13 +70,22 @@ bool build_layout(ceres::Problem* problem, const std::vector<double*>& order, in
   return layout->band <= max_band;
 }
 
+// A residual block's free parameter block: where its columns sit in the block's own Jacobian
+// and in the problem's.
+struct FreeBlock {
+  int local, column, size;
+};
+
 // The lower band of a symmetric matrix: band(d, j) = A(j + d, j), d = 0..width.
 class Band {
  public:
   Band(int columns, int width) : values_(Eigen::MatrixXd::Zero(width + 1, columns)), width_(width) {}
   int columns() const { return static_cast<int>(values_.cols()); }
   int width() const { return width_; }
-  double& at(int i, int j) { return values_(i - j, j); }  // i >= j, i - j <= width
+  // A(j + below .. j + below + length - 1, j), below >= 0.
+  auto column_segment(int j, int below, int length) {
+    return values_.col(j).segment(below, length);
+  }
   Eigen::VectorXd diagonal() const { return values_.row(0).transpose(); }
   void set_zero() { values_.setZero(); }
   // A -> S A S with S = diag(scale).
@@ -186,33 +195,52 @@ class BandedProblem {
     if (!with_jacobian || width == 0) return true;
     // The block's free columns side by side, then its J^T J into the band.
     local_.resize(rows, width);
-    columns_.clear();
+    free_.clear();
     for (size_t b = 0, at = 0; b < r.blocks.size(); ++b) {
       if (!pointers_[b]) continue;
       const int size = static_cast<int>(jacobians_[b].cols());
       local_.middleCols(at, size) = jacobians_[b];
-      for (int c = 0; c < size; ++c) columns_.push_back(r.column[b] + c);
+      free_.push_back({static_cast<int>(at), r.column[b], size});
       at += size;
     }
-    for (int c = 0; c < width; ++c) gradient_(columns_[c]) += local_.col(c).dot(residual_);
-    product_.noalias() = local_.transpose() * local_;
-    for (int a = 0; a < width; ++a) {
-      for (int c = 0; c < width; ++c) {
-        if (columns_[a] >= columns_[c]) normal_.at(columns_[a], columns_[c]) += product_(a, c);
+    local_gradient_.noalias() = local_.transpose() * residual_;
+    for (const FreeBlock& f : free_) gradient_.segment(f.column, f.size) += local_gradient_.segment(f.local, f.size);
+    // J_b^T J_b is symmetric: its lower half by a rank update, mirrored, then added block pair by
+    // block pair, each column of a pair a segment of one column of the band.
+    product_.setZero(width, width);
+    product_.selfadjointView<Eigen::Lower>().rankUpdate(local_.transpose());
+    product_.triangularView<Eigen::StrictlyUpper>() = product_.transpose();
+    for (const FreeBlock& low : free_) {      // the columns
+      for (const FreeBlock& high : free_) {   // the rows, at or below them
+        if (high.column < low.column) continue;
+        add_block_pair(high, low);
       }
     }
     return true;
+  }
+
+  // Rows `high` by columns `low` of J_b^T J_b into the band (high's columns start at or after
+  // low's, and two blocks never overlap); within one block, its lower half.
+  void add_block_pair(const FreeBlock& high, const FreeBlock& low) {
+    const bool same = high.column == low.column;
+    for (int j = 0; j < low.size; ++j) {
+      const int column = low.column + j;
+      const int first = same ? j : 0;  // the block's own rows from its diagonal down
+      const int length = high.size - first;
+      normal_.column_segment(column, high.column + first - column, length) +=
+          product_.col(low.local + j).segment(high.local + first, length);
+    }
   }
 
   Layout layout_;
   Band normal_;
   Eigen::VectorXd gradient_;
   // Scratch of evaluate_residual, kept between calls.
-  Eigen::VectorXd residual_;
+  Eigen::VectorXd residual_, local_gradient_;
   std::vector<RowMatrix> jacobians_;
   std::vector<double*> pointers_;
   Eigen::MatrixXd local_, product_;
-  std::vector<int> columns_;
+  std::vector<FreeBlock> free_;
 };
 
 }  // namespace
