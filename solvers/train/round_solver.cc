@@ -41,7 +41,6 @@ int free_parameters(const ceres::Problem& problem) {
 // O(rows P) per inner iteration. No preconditioner: Ceres' Jacobi preconditioner for a single
 // block is that block's full P x P matrix, the very cost avoided. An inexact step is enough:
 // the trust region judges it like any other.
-constexpr int kDenseGenerativeLimit = 128;
 void configure_generative_solver(int parameters, ceres::Solver::Options* options) {
   if (parameters <= kDenseGenerativeLimit) {
     options->linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
@@ -93,7 +92,6 @@ void solve_part(ceres::Problem* problem, int iterations, int num_threads, TrustR
   // round without a step, and the generative solve then fits the draw that the variational
   // solve has not absorbed (the ELBO falls sharply in that round); ten extra tries let the
   // variational solve find its step.
-  constexpr int kExtraTries = 10;
   StopAfterAcceptedSteps stop(iterations);
   options.max_num_iterations = 2 * iterations + kExtraTries;
   options.num_threads = num_threads;

@@ -14,7 +14,9 @@
 
 #include "solvers/runtime/distributed.h"
 #include "solvers/runtime/parallel.h"
+#include "solvers/train/banded_variational_solver.h"
 #include "solvers/train/rounds.h"
+#include "solvers/train/transition_weight_solver.h"
 #include "solvers/variational/elbo_problem.h"
 
 namespace switchdyn {
@@ -35,6 +37,13 @@ class TrustRegionMemory : public ceres::IterationCallback {
  private:
   double radius_ = 1e4;  // Ceres' default initial radius
 };
+
+// Rejected steps a solve may take beyond its accepted ones (see solve_part).
+constexpr int kExtraTries = 10;
+// Generative problems of up to this many free weights take the exact step, their dense normal
+// equations factored (Ceres' DENSE_NORMAL_CHOLESKY); larger ones conjugate gradients, for the
+// transition weights in solve_transition_weights (see configure_generative_solver).
+constexpr int kDenseGenerativeLimit = 128;
 
 struct SolveMemory {
   TrustRegionMemory variational, generative;
@@ -150,6 +159,13 @@ class SplitSolver {
       const int n = order[i];
       if (owner[n] != rank) return;
       if (generative_->num_residual_blocks(n) == 0) return;  // a sampled state that holds no frame yet
+      const TransitionWeightTerms* terms = generative_->transition_terms(n);
+      if (terms && terms->size > kDenseGenerativeLimit) {
+        double radius = generative_memory_[n].radius();
+        solve_transition_weights(*terms, settings_.generative_iterations, kExtraTries, &radius, &generative_times_[n]);
+        generative_memory_[n].set_radius(radius);
+        return;
+      }
       solve_part(&generative_->problem(n), settings_.generative_iterations, 1, &generative_memory_[n],
                  &generative_times_[n], true);
     });
@@ -197,12 +213,30 @@ class SplitSolver {
     }
   }
 
+  // A variational solve: the banded solver (banded_variational_solver.h) with q(z)'s blocks in
+  // frame order, which couple within (max lag + 1) frames; Ceres where a problem is not banded.
+  void solve_variational_problem(ceres::Problem* problem, int sequence, int n) {
+    const VariationalParams& q = *terms_[sequence].posterior;
+    std::vector<double*> order;
+    for (int t = 0; t < q.num_frames(); ++t) {
+      order.push_back(const_cast<double*>(q.mean.row(t).data()));
+      order.push_back(const_cast<double*>(q.log_sd.row(t).data()));
+    }
+    const int band = (params_->config.max_lag() + 1) * 2 * params_->config.latent_dim;
+    double radius = variational_memory_[n].radius();
+    if (solve_banded(problem, order, band, settings_.iterations, kExtraTries, &radius, &variational_times_[n])) {
+      variational_memory_[n].set_radius(radius);
+      return;
+    }
+    solve_part(problem, settings_.iterations, 1, &variational_memory_[n], &variational_times_[n]);
+  }
+
   void solve_unit(int n) {
     Unit& unit = units_[n];
     if (unit.problem) {
       unit.problem->refresh_emission();
       unit.problem->prepare_round();
-      solve_part(&unit.problem->problem(), settings_.iterations, 1, &variational_memory_[n], &variational_times_[n]);
+      solve_variational_problem(&unit.problem->problem(), unit.sequence, n);
       return;
     }
     const SequenceTerms& whole = terms_[unit.sequence];
@@ -212,7 +246,7 @@ class SplitSolver {
     chunk.end = unit.end;
     VariationalProblem problem(params_, chunk, options_, *chunked_[unit.chunked].projections,
                                std::min(sequence_end, unit.end + params_->config.max_lag()));
-    solve_part(&problem.problem(), settings_.iterations, 1, &variational_memory_[n], &variational_times_[n]);
+    solve_variational_problem(&problem.problem(), unit.sequence, n);
   }
 
   // Across ranks: each sequence's q(z) (means and log sds, what its variational solves moved)
