@@ -96,9 +96,82 @@ RowMatrix bridge_variance(const RowMatrix& data) {
   return bridge;
 }
 
+namespace {
+
+// The validation entries of one gap-length bin: each row the active candidates' fills of one
+// entry, beside its true value.
+struct BinEntries {
+  std::vector<Eigen::VectorXd> fills;
+  std::vector<double> truth;
+  void add(const Eigen::VectorXd& f, double y) { fills.push_back(f), truth.push_back(y); }
+};
+
+// The weights minimise the absolute error (iteratively reweighted least squares; residuals below
+// kAbsoluteLossFloor times their median count as that): under squared error the few validation
+// gaps where the best fill fails outright (the validation copy misses twice the markers the real
+// data does) pull the weights towards fills that are worse everywhere else (85_02, hiding seeds
+// 0-9: 23.0 mm median with squared error, 15.2 with absolute; rolling 22.2 and 23.2; HDM05 8.3
+// and 7.1; docs/results.md).
+// And a candidate whose mean absolute validation error is more than kClearLead times the best
+// candidate's takes no weight: a fill several times worse than the leader only hedges against
+// the leader's validation outliers (85_02 15.2 -> 14.5 mm; a lead of 1.5 gave 12.2 there but
+// 26.0 on rolling at 1.25, a lead of 2 sits where both are flat).
+constexpr double kClearLead = 2.0;
+constexpr int kReweightingRounds = 20;
+constexpr double kAbsoluteLossFloor = 1e-3;
+
+// Weights over the candidates of `entries` (one per candidate, summing to one): the clear leader's
+// rule above, then least absolute error over the simplex.
+Eigen::VectorXd robust_simplex_weights(const BinEntries& entries, long candidates) {
+  const size_t m = entries.truth.size();
+  if (m == 0) return Eigen::VectorXd::Unit(candidates, 0);
+  Eigen::VectorXd mean_abs = Eigen::VectorXd::Zero(candidates);
+  for (size_t e = 0; e < m; ++e) mean_abs += (entries.fills[e].array() - entries.truth[e]).abs().matrix();
+  const double best = mean_abs.minCoeff();
+  std::vector<long> kept;
+  for (long i = 0; i < candidates; ++i) {
+    if (mean_abs(i) <= kClearLead * best) kept.push_back(i);
+  }
+  const long k = static_cast<long>(kept.size());
+  std::vector<double> entry_weight(m, 1.0);
+  Eigen::VectorXd sub;
+  for (int round = 0; round < kReweightingRounds; ++round) {
+    Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(k, k);
+    Eigen::VectorXd cross = Eigen::VectorXd::Zero(k), f(k);
+    for (size_t e = 0; e < m; ++e) {
+      for (long i = 0; i < k; ++i) f(i) = entries.fills[e](kept[i]);
+      gram += entry_weight[e] * f * f.transpose();
+      cross += entry_weight[e] * entries.truth[e] * f;
+    }
+    sub = simplex_least_squares(gram, cross);
+    // IRLS for the absolute error: each entry weighted by 1 / max(|residual|, floor).
+    std::vector<double> residual(m);
+    for (size_t e = 0; e < m; ++e) {
+      double fit = 0;
+      for (long i = 0; i < k; ++i) fit += sub(i) * entries.fills[e](kept[i]);
+      residual[e] = std::abs(fit - entries.truth[e]);
+    }
+    std::vector<double> sorted = residual;
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(m / 2), sorted.end());
+    const double floor = std::max(1e-12, kAbsoluteLossFloor * sorted[m / 2]);
+    for (size_t e = 0; e < m; ++e) entry_weight[e] = floor / std::max(residual[e], floor);
+  }
+  Eigen::VectorXd weights = Eigen::VectorXd::Zero(candidates);
+  for (long i = 0; i < k; ++i) weights(kept[i]) = sub(i);
+  return weights;
+}
+
+}  // namespace
+
 FillWeights fit_fill_weights(const RowMatrix& truth, const RowMatrix& gappy, const std::vector<RowMatrix>& candidates,
                              std::vector<double> upper_lengths, long min_entries) {
   if (candidates.empty()) throw std::invalid_argument("fit_fill_weights: no candidates");
+  for (const RowMatrix& candidate : candidates) {
+    if (candidate.rows() != truth.rows() || candidate.cols() != truth.cols() || gappy.rows() != truth.rows() ||
+        gappy.cols() != truth.cols()) {
+      throw std::invalid_argument("fit_fill_weights: the truth, the gappy data and every candidate must have the same shape");
+    }
+  }
   const long n = static_cast<long>(candidates.size());
   const size_t bins = upper_lengths.size() + 1;
   const RowMatrix lengths = missing_run_lengths(gappy), bridge = bridge_variance(gappy);
@@ -113,54 +186,43 @@ FillWeights fit_fill_weights(const RowMatrix& truth, const RowMatrix& gappy, con
       for (long i = 0; i < n; ++i) finite[static_cast<size_t>(i)] += std::isfinite(candidates[static_cast<size_t>(i)](t, c));
     }
   }
-  std::vector<bool> active(static_cast<size_t>(n));
-  for (long i = 0; i < n; ++i) active[static_cast<size_t>(i)] = 2 * finite[static_cast<size_t>(i)] >= entries && entries > 0;
-  // Per bin (and pooled, last): the Gram matrix of the candidates' fills and their products with
-  // the truth (inactive candidates' rows left zero).
-  std::vector<Eigen::MatrixXd> gram(bins + 1, Eigen::MatrixXd::Zero(n, n));
-  std::vector<Eigen::VectorXd> cross(bins + 1, Eigen::VectorXd::Zero(n));
-  std::vector<long> count(bins + 1, 0);
-  Eigen::VectorXd f(n);
+  std::vector<long> on;  // the active candidates
+  for (long i = 0; i < n; ++i) {
+    if (entries > 0 && 2 * finite[static_cast<size_t>(i)] >= entries) on.push_back(i);
+  }
+  const long k = static_cast<long>(on.size());
+  // Per bin (and pooled, last): the active candidates' fills where all of them have one.
+  std::vector<BinEntries> per_bin(bins + 1);
+  Eigen::VectorXd f(k);
   for (long t = 0; t < truth.rows(); ++t) {
     for (long c = 0; c < truth.cols(); ++c) {
       if (std::isnan(truth(t, c))) continue;
       bool usable = true;
-      for (long i = 0; i < n; ++i) {
-        f(i) = active[static_cast<size_t>(i)] ? candidates[static_cast<size_t>(i)](t, c) : 0.0;
+      for (long i = 0; i < k; ++i) {
+        f(i) = candidates[static_cast<size_t>(on[i])](t, c);
         usable = usable && std::isfinite(f(i));
       }
       if (!usable) continue;
-      for (size_t b : {bin_of(lengths(t, c), upper_lengths), bins}) {
-        gram[b] += f * f.transpose();
-        cross[b] += f * truth(t, c);
-        ++count[b];
-      }
+      per_bin[bin_of(lengths(t, c), upper_lengths)].add(f, truth(t, c));
+      per_bin[bins].add(f, truth(t, c));
     }
   }
   FillWeights w;
   w.upper_lengths = std::move(upper_lengths);
-  w.validation_entries = count[bins];
-  // Without validation entries, all the weight on the first candidate.
-  const Eigen::VectorXd first = Eigen::VectorXd::Unit(n, 0);
-  std::vector<long> on;
-  for (long i = 0; i < n; ++i) {
-    if (active[static_cast<size_t>(i)]) on.push_back(i);
-  }
+  w.validation_entries = static_cast<long>(per_bin[bins].truth.size());
   auto solve = [&](size_t b) {  // over the active candidates alone
-    const long k = static_cast<long>(on.size());
-    Eigen::MatrixXd g(k, k);
-    Eigen::VectorXd x(k);
-    for (long i = 0; i < k; ++i) {
-      x(i) = cross[b](on[i]);
-      for (long j = 0; j < k; ++j) g(i, j) = gram[b](on[i], on[j]);
-    }
-    const Eigen::VectorXd sub = simplex_least_squares(g, x);
+    const Eigen::VectorXd sub = robust_simplex_weights(per_bin[b], k);
     Eigen::VectorXd weights = Eigen::VectorXd::Zero(n);
     for (long i = 0; i < k; ++i) weights(on[i]) = sub(i);
     return weights;
   };
-  const Eigen::VectorXd pooled = count[bins] > 0 && !on.empty() ? solve(bins) : first;
-  for (size_t b = 0; b < bins; ++b) w.weights.push_back(count[b] >= min_entries ? solve(b) : pooled);
+  // Without validation entries, all the weight on the first candidate.
+  const Eigen::VectorXd pooled = w.validation_entries > 0 && k > 0 ? solve(bins) : Eigen::VectorXd::Unit(n, 0);
+  for (size_t b = 0; b < bins; ++b) {
+    w.weights.push_back(static_cast<long>(per_bin[b].truth.size()) >= min_entries && k > 0 ? solve(b) : pooled);
+  }
+  std::vector<bool> active(static_cast<size_t>(n), false);
+  for (long i : on) active[static_cast<size_t>(i)] = true;
   // The average's squared error per unit of bridge variance, per bin (pooled where thin).
   std::vector<double> squared(bins + 1, 0.0), per_bridge(bins + 1, 0.0);
   std::vector<long> used(bins + 1, 0);

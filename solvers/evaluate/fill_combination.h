@@ -2,7 +2,8 @@
 // Averaging several gap fills (model averaging, as Tits, Tilmanne and Dutoit, PLoS ONE 2018, do
 // for motion-capture recovery) with weights learnt on the recording itself: further gaps are
 // hidden in its observed entries, every candidate fills them, and per gap length the weights
-// (non-negative, summing to one) are those whose average fills them best in least squares. Each
+// (non-negative, summing to one) are those whose average fills them with the least absolute
+// error, among the candidates within twice the best one's error (fill_combination.cc). Each
 // candidate's strength depends on the gap's length (a spline is hard to beat over a few frames,
 // the other markers carry the longer gaps), hence weights by length.
 
@@ -45,7 +46,8 @@ struct FillWeights {
 };
 
 // Weights from the validation entries: `truth` holds the hidden values (NaN elsewhere),
-// `candidates` each candidate's fill of the data they were hidden from (`gappy`). A bin with
+// `candidates` each candidate's fill of the data they were hidden from (`gappy`), all of one shape
+// (std::invalid_argument otherwise). A bin with
 // fewer than min_entries validation entries takes the weights fitted on all of them. A candidate
 // without a value on more than half of the validation entries gets no weight.
 FillWeights fit_fill_weights(const RowMatrix& truth, const RowMatrix& gappy, const std::vector<RowMatrix>& candidates,

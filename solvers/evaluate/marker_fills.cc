@@ -196,12 +196,13 @@ struct RigidMotion {
   Eigen::Vector3d apply(const Eigen::Vector3d& x) const { return rotation * (x - from_centre) + to_centre; }
 };
 
-RigidMotion rigid_motion(const Eigen::Matrix3Xd& from, const Eigen::Matrix3Xd& to) {
+RigidMotion rigid_motion(const Eigen::Matrix3Xd& from, const Eigen::Matrix3Xd& to, const Eigen::VectorXd& weight) {
   RigidMotion m;
-  m.from_centre = from.rowwise().mean();
-  m.to_centre = to.rowwise().mean();
+  const Eigen::VectorXd w = weight / weight.sum();
+  m.from_centre = from * w;
+  m.to_centre = to * w;
   if (from.cols() < 3) return m;
-  const Eigen::Matrix3d cov = (to.colwise() - m.to_centre) * (from.colwise() - m.from_centre).transpose();
+  const Eigen::Matrix3d cov = (to.colwise() - m.to_centre) * w.asDiagonal() * (from.colwise() - m.from_centre).transpose();
   const Eigen::JacobiSVD<Eigen::Matrix3d> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
   Eigen::Matrix3d fix = Eigen::Matrix3d::Identity();
   const Eigen::Matrix3d rotation = svd.matrixU() * svd.matrixV().transpose();
@@ -215,6 +216,9 @@ RigidMotion rigid_motion(const Eigen::Matrix3Xd& from, const Eigen::Matrix3Xd& t
 RowMatrix fill_rigid_body(const RowMatrix& data, const RigidBodyOptions& options) {
   constexpr int kWidth = 3;
   if (data.cols() % kWidth != 0) throw std::invalid_argument("fill_rigid_body: channels are not x/y/z triplets");
+  if (options.donors < 1 || !(options.rigidity_power >= 0) || !std::isfinite(options.rigidity_power)) {
+    throw std::invalid_argument("fill_rigid_body: needs at least one donor and a finite rigidity power >= 0");
+  }
   RowMatrix out = data;
   const Presence present = marker_presence(data, kWidth);
   const long markers = present.cols(), frames = data.rows();
@@ -234,6 +238,14 @@ RowMatrix fill_rigid_body(const RowMatrix& data, const RigidBodyOptions& options
     std::sort(donors.begin(), donors.end(), [&](long a, long b) { return spread(gap.marker, a) < spread(gap.marker, b); });
     if (static_cast<int>(donors.size()) > options.donors) donors.resize(options.donors);
     const long k = static_cast<long>(donors.size());
+    Eigen::VectorXd weight(k);
+    // Spreads floored so that a donor moving exactly with the marker (a noiseless recording)
+    // does not divide by zero.
+    constexpr double kSpreadFloor = 1e-9;
+    const double tightest = std::max(spread(gap.marker, donors[0]), kSpreadFloor);
+    for (long i = 0; i < k; ++i) {
+      weight(i) = std::pow(tightest / std::max(spread(gap.marker, donors[i]), kSpreadFloor), options.rigidity_power);
+    }
     auto donor_positions = [&](long t) {
       Eigen::Matrix3Xd p(3, k);
       for (long i = 0; i < k; ++i) p.col(i) = position(t, donors[i]);
@@ -248,7 +260,7 @@ RowMatrix fill_rigid_body(const RowMatrix& data, const RigidBodyOptions& options
     // The marker at an edge frame, moved as the donors moved from there to t; the two edges'
     // carries blended linearly.
     auto carry = [&](long edge, long t) -> Eigen::Vector3d {
-      return rigid_motion(donor_positions(edge), donor_positions(t)).apply(position(edge, gap.marker));
+      return rigid_motion(donor_positions(edge), donor_positions(t), weight).apply(position(edge, gap.marker));
     };
     for (long t = gap.first; t <= gap.last; ++t) {
       if (has_left && has_right) {

@@ -44,11 +44,25 @@ RowMatrix fill_pca_regression(const RowMatrix& data, int width, const PcaRegress
 // Rigid-body fill (the labs' "rigid body" / "pattern" fill): the `donors` markers whose distance
 // to the gap's marker varies least over the recording, among those observed through the gap and
 // at its edges, carry the marker's position at each edge into the gap by their rigid motion
-// (Kabsch; with fewer than three donors, their centroid's translation); the carries from the two
-// edges are blended linearly across the gap. Needs x/y/z triplets (width 3).
+// (Kabsch, each donor weighted; with fewer than three donors, their weighted centroid's
+// translation); the carries from the two edges are blended linearly across the gap. Needs x/y/z
+// triplets (width 3). The defaults are the labs' fill: three donors, equally weighted.
 struct RigidBodyOptions {
   int donors = 3;
+  // Donor i weighted by (s_min / s_i)^rigidity_power in the least-squares rigid motion, s_i the
+  // sd of its distance to the gap's marker and s_min the least of them; 0: equal weights.
+  double rigidity_power = 0;
 };
+// Every marker as a donor, weighted by the fourth power of its rigidity (the combined imputer's
+// candidate): more donors average out the noise and the loose ones, which a few equally weighted
+// donors cannot, count little. Measured against powers 0-5 and 3-20 donors on rolling, 85_02 and
+// HDM05 (docs/results.md).
+inline RigidBodyOptions rigidity_weighted_donors() {
+  RigidBodyOptions o;
+  o.donors = std::numeric_limits<int>::max();
+  o.rigidity_power = 4;
+  return o;
+}
 RowMatrix fill_rigid_body(const RowMatrix& data, const RigidBodyOptions& options = {});
 
 

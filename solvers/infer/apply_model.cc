@@ -67,7 +67,7 @@ namespace {
 std::vector<RowMatrix> fill_candidates(const RowMatrix& values, const RowMatrix& reconstruction, int width) {
   std::vector<RowMatrix> fills{fill_with_residual_spline(values, reconstruction), fill_cubic_spline(values),
                                fill_pca_regression(values, width)};
-  if (width == 3) fills.push_back(fill_rigid_body(values));
+  if (width == 3) fills.push_back(fill_rigid_body(values, rigidity_weighted_donors()));
   return fills;
 }
 
