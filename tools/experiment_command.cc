@@ -497,7 +497,8 @@ std::string run_imputation(const DatasetSpec& d, const std::vector<uint64_t>& se
       << " s; the model is fitted to the gappy data and fills the hidden entries. RMSE on the hidden entries, in the "
       << "data's units, median (range) over the seeds; by gap length: the run of missing frames that holds each hidden "
       << "entry (a hidden gap that meets a real one is longer), medians; wins: seeds on which the row beats every "
-      << "baseline (the last four rows):\n\n| method | RMSE | ";
+      << "baseline (the last four rows); the fills from other markers fall back to the cubic spline where they have nothing "
+      << "to go on:\n\n| method | RMSE | ";
   for (const GapLengthBin& bin : kGapLengthBins) out << bin.label() << " | ";
   out << "wins | fit s |\n|---|---|---|---|---|---|---|\n";
   ModelConfig config;
@@ -505,10 +506,13 @@ std::string run_imputation(const DatasetSpec& d, const std::vector<uint64_t>& se
   config.latent_dim = static_cast<int>(d.number("latent", 8));
   config.lags = parse_lags(d.text("lags", "1,2"));
   constexpr size_t kBins = std::size(kGapLengthBins);
+  // The model's rows, then the rigid-body fill over every marker weighted by rigidity (one of the
+  // combined imputer's candidates, no model), then the baselines.
   const std::vector<std::string> names = {"combined (impute's default)", "residual spline", "residual interpolation",
-                                          "posterior mean", "linear interpolation", "cubic spline",
-                                          "PCA regression (Gløersen & Federolf)", "rigid body (3 donors)"};
-  constexpr size_t kFirstBaseline = 4;
+                                          "posterior mean", "rigid body, every marker weighted by rigidity (combined's candidate)",
+                                          "linear interpolation", "cubic spline", "PCA regression (Gløersen & Federolf)",
+                                          "rigid body (3 donors, the labs' fill)"};
+  constexpr size_t kFirstModelFree = 4, kFirstBaseline = 5;
   std::vector<std::vector<double>> overall(names.size()), by_bin(names.size() * kBins);
   std::vector<double> fit_seconds, coverage;
   std::vector<int> wins(names.size(), 0);
@@ -548,6 +552,8 @@ std::string run_imputation(const DatasetSpec& d, const std::vector<uint64_t>& se
                                             fill_with_residual_spline(gappy, recon),
                                             fill_with_residual_interpolation(gappy, recon),
                                             gappy.array().isNaN().select(recon, gappy),
+                                            width == 3 ? fill_cubic_spline(fill_rigid_body(gappy, rigidity_weighted_donors()))
+                                                       : fill_cubic_spline(gappy),
                                             fill_linear(gappy),
                                             fill_cubic_spline(gappy),
                                             fill_cubic_spline(fill_pca_regression(gappy, width)),
@@ -580,10 +586,10 @@ std::string run_imputation(const DatasetSpec& d, const std::vector<uint64_t>& se
   const std::string shape = "S=" + std::to_string(config.num_states) + ", K=" + std::to_string(config.latent_dim) +
                             ", lags {" + format_lags(config.lags) + "}";
   for (size_t m = 0; m < names.size(); ++m) {
-    out << "| " << names[m] << (m < kFirstBaseline ? " (" + shape + ")" : std::string()) << " | " << median_range(overall[m], "%.4g");
+    out << "| " << names[m] << (m < kFirstModelFree ? " (" + shape + ")" : std::string()) << " | " << median_range(overall[m], "%.4g");
     for (size_t b = 0; b < kBins; ++b) out << " | " << median_range(by_bin[m * kBins + b], "%.4g").substr(0, median_range(by_bin[m * kBins + b], "%.4g").find(' '));
     out << " | " << (m < kFirstBaseline ? std::to_string(wins[m]) + " of " + std::to_string(seeds.size()) : std::string("–")) << " | "
-        << (m == 0 ? median_range(fit_seconds, "%.1f") : m < kFirstBaseline ? std::string("(same fit)") : std::string("–")) << " |\n";
+        << (m == 0 ? median_range(fit_seconds, "%.1f") : m < kFirstModelFree ? std::string("(same fit)") : std::string("–")) << " |\n";
   }
   out << "\nThe combined imputer's sd: " << median_range(coverage, "%.3f") << " of the hidden entries within ±1.96 sd.\n\n";
   return out.str();

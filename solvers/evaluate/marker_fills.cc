@@ -274,4 +274,103 @@ RowMatrix fill_rigid_body(const RowMatrix& data, const RigidBodyOptions& options
   return out;
 }
 
+namespace {
+
+// The median distance of each pair of markers over the frames that hold both (0 where fewer
+// than three frames do: their spread is infinite and they are never neighbours).
+Eigen::MatrixXd median_distance(const RowMatrix& data, const Presence& present) {
+  const long markers = present.cols();
+  Eigen::MatrixXd median = Eigen::MatrixXd::Zero(markers, markers);
+  std::vector<double> distances;
+  for (long a = 0; a < markers; ++a) {
+    for (long b = a + 1; b < markers; ++b) {
+      distances.clear();
+      for (long t = 0; t < data.rows(); ++t) {
+        if (present(t, a) && present(t, b)) distances.push_back((data.row(t).segment<3>(3 * a) - data.row(t).segment<3>(3 * b)).norm());
+      }
+      if (distances.size() < 3) continue;
+      std::nth_element(distances.begin(), distances.begin() + static_cast<long>(distances.size() / 2), distances.end());
+      median(a, b) = median(b, a) = distances[distances.size() / 2];
+    }
+  }
+  return median;
+}
+
+}  // namespace
+
+ConstrainedFill constrain_marker_distances(const RowMatrix& gappy, const RowMatrix& filled, const RowMatrix& sd,
+                                           const DistanceConstraintOptions& options) {
+  constexpr int kWidth = 3;
+  if (gappy.cols() % kWidth != 0) throw std::invalid_argument("constrain_marker_distances: channels are not x/y/z triplets");
+  if (filled.rows() != gappy.rows() || filled.cols() != gappy.cols() || sd.rows() != gappy.rows() || sd.cols() != gappy.cols()) {
+    throw std::invalid_argument("constrain_marker_distances: the gappy data, the fill and its sd must have the same shape");
+  }
+  if (options.neighbours < 1 || options.iterations < 1) {
+    throw std::invalid_argument("constrain_marker_distances: needs at least one neighbour and one iteration");
+  }
+  ConstrainedFill out{filled, sd};
+  const Presence present = marker_presence(gappy, kWidth);
+  const long markers = present.cols();
+  const Eigen::MatrixXd spread = distance_spread(gappy, present, kWidth), median = median_distance(gappy, present);
+  constexpr double kSpreadFloor = 1e-9;  // a neighbour moving exactly with the marker
+  std::vector<long> neighbours;
+  for (long t = 0; t < gappy.rows(); ++t) {
+    for (long m = 0; m < markers; ++m) {
+      if (!gappy.row(t).segment<kWidth>(m * kWidth).array().isNaN().all()) continue;
+      const Eigen::Vector3d start = filled.row(t).segment<kWidth>(m * kWidth).transpose();
+      const double variance = sd.row(t).segment<kWidth>(m * kWidth).array().square().mean();
+      if (!start.allFinite() || !(variance > 0) || !std::isfinite(variance)) continue;
+      neighbours.clear();
+      for (long j = 0; j < markers; ++j) {
+        if (j != m && present(t, j) && std::isfinite(spread(m, j))) neighbours.push_back(j);
+      }
+      if (neighbours.empty()) continue;
+      std::sort(neighbours.begin(), neighbours.end(), [&](long a, long b) { return spread(m, a) < spread(m, b); });
+      if (static_cast<int>(neighbours.size()) > options.neighbours) neighbours.resize(options.neighbours);
+      const double share = 1.0 / static_cast<double>(neighbours.size());
+      std::vector<Eigen::Vector3d> at;
+      std::vector<double> precision, target;
+      for (long j : neighbours) {
+        at.push_back(gappy.row(t).segment<kWidth>(j * kWidth).transpose());
+        precision.push_back(share / std::max(spread(m, j) * spread(m, j), kSpreadFloor * kSpreadFloor));
+        target.push_back(median(m, j));
+      }
+      auto cost = [&](const Eigen::Vector3d& x) {
+        double sum = (x - start).squaredNorm() / variance;
+        for (size_t j = 0; j < at.size(); ++j) sum += precision[j] * std::pow((x - at[j]).norm() - target[j], 2);
+        return sum;
+      };
+      Eigen::Vector3d p = start;
+      Eigen::Matrix3d hessian = Eigen::Matrix3d::Identity() / variance;
+      for (int iteration = 0; iteration < options.iterations; ++iteration) {
+        hessian = Eigen::Matrix3d::Identity() / variance;
+        Eigen::Vector3d gradient = (p - start) / variance;
+        for (size_t j = 0; j < at.size(); ++j) {
+          const Eigen::Vector3d offset = p - at[j];
+          const double distance = offset.norm();
+          if (distance < kSpreadFloor) continue;
+          const Eigen::Vector3d direction = offset / distance;
+          hessian += precision[j] * direction * direction.transpose();
+          gradient += precision[j] * (distance - target[j]) * direction;
+        }
+        // The Gauss-Newton step, halved until it lowers the cost: near a neighbour, or with
+        // neighbours nearly in line, the full step can overshoot.
+        const Eigen::Vector3d step = hessian.ldlt().solve(gradient);
+        const double now = cost(p);
+        double scale = 1.0;
+        constexpr int kMaxHalvings = 20;
+        for (int h = 0; h < kMaxHalvings && !(cost(p - scale * step) <= now); ++h) scale *= 0.5;
+        if (!(cost(p - scale * step) <= now)) break;
+        p -= scale * step;
+      }
+      const Eigen::Vector3d posterior_variance = hessian.inverse().diagonal();
+      for (int c = 0; c < kWidth; ++c) {
+        out.mean(t, m * kWidth + c) = p(c);
+        out.sd(t, m * kWidth + c) = std::sqrt(posterior_variance(c));
+      }
+    }
+  }
+  return out;
+}
+
 }  // namespace switchdyn

@@ -65,5 +65,25 @@ inline RigidBodyOptions rigidity_weighted_donors() {
 }
 RowMatrix fill_rigid_body(const RowMatrix& data, const RigidBodyOptions& options = {});
 
+// Soft inter-marker distance constraints on a fill, after Tits, Tilmanne and Dutoit (2018, PLoS
+// ONE 13(7): e0199744), who impose a skeleton's distances on their averaged recovery: in each
+// frame where a marker is missing (all three channels), its filled position p0, of sd sigma (the
+// fill's), is moved to the p minimising
+//   |p - p0|^2 / sigma^2 + sum_j (|p - q_j| - d_j)^2 / (n s_j^2)
+// over the n <= `neighbours` markers q_j observed in that frame whose distance to it varies least
+// (sd s_j over the recording, median d_j); Gauss-Newton from p0. The n constraints count as one
+// (each 1/n of its precision) because their errors are not independent: the neighbours of a
+// marker move with one segment. The sd becomes the Gauss-Newton posterior's, sqrt(diag H^-1).
+// Entries observed in `gappy`, and missing markers without neighbours or with a NaN or zero-sd
+// fill, are left as they are.
+struct DistanceConstraintOptions {
+  int neighbours = 6;
+  int iterations = 10;
+};
+struct ConstrainedFill {
+  RowMatrix mean, sd;
+};
+ConstrainedFill constrain_marker_distances(const RowMatrix& gappy, const RowMatrix& filled, const RowMatrix& sd,
+                                           const DistanceConstraintOptions& options = {});
 
 }  // namespace switchdyn

@@ -106,6 +106,13 @@ Imputation impute_combined(const Model& model, const Sequence& sequence, const V
   Imputation out;
   out.recon_mean = model.normalization.invert(reconstruct(model.params, q).mean);
   CombinedFill combined = combine_fills(values, fill_candidates(values, out.recon_mean, width), weights);
+  if (width == 3) {
+    // The average pulled towards the distances of the marker to its most rigid neighbours
+    // (rolling, hiding seeds 0-9: 23.2 -> 10.4 mm median; 85_02 14.5 -> 13.0; HDM05 7.1 -> 6.9).
+    ConstrainedFill constrained = constrain_marker_distances(values, combined.mean, combined.sd);
+    combined.mean = std::move(constrained.mean);
+    combined.sd = std::move(constrained.sd);
+  }
   out.mean = std::move(combined.mean);
   out.sd = std::move(combined.sd);
   return out;

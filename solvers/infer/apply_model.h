@@ -53,12 +53,16 @@ Imputation impute_from(const Model& model, const RowMatrix& values, const Variat
 
 // The combined imputer (Imputer::kCombined): the residual spline (the model's reconstruction,
 // which reads every marker through the latent dynamics, plus this marker's own residual), the
-// rigid-body and PCA-regression fills from the other markers (marker_fills.h) and a cubic spline
+// rigid-body fill over every marker weighted by rigidity and the PCA-regression fill from the
+// other markers (marker_fills.h) and a cubic spline
 // of the marker's own values, averaged with weights per gap length (0.5 s and 1 s bounds: under
 // 15 and 30 frames without a frame rate) fitted on a further 10% of the observed entries hidden
 // in gaps of 0.1-2 s, which the model's posterior is inferred again to fill (fill_combination.h).
-// Its sd: the validation error of the average, spread over each gap as a Brownian bridge. Fewer
-// than 50 validation entries to fit the weights on (a short recording): the residual spline.
+// Its sd: the validation error of the average, spread over each gap as a Brownian bridge. On
+// x/y/z markers the average is then pulled softly towards the marker's distances to its most
+// rigid observed neighbours (constrain_marker_distances, after Tits et al. 2018), which narrows
+// the sd. Fewer than 50 validation entries to fit the weights on (a short recording): the
+// residual spline.
 Imputation impute_combined(const Model& model, const Sequence& sequence, const VariationalParams& posterior,
                            const InferOptions& infer);
 
