@@ -96,6 +96,34 @@ TEST(FillCombination, ACandidateMostlyWithoutValuesTakesNoWeight) {
   EXPECT_EQ(none.weights[0](0), 1.0);
 }
 
+// The weights minimise the absolute error: candidate A is exact but for a few gross failures
+// (a rigid-body fill whose donors turned with another segment), B off by 1 everywhere. Squared
+// error would hedge with B (least squares puts two thirds of the weight on it); absolute error
+// leaves the weight on A. A candidate more than twice
+// the best one's mean absolute error (C) takes none.
+TEST(FillCombination, WeightsAreRobustToAFewGrossFailuresAndDropClearlyWorseFills) {
+  constexpr long kFrames = 600;
+  RowMatrix truth_all(kFrames, 1);
+  for (long t = 0; t < kFrames; ++t) truth_all(t, 0) = std::sin(0.02 * t);
+  RowMatrix gappy = truth_all;
+  for (long start = 10; start + 10 < kFrames; start += 20) gappy.block(start, 0, 5, 1).setConstant(std::nan(""));
+  const RowMatrix truth = gappy.array().isNaN().select(truth_all, RowMatrix::Constant(kFrames, 1, std::nan("")));
+  RowMatrix a = gappy, b = gappy, c = gappy;
+  long entry = 0;
+  for (long t = 0; t < kFrames; ++t) {
+    if (!std::isnan(gappy(t, 0))) continue;
+    a(t, 0) = truth_all(t, 0) + (entry % 50 == 0 ? 10.0 : 0.0);  // 2% gross failures
+    b(t, 0) = truth_all(t, 0) + (entry % 2 ? 1.0 : -1.0);
+    c(t, 0) = truth_all(t, 0) + 4.0 * (entry % 2 ? 1.0 : -1.0);
+    ++entry;
+  }
+  const FillWeights w = fit_fill_weights(truth, gappy, {a, b, c}, {}, /*min_entries=*/10);
+  EXPECT_GT(w.weights[0](0), 0.95);
+  EXPECT_EQ(w.weights[0](2), 0.0);
+  RowMatrix wrong_shape = a.topRows(10);
+  EXPECT_THROW(fit_fill_weights(truth, gappy, {a, wrong_shape}, {}), std::invalid_argument);
+}
+
 const std::string kRolling = std::string(SWITCHDYN_SHARED_DATASETS) + "/c3d/03_rolling.c3d";
 
 // The rolling recording at 17.5 fps with its 22.9% real gaps, a further 10% hidden in gaps of
@@ -124,16 +152,18 @@ TEST(CombinedImputer, RollingRecordingBeatsTheResidualSplineAndTheBaselines) {
   const RowMatrix& gappy = hidden.sequence.values;
   const double error = error_sums(truth, combined.mean).rmse();
   const double residual_spline = error_sums(truth, fill_with_residual_spline(gappy, combined.recon_mean)).rmse();
-  // Measured: combined 22.8 mm, residual spline 31.9, rigid body 40.8, cubic spline 44.3, PCA
+  // Measured: combined 10.8 mm, residual spline 31.9, rigid body over every marker weighted by
+  // rigidity (a candidate) 22.5, the labs' 3-donor rigid body 40.8, cubic spline 44.3, PCA
   // regression 83.1.
-  EXPECT_LT(error, 27.0);
-  EXPECT_LT(error, 0.85 * residual_spline);
-  EXPECT_LT(error, 0.7 * error_sums(truth, fill_cubic_spline(fill_rigid_body(gappy))).rmse());
-  EXPECT_LT(error, 0.7 * error_sums(truth, fill_cubic_spline(gappy)).rmse());
-  EXPECT_LT(error, 0.7 * error_sums(truth, fill_cubic_spline(fill_pca_regression(gappy, 3))).rmse());
-  // The sd: measured 92.5% of the hidden entries within +-1.96 sd.
+  EXPECT_LT(error, 13.0);
+  EXPECT_LT(error, 0.5 * residual_spline);
+  EXPECT_LT(error, 0.6 * error_sums(truth, fill_cubic_spline(fill_rigid_body(gappy, rigidity_weighted_donors()))).rmse());
+  EXPECT_LT(error, 0.35 * error_sums(truth, fill_cubic_spline(fill_rigid_body(gappy))).rmse());
+  EXPECT_LT(error, 0.35 * error_sums(truth, fill_cubic_spline(gappy)).rmse());
+  EXPECT_LT(error, 0.35 * error_sums(truth, fill_cubic_spline(fill_pca_regression(gappy, 3))).rmse());
+  // The sd: measured 95.2% of the hidden entries within +-1.96 sd.
   const CalibrationSums calibration = calibration_sums(truth, combined.mean, combined.sd, 0);
-  EXPECT_GT(calibration.coverage_95(), 0.8);
+  EXPECT_GT(calibration.coverage_95(), 0.85);
   EXPECT_LT(calibration.coverage_95(), 0.99);
   for (long t = 0; t < gappy.rows(); ++t) {
     for (long c = 0; c < gappy.cols(); ++c) {
@@ -141,6 +171,49 @@ TEST(CombinedImputer, RollingRecordingBeatsTheResidualSplineAndTheBaselines) {
       else ASSERT_TRUE(std::isfinite(combined.mean(t, c)));
     }
   }
+}
+
+const std::string k8502 = std::string(SWITCHDYN_SHARED_DATASETS) + "/c3d/85_02.c3d";
+
+// CMU 85_02 (41 complete markers, 30 fps, 203 frames), 10% hidden in gaps of 0.1-1 s (hiding
+// seed 0, the experiment's protocol): a short recording of a walking subject, where the model's
+// own fills are far off and the rigid-body fill carries the gaps. The combined imputer beats the
+// labs' 3-donor rigid-body fill overall and in every gap-length bin (docs/results.md: seeds 0-9).
+TEST(CombinedImputer, WalkingMarkersBeatTheLabsRigidBodyFillInEveryGapLength) {
+  if (!std::filesystem::exists(k8502)) GTEST_SKIP() << "reference data not found at " << k8502;
+  const Sequence walk = load_motion_file(k8502, LoadOptions());
+  ASSERT_EQ(walk.frame_rate, 30.0);
+  HideOptions h;
+  h.fraction = 0.1;
+  h.seed = 0;
+  h.min_length = 3;
+  h.max_length = 30;
+  const HiddenSequence hidden = hide_entries(walk, h);
+  ModelConfig config;
+  config.num_states = 2;
+  config.latent_dim = 8;
+  FitOptions options;
+  options.seed = 0;
+  const FitResult fit = fit_model({hidden.sequence}, config, options);
+  const Imputation combined = impute_combined(fit.model, hidden.sequence, fit.posteriors.front(), InferOptions());
+  const RowMatrix truth = hidden.mask.select(walk.values, RowMatrix::Constant(walk.values.rows(), walk.values.cols(), std::nan("")));
+  const RowMatrix& gappy = hidden.sequence.values;
+  const RowMatrix rigid = fill_cubic_spline(fill_rigid_body(gappy));
+  const double error = error_sums(truth, combined.mean).rmse();
+  // Measured: combined 8.5 mm, rigid body 11.6, PCA regression 116, cubic spline 181; by bin
+  // (0.1-0.5 / 0.5-1 / 1-2 s) combined 4.6 / 9.3 / 9.8 against the rigid body's 7.6 / 12.1 / 16.1.
+  EXPECT_LT(error, 10.0);
+  EXPECT_LT(error, 0.85 * error_sums(truth, rigid).rmse());
+  EXPECT_LT(error, 0.1 * error_sums(truth, fill_cubic_spline(fill_pca_regression(gappy, 3))).rmse());
+  EXPECT_LT(error, 0.1 * error_sums(truth, fill_cubic_spline(gappy)).rmse());
+  int bins = 0;
+  for (const GapLengthBin& bin : kGapLengthBins) {
+    const RowMatrix in_bin = truth_in_gap_bin(truth, gappy, walk.frame_rate, bin);
+    if (error_sums(in_bin, rigid).count == 0) continue;
+    ++bins;
+    EXPECT_LT(error_sums(in_bin, combined.mean).rmse(), 0.9 * error_sums(in_bin, rigid).rmse()) << bin.label();
+  }
+  EXPECT_EQ(bins, 3);
 }
 
 }  // namespace

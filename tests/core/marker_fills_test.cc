@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include <Eigen/Geometry>
@@ -98,6 +99,60 @@ TEST(MarkerFills, NothingToGoOnLeavesTheGapMissing) {
   const RowMatrix pca = fill_pca_regression(data, 3), rigid = fill_rigid_body(data);
   EXPECT_TRUE(std::isnan(pca(6, 0)));
   EXPECT_TRUE(std::isnan(rigid(6, 0)));
+}
+
+// A body of 12 markers with marker 0 to fill, every other marker's position noisy (sd 0.05,
+// markers 6-11 sd 0.15): the labs' three equally weighted donors carry their noise into the gap,
+// every donor weighted by rigidity averages it out over the tight ones. (On 85_02 and HDM05 the
+// weighted fill has a fifth to a quarter of the 3-donor fill's error, docs/results.md.)
+TEST(MarkerFills, RigidityWeightedDonorsBeatThreeEquallyWeightedOnes) {
+  const RowMatrix truth = turning_body(300, 12, 0.0, 4);
+  std::mt19937_64 random(9);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  RowMatrix noisy = truth;
+  for (long t = 0; t < noisy.rows(); ++t) {
+    for (long c = 3; c < noisy.cols(); ++c) noisy(t, c) += (c < 18 ? 0.05 : 0.15) * gauss(random);
+  }
+  RowMatrix gappy = noisy;
+  gappy.block(100, 0, 60, 3).setConstant(std::nan(""));
+  const double equal = gap_rmse(truth, fill_rigid_body(gappy), 0, 100, 159);
+  const double weighted = gap_rmse(truth, fill_rigid_body(gappy, rigidity_weighted_donors()), 0, 100, 159);
+  // Measured: equal weights 0.047, weighted 0.035.
+  EXPECT_LT(weighted, 0.85 * equal);
+  RigidBodyOptions bad;
+  bad.rigidity_power = -1;
+  EXPECT_THROW(fill_rigid_body(gappy, bad), std::invalid_argument);
+  bad = RigidBodyOptions();
+  bad.donors = 0;
+  EXPECT_THROW(fill_rigid_body(gappy, bad), std::invalid_argument);
+}
+
+// A fill pushed off the rigid body is pulled back towards the marker's distances to its
+// neighbours; its sd narrows; observed entries and a fill with nothing to go on stay as they are.
+TEST(MarkerFills, DistanceConstraintsPullAFillBackOntoTheBody) {
+  const RowMatrix truth = turning_body(200, 8, 0.001, 6);
+  RowMatrix gappy = truth;
+  gappy.block(50, 0, 40, 3).setConstant(std::nan(""));
+  RowMatrix filled = truth, sd = RowMatrix::Zero(truth.rows(), truth.cols());
+  for (long t = 50; t < 90; ++t) {
+    filled.row(t).segment<3>(0) += Eigen::RowVector3d(0.3, -0.2, 0.25);  // off by 0.26 per channel
+    sd.row(t).segment<3>(0).setConstant(0.3);
+  }
+  const ConstrainedFill constrained = constrain_marker_distances(gappy, filled, sd);
+  const double before = gap_rmse(truth, filled, 0, 50, 89), after = gap_rmse(truth, constrained.mean, 0, 50, 89);
+  // Measured: 0.253 before, 0.0012 after (sd 0.0026).
+  EXPECT_LT(after, 0.05 * before);
+  EXPECT_LT(constrained.sd(60, 0), 0.3);
+  EXPECT_GT(constrained.sd(60, 0), 0.0);
+  EXPECT_EQ(constrained.mean.row(10), truth.row(10));
+  EXPECT_EQ(constrained.sd(10, 0), 0.0);
+  for (long c = 3; c < truth.cols(); ++c) EXPECT_EQ(constrained.mean(60, c), truth(60, c));
+  // A NaN fill stays NaN.
+  RowMatrix unfilled = filled;
+  unfilled.row(70).segment<3>(0).setConstant(std::nan(""));
+  EXPECT_TRUE(std::isnan(constrain_marker_distances(gappy, unfilled, sd).mean(70, 0)));
+  EXPECT_THROW(constrain_marker_distances(gappy, filled.leftCols(6), sd), std::invalid_argument);
+  EXPECT_THROW(constrain_marker_distances(gappy.leftCols(4), filled.leftCols(4), sd.leftCols(4)), std::invalid_argument);
 }
 
 }  // namespace
