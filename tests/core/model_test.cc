@@ -204,11 +204,13 @@ TEST(ModelFile, CarrySdIsSavedAndVersionOneFilesWithoutItStillLoad) {
   const Model old = deserialize_model(older_format(text, 1, {"carry_sd ", "error_autocorrelation "}), "old.sdm");
   EXPECT_EQ(old.carry_sd.size(), 0);
   const Sequence test = short_pendulum(50, 9);
-  const InferenceRun carry = run_inference(old, {test}, PredictionProtocol::kSmoothed, InferOptions());
+  const InferenceRun carry =
+      run_inference(old, {test}, PredictionProtocol::kSmoothed, InferOptions(), Predictor::kCorrected);
   const InferenceRun latent =
       run_inference(old, {test}, PredictionProtocol::kSmoothed, InferOptions(), Predictor::kLatent);
   EXPECT_EQ(carry.sequences[0].prediction.sd, latent.sequences[0].prediction.sd);
-  const InferenceRun now = run_inference(fit.model, {test}, PredictionProtocol::kSmoothed, InferOptions());
+  const InferenceRun now =
+      run_inference(fit.model, {test}, PredictionProtocol::kSmoothed, InferOptions(), Predictor::kCorrected);
   EXPECT_NE(now.sequences[0].prediction.sd, carry.sequences[0].prediction.sd);
 
   // A version-1 file may not carry the field, nor a file a malformed one.
@@ -230,7 +232,8 @@ TEST(ModelFile, ErrorAutocorrelationIsSavedAndVersionTwoFilesWithoutItStillLoad)
   Model v2 = deserialize_model(older_format(text, 2, {"error_autocorrelation "}), "v2.sdm");
   EXPECT_EQ(v2.error_autocorrelation, 0.0);
   const Sequence test = short_pendulum(50, 9);
-  const InferenceRun corrected = run_inference(v2, {test}, PredictionProtocol::kSmoothed, InferOptions());
+  const InferenceRun corrected =
+      run_inference(v2, {test}, PredictionProtocol::kSmoothed, InferOptions(), Predictor::kCorrected);
   const InferenceRun carry =
       run_inference(v2, {test}, PredictionProtocol::kSmoothed, InferOptions(), Predictor::kResidualCarry);
   EXPECT_EQ(corrected.sequences[0].prediction.mean, carry.sequences[0].prediction.mean);
