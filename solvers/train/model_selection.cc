@@ -143,7 +143,9 @@ double observed_log_scale(const Model& model, const std::vector<Sequence>& seque
 
 HeldoutScores score_heldout(const Model& model, const std::vector<Sequence>& test, const InferOptions& options) {
   // The smoothed protocol's posterior (ELBO, NRMSE), each frame's density from the filtered one.
-  InferenceRun run = run_inference(model, test, PredictionProtocol::kSmoothed, options);
+  // NRMSE of the fitted dynamics' own forecast (corrected): the default combination's members
+  // learnt online or taken from the data would blur the differences between the candidates.
+  InferenceRun run = run_inference(model, test, PredictionProtocol::kSmoothed, options, Predictor::kCorrected);
   const std::vector<RowMatrix> normalised = normalise_for_model(model, test);
   for (size_t n = 0; n < test.size(); ++n) {
     run.sequences[n].log_density = filtered_log_densities(model, test[n].values, normalised[n], FilteredOptions());
