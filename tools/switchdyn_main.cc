@@ -107,8 +107,10 @@ usage:
                   [--imputer combined|residual-spline|residual-interpolation|posterior-mean] [--hide F ...]
                   fill missing entries (default combined: the posterior mean corrected by the
                   channel's residual splined across the gap, averaged with a cubic spline, PCA
-                  regression on the other markers and a rigid-body fill, weighted by gap length
-                  on gaps hidden in the data itself; residual-spline, residual-interpolation: that
+                  regression on the other markers and a rigid-body fill from every marker
+                  weighted by its rigidity, weighted by gap length on gaps hidden in the data
+                  itself, then pulled softly to the marker's distances to its most rigid
+                  neighbours; residual-spline, residual-interpolation: that
                   residual correction alone; sd: the validation error spread over each gap, or the
                   posterior's widened by the residual's drift); with --hide, score every imputer
                   and baseline, overall and by gap length (0.1-0.5, 0.5-1, 1-2 s)
