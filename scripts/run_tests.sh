@@ -5,7 +5,9 @@
 # there, less its slowest tests (the readers' bounded fuzz run, the browser test, the
 # installed-package consumer, the real-data grid, the SIGTERM and SIGKILL resume tests, the
 # mpirun test (Open MPI's own allocations, never freed, would be leak reports; the sharing of the
-# rounds is tested there by distributed_test, with threads as ranks), and the seeded pipeline cases, which fuzz_pipeline covers here: none of them would tell the
+# rounds is tested there by distributed_test, with threads as ranks), the long real recording's
+# forecast (an accuracy bound on 1,480 frames of markers, two minutes under the sanitizers; its
+# code runs in the pipeline tests), and the seeded pipeline cases, which fuzz_pipeline covers here: none of them would tell the
 # sanitizers more than the rest of the suite does, and CI has 40 minutes). SWITCHDYN_SKIP_SANITIZE=1
 # skips the second build.
 set -euo pipefail
@@ -37,5 +39,5 @@ if [ "${SWITCHDYN_SKIP_SANITIZE:-0}" != 1 ]; then
   export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
   export LSAN_OPTIONS=suppressions=$root/scripts/lsan.supp:print_suppressions=0
   ctest --output-on-failure -j "$(nproc)" --timeout 1800 \
-        -E "^(fuzz_readers|viz_cli_and_browser|installed_package_consumer|cli_real_data_grid|cli_hard_kill|cli_kill_and_resume|cli_mpi|PipelineProperty\.SeededRandomInputs|$seed_bound_tests)\$"
+        -E "^(fuzz_readers|viz_cli_and_browser|installed_package_consumer|cli_real_data_grid|cli_hard_kill|cli_kill_and_resume|cli_mpi|PipelineProperty\.SeededRandomInputs|LongRecording\..*|$seed_bound_tests)\$"
 fi
