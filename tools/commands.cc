@@ -66,8 +66,8 @@ void print_inference_summary(const InferenceRun& run) {
               run.persistence_error.nrmse_percent(), run.velocity_error.nrmse_percent(), to_string(run.protocol).c_str(),
               to_string(run.predictor).c_str(), run.seconds);
   std::printf("baselines: persistence x^_t = x_{t-1}; velocity x^_t = 2 x_{t-1} - x_{t-2} (constant velocity)\n");
-  std::printf("prediction NRMSE%% by predictor: corrected (rho %.2f, from the training fit) %.3f, combined (with "
-              "persistence and constant velocity, online) %.3f, adaptive (dynamics learnt online) %.3f, residual-carry %.3f, "
+  std::printf("prediction NRMSE%% by predictor: corrected (rho %.2f, from the training fit) %.3f, combined (the "
+              "default: corrected, adaptive, persistence and constant velocity, online) %.3f, adaptive (dynamics learnt online) %.3f, residual-carry %.3f, "
               "latent (paper: W z^ + b) %.3f\n",
               run.error_autocorrelation, run.corrected_prediction_error.nrmse_percent(),
               run.combined_prediction_error.nrmse_percent(), run.adaptive_prediction_error.nrmse_percent(),
