@@ -76,11 +76,11 @@ AdaptiveForecast adaptive_forecast(const GenerativeParams& params, const RowMatr
   Eigen::VectorXd squared_error = Eigen::VectorXd::Zero(d), error_weight = Eigen::VectorXd::Zero(d);
   auto increment = [](const RowMatrix& v, long t) -> Eigen::RowVectorXd { return v.row(t) - v.row(t - 1); };
   for (long t = std::max<long>(first_row, 2); t < frames; ++t) {
-    const bool regressed = t >= 3;
+    const bool regressed = t >= 3;  // frame t's increment has two before it
+    Eigen::VectorXd features(2 * k);  // the latents' two increments before frame t's
+    if (regressed) features << increment(m, t - 1).transpose(), increment(m, t - 2).transpose();
     Eigen::RowVectorXd dm = increment(m, t - 1), dr = increment(residual, t - 1);
     if (regressed && latent.ready()) {
-      Eigen::VectorXd features(2 * k);
-      features << increment(m, t - 1).transpose(), increment(m, t - 2).transpose();
       const Eigen::Vector2d shared = pooled.coefficients().row(0).transpose();
       Eigen::MatrixXd centre = Eigen::MatrixXd::Zero(k, 2 * k);
       centre.leftCols(k).diagonal().setConstant(shared(0));
@@ -104,8 +104,6 @@ AdaptiveForecast adaptive_forecast(const GenerativeParams& params, const RowMatr
     if (!regressed) continue;
     latent.discount();
     carried.discount();
-    Eigen::VectorXd features(2 * k);
-    features << increment(m, t - 1).transpose(), increment(m, t - 2).transpose();
     latent.add(features, increment(m, t).transpose());
     pooled.discount();
     for (int i = 0; i < k; ++i) {

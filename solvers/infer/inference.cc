@@ -188,6 +188,18 @@ void add_likelihood(const LikelihoodPerFrame& l, PredictionProtocol protocol, Js
   if (protocol == PredictionProtocol::kFiltered) (*out)["predictive_log_density_per_frame"] = l.log_density();
 }
 
+// The one-step NRMSE of the chosen predictor and of each one, under the same keys overall
+// (InferenceRun) and per sequence (SequenceInference).
+template <typename Scores>
+void add_prediction_nrmse(const Scores& s, Json* out) {
+  (*out)["prediction_nrmse"] = s.prediction_error.nrmse_percent();
+  (*out)["latent_prediction_nrmse"] = s.latent_prediction_error.nrmse_percent();
+  (*out)["residual_carry_prediction_nrmse"] = s.carry_prediction_error.nrmse_percent();
+  (*out)["corrected_prediction_nrmse"] = s.corrected_prediction_error.nrmse_percent();
+  (*out)["combined_prediction_nrmse"] = s.combined_prediction_error.nrmse_percent();
+  (*out)["adaptive_prediction_nrmse"] = s.adaptive_prediction_error.nrmse_percent();
+}
+
 LikelihoodPerFrame pooled_likelihood(const InferenceRun& run) {
   LikelihoodPerFrame pooled;
   for (const SequenceInference& s : run.sequences) pooled.add(s);
@@ -224,18 +236,14 @@ std::string metrics_json(const InferenceRun& run) {
       "in the data's units, the model fixed: elbo_per_frame = ELBO of the inferred posterior over frames; "
       "predictive_log_density_per_frame (filtered protocol) = mean of log p(x_t | x_{<t}) over frames >= max lag, each "
       "frame's in NAME/log_density.csv";
-  Json overall = {{"prediction_nrmse", run.prediction_error.nrmse_percent()},
-                  {"latent_prediction_nrmse", run.latent_prediction_error.nrmse_percent()},
-                  {"residual_carry_prediction_nrmse", run.carry_prediction_error.nrmse_percent()},
-                  {"corrected_prediction_nrmse", run.corrected_prediction_error.nrmse_percent()},
-                  {"combined_prediction_nrmse", run.combined_prediction_error.nrmse_percent()},
-                  {"adaptive_prediction_nrmse", run.adaptive_prediction_error.nrmse_percent()},
-                  {"reconstruction_nrmse", run.reconstruction_error.nrmse_percent()},
-                  {"persistence_nrmse", run.persistence_error.nrmse_percent()},
-                  {"constant_velocity_nrmse", run.velocity_error.nrmse_percent()},
-                  {"prediction_rmse", run.prediction_error.rmse()},
-                  {"prediction_coverage_95", run.prediction_calibration.coverage_95()},
-                  {"prediction_z_rms", run.prediction_calibration.z_rms()}};
+  Json overall = Json::object();
+  add_prediction_nrmse(run, &overall);
+  overall["reconstruction_nrmse"] = run.reconstruction_error.nrmse_percent();
+  overall["persistence_nrmse"] = run.persistence_error.nrmse_percent();
+  overall["constant_velocity_nrmse"] = run.velocity_error.nrmse_percent();
+  overall["prediction_rmse"] = run.prediction_error.rmse();
+  overall["prediction_coverage_95"] = run.prediction_calibration.coverage_95();
+  overall["prediction_z_rms"] = run.prediction_calibration.z_rms();
   add_likelihood(pooled_likelihood(run), run.protocol, &overall);
   if (run.scored_imputation) {
     overall["imputation_rmse"] = run.imputation_error.rmse();
@@ -247,23 +255,18 @@ std::string metrics_json(const InferenceRun& run) {
   json["overall"] = overall;
   Json sequences = Json::object();
   for (const SequenceInference& s : run.sequences) {
-    Json one = {{"frames", s.posterior.num_frames()},
-                {"prediction_nrmse", s.prediction_error.nrmse_percent()},
-                {"latent_prediction_nrmse", s.latent_prediction_error.nrmse_percent()},
-                {"residual_carry_prediction_nrmse", s.carry_prediction_error.nrmse_percent()},
-                {"corrected_prediction_nrmse", s.corrected_prediction_error.nrmse_percent()},
-                {"combined_prediction_nrmse", s.combined_prediction_error.nrmse_percent()},
-                {"adaptive_prediction_nrmse", s.adaptive_prediction_error.nrmse_percent()},
-                {"combined_weights",
-                 {{"corrected", s.combined_weights(0)},
-                  {"adaptive", s.combined_weights(1)},
-                  {"persistence", s.combined_weights(2)},
-                  {"constant_velocity", s.combined_weights(3)}}},
-                {"reconstruction_nrmse", s.reconstruction_error.nrmse_percent()},
-                {"persistence_nrmse", s.persistence_error.nrmse_percent()},
-                {"constant_velocity_nrmse", s.velocity_error.nrmse_percent()},
-                {"prediction_coverage_95", s.prediction_calibration.coverage_95()},
-                {"prediction_z_rms", s.prediction_calibration.z_rms()}};
+    Json one = {{"frames", s.posterior.num_frames()}};
+    add_prediction_nrmse(s, &one);
+    one.update(Json{{"combined_weights",
+                     {{"corrected", s.combined_weights(0)},
+                      {"adaptive", s.combined_weights(1)},
+                      {"persistence", s.combined_weights(2)},
+                      {"constant_velocity", s.combined_weights(3)}}},
+                    {"reconstruction_nrmse", s.reconstruction_error.nrmse_percent()},
+                    {"persistence_nrmse", s.persistence_error.nrmse_percent()},
+                    {"constant_velocity_nrmse", s.velocity_error.nrmse_percent()},
+                    {"prediction_coverage_95", s.prediction_calibration.coverage_95()},
+                    {"prediction_z_rms", s.prediction_calibration.z_rms()}});
     LikelihoodPerFrame likelihood;
     likelihood.add(s);
     add_likelihood(likelihood, run.protocol, &one);

@@ -11,6 +11,7 @@
 
 #include "ceres_model/gaussian_kl_cost.h"
 #include "solvers/variational/elbo_problem.h"
+#include "tests/core/random_transitions.h"
 
 namespace switchdyn {
 namespace {
@@ -21,16 +22,9 @@ struct Fixture {
   VariationalParams q;
 
   explicit Fixture(int frames) {
-    ModelConfig c;
-    c.num_states = 2;
-    c.latent_dim = 2;
-    c.lags = {1, 2};
-    params = GenerativeParams::zeros(c, 3);
     std::mt19937_64 rng(7);
     std::normal_distribution<double> normal(0.0, 0.4);
-    for (auto& block : params.transition) {
-      for (double& w : block) w = normal(rng);
-    }
+    params = random_transition_params(2, 3, &rng, &normal);
     data = RowMatrix::Zero(frames, 3);
     noise = RowMatrix::Zero(frames, 2);
     q.mean = RowMatrix(frames, 2);

@@ -11,6 +11,7 @@
 #include "solvers/train/round_solver.h"
 #include "solvers/train/transition_weight_solver.h"
 #include "solvers/variational/elbo_problem.h"
+#include "tests/core/random_transitions.h"
 
 namespace switchdyn {
 namespace {
@@ -21,16 +22,9 @@ struct Fixture {
   VariationalParams q;
 
   Fixture(int latent_dim, int frames) {
-    ModelConfig c;
-    c.num_states = 2;
-    c.latent_dim = latent_dim;
-    c.lags = {1, 2};
-    params = GenerativeParams::zeros(c, 3);
     std::mt19937_64 rng(11);
     std::normal_distribution<double> normal(0.0, 0.3);
-    for (auto& block : params.transition) {
-      for (double& w : block) w = normal(rng);
-    }
+    params = random_transition_params(latent_dim, 3, &rng, &normal);
     data = RowMatrix::Zero(frames, 3);
     noise = RowMatrix::Zero(frames, latent_dim);
     q.mean = RowMatrix(frames, latent_dim);

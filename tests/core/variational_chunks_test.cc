@@ -12,6 +12,7 @@
 #include "ceres_model/frame_reconstruction_cost.h"
 #include "solvers/train/round_solver.h"
 #include "solvers/variational/elbo_problem.h"
+#include "tests/core/random_transitions.h"
 
 namespace switchdyn {
 namespace {
@@ -22,16 +23,9 @@ struct Fixture {
   VariationalParams q;
 
   explicit Fixture(int frames) {
-    ModelConfig c;
-    c.num_states = 2;
-    c.latent_dim = 2;
-    c.lags = {1, 2};
-    params = GenerativeParams::zeros(c, 4);
     std::mt19937_64 rng(11);
     std::normal_distribution<double> normal(0.0, 0.3);
-    for (auto& block : params.transition) {
-      for (double& w : block) w = normal(rng);
-    }
+    params = random_transition_params(2, 4, &rng, &normal);
     for (auto& block : params.switch_weights) {
       for (double& w : block) w = normal(rng);
     }
