@@ -1,5 +1,6 @@
 #include "solvers/infer/inference.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -72,12 +73,17 @@ InferenceRun run_inference(const Model& model, const std::vector<Sequence>& sequ
     const RowMatrix& truth = sequences[n].values;
     const RowMatrix persistence = persistence_forecast(truth), velocity = constant_velocity_forecast(truth);
     const RowMatrix corrected_sd_data = norm.invert_sd(corrected_sd);
-    const AdaptiveForecast adaptive_normalised = adaptive_forecast(model.params, data[n], lag);
+    // Both forecast from frame 1, though scored from `lag`: frame 1's errors (the model's
+    // against repeating frame 0) then weigh frame 2's combination. Without them the fitted
+    // dynamics alone predict frame 2, which costs dearly where they fail (CMU 85_02 in room
+    // coordinates: 2.14% against 1.91%, docs/results.md).
+    const int first_forecast = std::min(lag, 1);
+    const AdaptiveForecast adaptive_normalised = adaptive_forecast(model.params, data[n], first_forecast);
     const Prediction adaptive{norm.invert(adaptive_normalised.mean), norm.invert_sd(adaptive_normalised.sd), {}};
     // The fitted dynamics first: before any error is measured the combination is theirs.
     const CombinedForecast combined =
         combine_forecasts(truth, {&corrected, &adaptive.mean, &persistence, &velocity},
-                          {&corrected_sd_data, &adaptive.sd, nullptr, nullptr}, lag);
+                          {&corrected_sd_data, &adaptive.sd, nullptr, nullptr}, first_forecast);
     out.combined_weights = combined.mean_weights();
     switch (predictor) {
       case Predictor::kLatent: out.prediction = {latent, norm.invert_sd(carry_sd), {}}; break;
@@ -220,12 +226,15 @@ std::string metrics_json(const InferenceRun& run) {
       "rho of the corrected predictor: lag-1 regression of residual-carry's one-step errors on the training fit";
   json["combined_definition"] =
       "the corrected, adaptive, persistence and constant-velocity forecasts averaged with weights inversely proportional to the "
-      "square of each one's discounted (0.9 per frame) mean squared error over the frames before, the corrected one alone "
-      "before any; combined_weights = each one's mean weight over the sequence's predicted frames";
+      "square of each one's discounted (0.9 per frame) mean squared error over the frames before (from frame 1, where "
+      "all but the corrected one repeat frame 0), the corrected one alone before any; combined_weights = each one's "
+      "mean weight over the sequence's predicted frames";
   json["adaptive_definition"] =
-      "x^_t = x_{t-1} + W dm^_t + dr^_t: the increments of the frames' projections onto the emission (dm) and of what "
+      "two forecasts of the next increment averaged by their discounted (0.95 per frame) predictive likelihood: "
+      "x^_t = x_{t-1} + W dm^_t + dr^_t, the increments of the frames' projections onto the emission (dm) and of what "
       "it leaves (dr, pooled over channels) each regressed on their two previous increments over the frames before t, "
-      "discounted 0.95 per frame, ridge 0.05 (adaptive_forecast.h)";
+      "discounted 0.95 per frame, ridge 0.05; and x^_t = x_{t-1} + a1 dx_{t-1} + a2 dx_{t-2}, one AR(2) of every "
+      "channel's increments with a prior of 10 frames at no change (adaptive_forecast.h)";
   json["nrmse_definition"] =
       "100*sqrt(mean((x-xhat)^2))/sqrt(mean(x^2)) over observed entries, data units; prediction, persistence (x^_t = "
       "x_{t-1}) and constant velocity (x^_t = 2 x_{t-1} - x_{t-2}) over frames >= max lag";

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -89,16 +90,43 @@ TEST(AdaptiveForecast, LearnsTheDynamicsOfWhatTheEmissionLeaves) {
   EXPECT_LT(adaptive, 0.2 * error_sums(x, persistence(x), 50).rmse());
 }
 
-TEST(AdaptiveForecast, IsConstantVelocityUntilItHasAnIncrementToRegress) {
+// Before any increment is regressed the fast member is constant velocity and the stable one
+// repeats the last frame; frame 1 has no velocity, and frame 2 no evidence to weigh them by.
+TEST(AdaptiveForecast, StartsBetweenPersistenceAndConstantVelocity) {
   const GenerativeParams params = two_direction_emission();
   const RowMatrix x = rotating_motion(params, 20, 0.01);
-  const AdaptiveForecast f = adaptive_forecast(params, x, 2);
-  EXPECT_TRUE(f.mean.topRows(2).array().isNaN().all());
-  const RowMatrix cv = constant_velocity(x);
-  for (int t : {2, 3}) {
-    for (int c = 0; c < kChannels; ++c) EXPECT_NEAR(f.mean(t, c), cv(t, c), 1e-12) << "frame " << t;
+  const AdaptiveForecast f = adaptive_forecast(params, x, 1);
+  EXPECT_TRUE(f.mean.topRows(1).array().isNaN().all());
+  const RowMatrix cv = constant_velocity(x), hold = persistence(x);
+  for (int c = 0; c < kChannels; ++c) {
+    EXPECT_NEAR(f.mean(1, c), x(0, c), 1e-12);
+    EXPECT_NEAR(f.mean(2, c), 0.5 * (cv(2, c) + hold(2, c)), 1e-12);
   }
-  EXPECT_GT((f.mean.row(5) - cv.row(5)).norm(), 1e-6);  // learnt by then
+  // Frame 3: weighted by frame 2's evidence, still between the two.
+  for (int c = 0; c < kChannels; ++c) {
+    EXPECT_GE(f.mean(3, c), std::min(cv(3, c), hold(3, c)) - 1e-12);
+    EXPECT_LE(f.mean(3, c), std::max(cv(3, c), hold(3, c)) + 1e-12);
+  }
+  EXPECT_GT((f.mean.row(6) - cv.row(6)).norm(), 1e-6);  // learnt by then
+  EXPECT_GT((f.mean.row(6) - hold.row(6)).norm(), 1e-6);
+}
+
+// Where the increments are a random walk, nothing learnt from a few frames helps; the stable
+// member's evidence then outweighs the fast one's and the forecast stays close to persistence.
+TEST(AdaptiveForecast, StaysNearPersistenceOnARandomWalk) {
+  const GenerativeParams params = two_direction_emission();
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> gauss(0.0, 0.01);
+  RowMatrix x(150, kChannels);
+  x.row(0).setZero();
+  for (int t = 1; t < x.rows(); ++t) {
+    for (int c = 0; c < kChannels; ++c) x(t, c) = x(t - 1, c) + gauss(rng);
+  }
+  const AdaptiveForecast f = adaptive_forecast(params, x, 1);
+  const double adaptive = error_sums(x, f.mean, 2).rmse(), hold = error_sums(x, persistence(x), 2).rmse();
+  // Measured: 1.003 times persistence's error; constant velocity 1.42 times.
+  EXPECT_LT(adaptive, 1.03 * hold);
+  EXPECT_LT(adaptive, 0.8 * error_sums(x, constant_velocity(x), 2).rmse());
 }
 
 TEST(AdaptiveForecast, UsesNothingFromTheFrameItPredicts) {
