@@ -76,7 +76,7 @@ InferenceRun run_inference(const Model& model, const std::vector<Sequence>& sequ
     // Both forecast from frame 1, though scored from `lag`: frame 1's errors (the model's
     // against repeating frame 0) then weigh frame 2's combination. Without them the fitted
     // dynamics alone predict frame 2, which costs dearly where they fail (CMU 85_02 in room
-    // coordinates: 2.14% against 1.91%, docs/results.md).
+    // coordinates: 2.14% against 1.95%, docs/results.md).
     const int first_forecast = std::min(lag, 1);
     const AdaptiveForecast adaptive_normalised = adaptive_forecast(model.params, data[n], first_forecast);
     const Prediction adaptive{norm.invert(adaptive_normalised.mean), norm.invert_sd(adaptive_normalised.sd), {}};
