@@ -19,11 +19,20 @@ using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::R
 
 double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
+// A residual block's free parameter block: which of its blocks, where its columns sit in the
+// block's free columns side by side (in the problem's column order) and in the problem's.
+struct FreeBlock {
+  int block, local, column, size;
+};
+
 // One residual block: its cost and blocks, and where each block's columns start (-1: held).
 struct Residual {
   const ceres::CostFunction* cost;
   std::vector<double*> blocks;
   std::vector<int> column;
+  std::vector<FreeBlock> free;  // by column
+  int width = 0;                // free columns
+  bool contiguous = true;       // the free columns one run in the problem's order
 };
 
 // The free columns, frame by frame, and every residual block over them.
@@ -65,16 +74,19 @@ bool build_layout(ceres::Problem* problem, const std::vector<double*>& order, in
       high = std::max(high, found->second + problem->ParameterBlockSize(block) - 1);
     }
     if (high >= 0) layout->band = std::max(layout->band, high - low);
+    for (size_t b = 0; b < r.blocks.size(); ++b) {
+      if (r.column[b] >= 0) r.free.push_back({static_cast<int>(b), 0, r.column[b], r.cost->parameter_block_sizes()[b]});
+    }
+    std::sort(r.free.begin(), r.free.end(), [](const FreeBlock& a, const FreeBlock& b) { return a.column < b.column; });
+    for (FreeBlock& f : r.free) {
+      if (r.width > 0 && f.column != r.free.front().column + r.width) r.contiguous = false;
+      f.local = r.width;
+      r.width += f.size;
+    }
     layout->residuals.push_back(std::move(r));
   }
   return layout->band <= max_band;
 }
-
-// A residual block's free parameter block: where its columns sit in the block's own Jacobian
-// and in the problem's.
-struct FreeBlock {
-  int local, column, size;
-};
 
 // The lower band of a symmetric matrix: band(d, j) = A(j + d, j), d = 0..width.
 class Band {
@@ -109,35 +121,44 @@ class Band {
   }
   // (A + diag(damping))^{-1} b by a banded Cholesky factorisation; false where it is not
   // positive definite.
-  bool solve(const Eigen::VectorXd& damping, const Eigen::VectorXd& b, Eigen::VectorXd* x) const {
-    Eigen::MatrixXd l = values_;
-    l.row(0) += damping.transpose();
-    const int n = columns();
+  bool solve(const Eigen::VectorXd& damping, const Eigen::VectorXd& b, Eigen::VectorXd* x) {
+    // The factor in a buffer kept between the tries of a solve: a band of thousands of columns
+    // is an allocation large enough to be mapped afresh (and page-faulted) each time.
+    factor_ = values_;
+    factor_.row(0) += damping.transpose();
+    const int n = columns(), stride = width_ + 1;
+    double* l = factor_.data();  // column j of the factor, from its diagonal down: l + j * stride
     for (int j = 0; j < n; ++j) {
-      if (!(l(0, j) > 0.0)) return false;
-      const double pivot = std::sqrt(l(0, j));
-      l(0, j) = pivot;
+      double* column = l + static_cast<long>(j) * stride;
+      if (!(column[0] > 0.0)) return false;
+      const double pivot = std::sqrt(column[0]);
+      column[0] = pivot;
       const int reach = std::min(width_, n - 1 - j);
-      l.col(j).segment(1, reach) /= pivot;
+      for (int i = 1; i <= reach; ++i) column[i] /= pivot;
+      // The rank-one update of the columns that column j reaches; no two columns overlap.
       for (int k = 1; k <= reach; ++k) {
-        l.col(j + k).head(reach - k + 1) -= l(k, j) * l.col(j).segment(k, reach - k + 1);
+        double* __restrict target = l + static_cast<long>(j + k) * stride;
+        const double* __restrict source = column + k;
+        const double factor = column[k];
+        for (int i = 0; i <= reach - k; ++i) target[i] -= factor * source[i];
       }
     }
+    const Eigen::MatrixXd& factor = factor_;
     *x = b;
     for (int j = 0; j < n; ++j) {  // L y = b
-      (*x)(j) /= l(0, j);
+      (*x)(j) /= factor(0, j);
       const int reach = std::min(width_, n - 1 - j);
-      x->segment(j + 1, reach) -= l.col(j).segment(1, reach) * (*x)(j);
+      x->segment(j + 1, reach) -= factor.col(j).segment(1, reach) * (*x)(j);
     }
     for (int j = n - 1; j >= 0; --j) {  // L^T x = y
       const int reach = std::min(width_, n - 1 - j);
-      (*x)(j) = ((*x)(j) - l.col(j).segment(1, reach).dot(x->segment(j + 1, reach))) / l(0, j);
+      (*x)(j) = ((*x)(j) - factor.col(j).segment(1, reach).dot(x->segment(j + 1, reach))) / factor(0, j);
     }
     return x->allFinite();
   }
 
  private:
-  Eigen::MatrixXd values_;
+  Eigen::MatrixXd values_, factor_;
   int width_;
 };
 
@@ -145,7 +166,7 @@ class Band {
 // Jacobian, the gradient J^T r and the band J^T J.
 class BandedProblem {
  public:
-  explicit BandedProblem(Layout layout) : layout_(std::move(layout)), normal_(layout_.columns, layout_.band) {}
+  explicit BandedProblem(const Layout& layout) : layout_(layout), normal_(layout_.columns, layout_.band) {}
 
   int columns() const { return layout_.columns; }
   Band& normal() { return normal_; }
@@ -180,38 +201,39 @@ class BandedProblem {
   bool evaluate_residual(const Residual& r, bool with_jacobian, double* cost) {
     const int rows = r.cost->num_residuals();
     residual_.resize(rows);
-    jacobians_.resize(r.blocks.size());
     pointers_.assign(r.blocks.size(), nullptr);
-    int width = 0;
-    for (size_t b = 0; b < r.blocks.size(); ++b) {
-      if (!with_jacobian || r.column[b] < 0) continue;
-      const int size = r.cost->parameter_block_sizes()[b];
-      jacobians_[b].resize(rows, size);
-      pointers_[b] = jacobians_[b].data();
-      width += size;
+    if (with_jacobian) {
+      if (jacobians_.size() < r.blocks.size()) jacobians_.resize(r.blocks.size());
+      for (const FreeBlock& f : r.free) {
+        jacobians_[f.block].resize(rows, f.size);
+        pointers_[f.block] = jacobians_[f.block].data();
+      }
     }
     if (!r.cost->Evaluate(r.blocks.data(), residual_.data(), with_jacobian ? pointers_.data() : nullptr)) return false;
     *cost += 0.5 * residual_.squaredNorm();
-    if (!with_jacobian || width == 0) return true;
-    // The block's free columns side by side, then its J^T J into the band.
-    local_.resize(rows, width);
-    free_.clear();
-    for (size_t b = 0, at = 0; b < r.blocks.size(); ++b) {
-      if (!pointers_[b]) continue;
-      const int size = static_cast<int>(jacobians_[b].cols());
-      local_.middleCols(at, size) = jacobians_[b];
-      free_.push_back({static_cast<int>(at), r.column[b], size});
-      at += size;
-    }
+    if (!with_jacobian || r.width == 0) return true;
+    // The block's free columns side by side, in the problem's column order.
+    local_.resize(rows, r.width);
+    for (const FreeBlock& f : r.free) local_.middleCols(f.local, f.size) = jacobians_[f.block];
     local_gradient_.noalias() = local_.transpose() * residual_;
-    for (const FreeBlock& f : free_) gradient_.segment(f.column, f.size) += local_gradient_.segment(f.local, f.size);
-    // J_b^T J_b is symmetric: its lower half by a rank update, mirrored, then added block pair by
-    // block pair, each column of a pair a segment of one column of the band.
-    product_.setZero(width, width);
+    for (const FreeBlock& f : r.free) gradient_.segment(f.column, f.size) += local_gradient_.segment(f.local, f.size);
+    if (r.contiguous) {
+      // Then column a of J_b^T J_b from its diagonal down is one segment of a band column: one
+      // matrix-vector product each, no product matrix formed. (A general matrix product of
+      // these 10-30 columns spends more on packing its operands than on the flops.)
+      const int first = r.free.front().column;
+      for (int a = 0; a < r.width; ++a) {
+        normal_.column_segment(first + a, 0, r.width - a).noalias() +=
+            local_.rightCols(r.width - a).transpose() * local_.col(a);
+      }
+      return true;
+    }
+    // Otherwise its lower half by a rank update, added block pair by block pair, each column of
+    // a pair a segment of one column of the band.
+    product_.setZero(r.width, r.width);
     product_.selfadjointView<Eigen::Lower>().rankUpdate(local_.transpose());
-    product_.triangularView<Eigen::StrictlyUpper>() = product_.transpose();
-    for (const FreeBlock& low : free_) {      // the columns
-      for (const FreeBlock& high : free_) {   // the rows, at or below them
+    for (const FreeBlock& low : r.free) {     // the columns
+      for (const FreeBlock& high : r.free) {  // the rows, at or below them
         if (high.column < low.column) continue;
         add_block_pair(high, low);
       }
@@ -219,8 +241,8 @@ class BandedProblem {
     return true;
   }
 
-  // Rows `high` by columns `low` of J_b^T J_b into the band (high's columns start at or after
-  // low's, and two blocks never overlap); within one block, its lower half.
+  // Rows `high` by columns `low` of J_b^T J_b's lower half into the band (high's columns start
+  // at or after low's, and two blocks never overlap); within one block, its lower half.
   void add_block_pair(const FreeBlock& high, const FreeBlock& low) {
     const bool same = high.column == low.column;
     for (int j = 0; j < low.size; ++j) {
@@ -232,7 +254,7 @@ class BandedProblem {
     }
   }
 
-  Layout layout_;
+  const Layout& layout_;
   Band normal_;
   Eigen::VectorXd gradient_;
   // Scratch of evaluate_residual, kept between calls.
@@ -240,18 +262,12 @@ class BandedProblem {
   std::vector<RowMatrix> jacobians_;
   std::vector<double*> pointers_;
   Eigen::MatrixXd local_, product_;
-  std::vector<FreeBlock> free_;
 };
 
-}  // namespace
-
-bool solve_banded(ceres::Problem* problem, const std::vector<double*>& order, int max_band, int accepted_steps,
-                  int extra_tries, double* radius, SolveTimes* times) {
+// The steps of one solve on the problem at its blocks' values now.
+void solve_steps(BandedProblem& banded, int accepted_steps, int extra_tries, double* radius, SolveTimes* times) {
   const auto start = Clock::now();
-  Layout layout;
-  if (!build_layout(problem, order, max_band, &layout)) return false;
   ++times->solves;
-  BandedProblem banded(std::move(layout));
   auto timed = [](double* total, auto&& work) {
     const auto t0 = Clock::now();
     auto result = work();
@@ -261,7 +277,7 @@ bool solve_banded(ceres::Problem* problem, const std::vector<double*>& order, in
   double cost = 0.0;
   if (banded.columns() == 0 || !timed(&times->jacobian_evaluation, [&] { return banded.evaluate(true, &cost); })) {
     times->total += seconds_since(start);
-    return true;
+    return;
   }
   // Ceres' Jacobi scaling, fixed at the solve's first evaluation: J' = J S, S = 1 / (1 + |J_c|).
   const Eigen::VectorXd scale = (1.0 + banded.normal().diagonal().array().sqrt()).inverse().matrix();
@@ -308,6 +324,41 @@ bool solve_banded(ceres::Problem* problem, const std::vector<double*>& order, in
   }
   *radius = region.radius();
   times->total += seconds_since(start);
+}
+
+}  // namespace
+
+struct BandedVariationalSolver::Problem {
+  Layout layout;
+};
+
+std::unique_ptr<BandedVariationalSolver> BandedVariationalSolver::create(ceres::Problem* problem,
+                                                                         const std::vector<double*>& order,
+                                                                         int max_band) {
+  Layout layout;
+  if (!build_layout(problem, order, max_band, &layout)) return nullptr;
+  std::unique_ptr<BandedVariationalSolver> solver(new BandedVariationalSolver);
+  solver->problem_ = std::make_unique<Problem>(Problem{std::move(layout)});
+  return solver;
+}
+
+BandedVariationalSolver::BandedVariationalSolver() = default;
+BandedVariationalSolver::~BandedVariationalSolver() = default;
+
+void BandedVariationalSolver::solve(int accepted_steps, int extra_tries, double* radius, SolveTimes* times) {
+  // The band and its factor only for the solve: kept, they would hold a problem's J^T J twice
+  // over between rounds for every sequence.
+  BandedProblem banded(problem_->layout);
+  solve_steps(banded, accepted_steps, extra_tries, radius, times);
+}
+
+bool solve_banded(ceres::Problem* problem, const std::vector<double*>& order, int max_band, int accepted_steps,
+                  int extra_tries, double* radius, SolveTimes* times) {
+  const auto start = Clock::now();
+  const std::unique_ptr<BandedVariationalSolver> solver = BandedVariationalSolver::create(problem, order, max_band);
+  if (!solver) return false;
+  times->total += seconds_since(start);  // the layout's time, counted as Ceres counts its preprocessing
+  solver->solve(accepted_steps, extra_tries, radius, times);
   return true;
 }
 

@@ -12,6 +12,7 @@
 
 #include <ceres/problem.h>
 
+#include <memory>
 #include <vector>
 
 #include "solvers/train/fit.h"
@@ -27,6 +28,25 @@ namespace switchdyn {
 // added to *times.
 bool solve_banded(ceres::Problem* problem, const std::vector<double*>& order, int max_band, int accepted_steps,
                   int extra_tries, double* radius, SolveTimes* times);
+
+// solve_banded's layout (which columns each residual block reaches) built once for a problem
+// that is solved round after round: reading it back from Ceres' problem at every solve cost
+// about a twentieth of a fit. Valid while the problem keeps the residual blocks and the
+// held/free blocks it had at create(); the blocks' values, and what the costs read, may change.
+class BandedVariationalSolver {
+ public:
+  // Null where solve_banded would return false.
+  static std::unique_ptr<BandedVariationalSolver> create(ceres::Problem* problem, const std::vector<double*>& order,
+                                                         int max_band);
+  ~BandedVariationalSolver();
+  // The steps solve_banded takes, from the blocks' values now.
+  void solve(int accepted_steps, int extra_tries, double* radius, SolveTimes* times);
+
+ private:
+  BandedVariationalSolver();
+  struct Problem;
+  std::unique_ptr<Problem> problem_;
+};
 
 }  // namespace switchdyn
 

@@ -182,6 +182,8 @@ class SplitSolver {
     int sequence = 0, begin = 0, end = 0, parity = 0;
     std::unique_ptr<VariationalProblem> problem;
     int chunked = -1;  // index into chunked_
+    std::unique_ptr<BandedVariationalSolver> banded;  // null: not banded, solved by Ceres
+    int banded_build = -1;                            // problem->builds() when `banded` was laid out
   };
   struct ChunkedSequence {
     int sequence = 0;
@@ -215,17 +217,25 @@ class SplitSolver {
 
   // A variational solve: the banded solver (banded_variational_solver.h) with q(z)'s blocks in
   // frame order, which couple within (max lag + 1) frames; Ceres where a problem is not banded.
-  void solve_variational_problem(ceres::Problem* problem, int sequence, int n) {
-    const VariationalParams& q = *terms_[sequence].posterior;
-    std::vector<double*> order;
-    for (int t = 0; t < q.num_frames(); ++t) {
-      order.push_back(const_cast<double*>(q.mean.row(t).data()));
-      order.push_back(const_cast<double*>(q.log_sd.row(t).data()));
+  // A kept problem keeps its banded layout from round to round, until it is rebuilt.
+  void solve_variational_problem(ceres::Problem* problem, int sequence, int n, int build = -1) {
+    Unit& unit = units_[n];
+    if (build < 0 || unit.banded_build != build) {
+      const VariationalParams& q = *terms_[sequence].posterior;
+      std::vector<double*> order;
+      for (int t = 0; t < q.num_frames(); ++t) {
+        order.push_back(const_cast<double*>(q.mean.row(t).data()));
+        order.push_back(const_cast<double*>(q.log_sd.row(t).data()));
+      }
+      const int band = (params_->config.max_lag() + 1) * 2 * params_->config.latent_dim;
+      unit.banded = BandedVariationalSolver::create(problem, order, band);
+      unit.banded_build = build;
     }
-    const int band = (params_->config.max_lag() + 1) * 2 * params_->config.latent_dim;
-    double radius = variational_memory_[n].radius();
-    if (solve_banded(problem, order, band, settings_.iterations, kExtraTries, &radius, &variational_times_[n])) {
+    if (unit.banded) {
+      double radius = variational_memory_[n].radius();
+      unit.banded->solve(settings_.iterations, kExtraTries, &radius, &variational_times_[n]);
       variational_memory_[n].set_radius(radius);
+      if (build < 0) unit.banded.reset();  // a chunk's problem is freed after its solve
       return;
     }
     solve_part(problem, settings_.iterations, 1, &variational_memory_[n], &variational_times_[n]);
@@ -236,7 +246,7 @@ class SplitSolver {
     if (unit.problem) {
       unit.problem->refresh_emission();
       unit.problem->prepare_round();
-      solve_variational_problem(&unit.problem->problem(), unit.sequence, n);
+      solve_variational_problem(&unit.problem->problem(), unit.sequence, n, unit.problem->builds());
       return;
     }
     const SequenceTerms& whole = terms_[unit.sequence];

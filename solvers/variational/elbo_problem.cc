@@ -230,6 +230,7 @@ void VariationalProblem::prepare_round() {
 }
 
 void VariationalProblem::build() {
+  ++builds_;
   problem_ = std::make_unique<ceres::Problem>(unowned_problem_options());
   const int k = params_->config.latent_dim;
   const SequenceTerms& terms = terms_;

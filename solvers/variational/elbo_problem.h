@@ -94,6 +94,9 @@ class VariationalProblem {
   // the problem without the terms that q(s) gives less weight than that.
   void prepare_round();
   int num_frames() const { return end_ - terms_.first_free; }
+  // How many times the Ceres problem was built (prepare_round may rebuild it): what a solver that
+  // keeps the problem's layout checks.
+  int builds() const { return builds_; }
 
  private:
   void build();
@@ -106,6 +109,7 @@ class VariationalProblem {
   std::unique_ptr<FrameProjections> own_projections_;  // null for a chunk
   const FrameProjections* projections_;
   std::unique_ptr<ceres::Problem> problem_;
+  int builds_ = 0;
 };
 
 // One state's transition-weight problem as its terms: the cost objects of the problem's residual

@@ -1,6 +1,8 @@
 // solve_banded takes the steps that Ceres' Levenberg-Marquardt takes with its sparse normal
-// Cholesky (solve_part's variational path) on a banded problem with a held block, and
-// declines the problems that are not banded.
+// Cholesky (solve_part's variational path) on a banded problem with a held block, with
+// residual blocks over neighbouring frames and over frames two apart, and declines the
+// problems that are not banded; a kept BandedVariationalSolver takes the same steps as a fresh
+// solve_banded, solve after solve.
 
 #include <gtest/gtest.h>
 
@@ -37,12 +39,23 @@ struct PriorCost {
   }
 };
 
+// r = (x_t - 0.4 x_{t-2}^2) over two blocks that a free block lies between: its Jacobian's
+// columns are not one run of the problem's.
+struct SkipCost {
+  template <typename T>
+  bool operator()(const T* now, const T* two_back, T* r) const {
+    r[0] = T(0.5) * (now[0] - T(0.4) * two_back[0] * two_back[0]);
+    r[1] = T(0.5) * (now[1] - T(0.4) * two_back[1] * two_back[0]);
+    return true;
+  }
+};
+
 struct Chain {
   std::vector<std::vector<double>> blocks;
   std::unique_ptr<ceres::Problem> problem;
   std::vector<double*> order;
 
-  explicit Chain(int frames, bool with_far_term = false) : blocks(frames) {
+  explicit Chain(int frames, bool with_far_term = false, bool with_skips = false) : blocks(frames) {
     std::mt19937_64 rng(3);
     std::normal_distribution<double> normal(0.0, 1.0);
     for (auto& b : blocks) b = {normal(rng), normal(rng)};
@@ -51,6 +64,10 @@ struct Chain {
     for (int t = 2; t < frames; ++t) {
       problem->AddResidualBlock(new ceres::AutoDiffCostFunction<ChainCost, 3, 2, 2, 2>(new ChainCost{std::sin(0.3 * t)}),
                                 nullptr, blocks[t].data(), blocks[t - 1].data(), blocks[t - 2].data());
+    }
+    for (int t = 4; with_skips && t < frames; t += 3) {
+      problem->AddResidualBlock(new ceres::AutoDiffCostFunction<SkipCost, 2, 2, 2>(new SkipCost), nullptr,
+                                blocks[t].data(), blocks[t - 2].data());
     }
     if (with_far_term) {
       problem->AddResidualBlock(new ceres::AutoDiffCostFunction<ChainCost, 3, 2, 2, 2>(new ChainCost{0.0}), nullptr,
@@ -72,33 +89,53 @@ struct Chain {
 constexpr int kBand = 3 * 2 - 1;  // three frames of two values: the reach below the diagonal
 
 TEST(BandedVariationalSolver, TakesCeresSparseCholeskyStepsFromTheSameRadius) {
-  Chain chain(60);
-  const std::vector<double> start = chain.values();
-  for (int steps : {1, 2, 5}) {
-    for (double initial_radius : {1e4, 0.05}) {
-      chain.set(start);
-      TrustRegionMemory memory;
-      memory.set_radius(initial_radius);
-      SolveTimes ceres_times, own_times;
-      solve_part(chain.problem.get(), steps, 1, &memory, &ceres_times);
-      const std::vector<double> by_ceres = chain.values();
-      chain.set(start);
-      double radius = initial_radius;
-      ASSERT_TRUE(solve_banded(chain.problem.get(), chain.order, kBand, steps, kExtraTries, &radius, &own_times));
-      const std::vector<double> own = chain.values();
-      double moved = 0.0, apart = 0.0;
-      for (size_t i = 0; i < start.size(); ++i) {
-        moved = std::max(moved, std::abs(by_ceres[i] - start[i]));
-        apart = std::max(apart, std::abs(own[i] - by_ceres[i]));
+  for (bool with_skips : {false, true}) {
+    Chain chain(60, false, with_skips);
+    const std::vector<double> start = chain.values();
+    for (int steps : {1, 2, 5}) {
+      for (double initial_radius : {1e4, 0.05}) {
+        chain.set(start);
+        TrustRegionMemory memory;
+        memory.set_radius(initial_radius);
+        SolveTimes ceres_times, own_times;
+        solve_part(chain.problem.get(), steps, 1, &memory, &ceres_times);
+        const std::vector<double> by_ceres = chain.values();
+        chain.set(start);
+        double radius = initial_radius;
+        ASSERT_TRUE(solve_banded(chain.problem.get(), chain.order, kBand, steps, kExtraTries, &radius, &own_times));
+        const std::vector<double> own = chain.values();
+        double moved = 0.0, apart = 0.0;
+        for (size_t i = 0; i < start.size(); ++i) {
+          moved = std::max(moved, std::abs(by_ceres[i] - start[i]));
+          apart = std::max(apart, std::abs(own[i] - by_ceres[i]));
+        }
+        const std::string where = std::to_string(steps) + " steps from radius " + std::to_string(initial_radius) +
+                                  (with_skips ? ", blocks two apart" : "");
+        EXPECT_GT(moved, 1e-3) << where;
+        EXPECT_LT(apart, 1e-9 * moved) << where;
+        EXPECT_NEAR(std::log(radius), std::log(memory.radius()), 1e-9) << where;
+        EXPECT_EQ(start[2], own[2]) << "the held block moved";
+        EXPECT_EQ(own_times.solves, 1);
       }
-      const std::string where = std::to_string(steps) + " steps from radius " + std::to_string(initial_radius);
-      EXPECT_GT(moved, 1e-3) << where;
-      EXPECT_LT(apart, 1e-9 * moved) << where;
-      EXPECT_NEAR(std::log(radius), std::log(memory.radius()), 1e-9) << where;
-      EXPECT_EQ(start[2], own[2]) << "the held block moved";
-      EXPECT_EQ(own_times.solves, 1);
     }
   }
+}
+
+TEST(BandedVariationalSolver, KeptLayoutTakesTheStepsOfAFreshSolve) {
+  Chain kept(50, false, true), fresh(50, false, true);
+  const std::unique_ptr<BandedVariationalSolver> solver = BandedVariationalSolver::create(kept.problem.get(), kept.order, kBand);
+  ASSERT_NE(solver, nullptr);
+  double kept_radius = 0.5, fresh_radius = 0.5;
+  SolveTimes kept_times, fresh_times;
+  for (int solve = 0; solve < 4; ++solve) {
+    solver->solve(2, kExtraTries, &kept_radius, &kept_times);
+    ASSERT_TRUE(solve_banded(fresh.problem.get(), fresh.order, kBand, 2, kExtraTries, &fresh_radius, &fresh_times));
+    EXPECT_EQ(kept.values(), fresh.values()) << "solve " << solve;
+    EXPECT_EQ(kept_radius, fresh_radius) << "solve " << solve;
+  }
+  EXPECT_NE(kept.values(), Chain(50, false, true).values());
+  EXPECT_EQ(kept_times.solves, 4);
+  EXPECT_EQ(kept_times.iterations, fresh_times.iterations);
 }
 
 TEST(BandedVariationalSolver, DeclinesProblemsThatAreNotBanded) {
@@ -112,6 +149,7 @@ TEST(BandedVariationalSolver, DeclinesProblemsThatAreNotBanded) {
   std::vector<double*> missing(chain.order.begin() + 1, chain.order.end());  // a free block left out
   EXPECT_FALSE(solve_banded(chain.problem.get(), missing, kBand, 2, kExtraTries, &radius, &times));
   EXPECT_FALSE(solve_banded(chain.problem.get(), chain.order, kBand - 1, 2, kExtraTries, &radius, &times));
+  EXPECT_EQ(BandedVariationalSolver::create(chain.problem.get(), missing, kBand), nullptr);
   EXPECT_EQ(chain.values(), Chain(40).values());
   EXPECT_EQ(times.solves, 0);
 }
