@@ -11,6 +11,7 @@
 #include "solvers/evaluate/gap_filling.h"
 #include "solvers/variational/hmm_chain.h"
 #include "solvers/evaluate/kmeans.h"
+#include "solvers/runtime/parallel.h"
 
 namespace switchdyn {
 namespace {
@@ -264,24 +265,34 @@ ArHmmFit fit_ar_hmm(const std::vector<const RowMatrix*>& normalised, const ArHmm
     lengths = {std::max(2, d / 2), std::max(2, d), std::max(2, 2 * d)};
   }
   // Every start is screened by a few EM sweeps; the most likely few go on to convergence
-  // (the screened likelihoods already rank the starts the way the converged ones do).
-  std::vector<ArHmmFit> screened;
+  // (the screened likelihoods already rank the starts the way the converged ones do). The
+  // starts are drawn first, in order, from the one generator; their EM sweeps are independent
+  // and run in parallel, so the fit does not depend on the thread count.
+  std::vector<ArHmmFit> starts;
   for (int length : lengths) {
     // A block length that leaves fewer blocks than states cannot start every state.
     if (length > 1 && frames / length < options.states && length != lengths.front()) continue;
     for (int start = 0; start < options.starts_per_length; ++start) {
-      ArHmmFit candidate{layer, block_start(coords, options.states, std::max(1, length), &rng), 0.0};
-      candidate.log_likelihood = expectation_maximisation(coords, options.screening_iterations, scale, options.segment_frames,
-                                                          &candidate.model, &candidate.state_prob);
-      if (std::isfinite(candidate.log_likelihood)) screened.push_back(std::move(candidate));
+      starts.push_back({layer, block_start(coords, options.states, std::max(1, length), &rng), 0.0});
     }
+  }
+  auto run_em = [&](std::vector<ArHmmFit>* candidates, int iterations) {
+    parallel_for(static_cast<int>(candidates->size()), options.num_threads, [&](int i) {
+      ArHmmFit& candidate = (*candidates)[i];
+      candidate.log_likelihood = expectation_maximisation(coords, iterations, scale, options.segment_frames,
+                                                          &candidate.model, &candidate.state_prob);
+    });
+  };
+  run_em(&starts, options.screening_iterations);
+  std::vector<ArHmmFit> screened;
+  for (ArHmmFit& candidate : starts) {
+    if (std::isfinite(candidate.log_likelihood)) screened.push_back(std::move(candidate));
   }
   std::sort(screened.begin(), screened.end(),
             [](const ArHmmFit& a, const ArHmmFit& b) { return a.log_likelihood > b.log_likelihood; });
   screened.resize(std::min<size_t>(screened.size(), static_cast<size_t>(options.starts_kept)));
+  run_em(&screened, options.iterations);
   for (ArHmmFit& candidate : screened) {
-    candidate.log_likelihood = expectation_maximisation(coords, options.iterations, scale, options.segment_frames,
-                                                        &candidate.model, &candidate.state_prob);
     if (std::isfinite(candidate.log_likelihood) && candidate.log_likelihood > best.log_likelihood) best = candidate;
   }
   if (best.model.empty()) throw std::runtime_error("the state layer's fit found no finite likelihood");

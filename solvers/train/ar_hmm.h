@@ -38,6 +38,8 @@ struct ArHmmOptions {
   int starts_kept = 3;           // the most likely starts after them, each continued for
   int iterations = 30;           // this many EM sweeps
   uint64_t seed = 0;
+  // The starts' EM runs side by side on this many threads; the fit is the same on any number.
+  int num_threads = 1;
 };
 
 struct ArHmmFit {

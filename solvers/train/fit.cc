@@ -322,6 +322,7 @@ ArHmmFit fit_state_layer(const std::vector<RowMatrix>& normalised, double frame_
   layer_options.states = config.num_states;
   layer_options.seed = options.seed;
   layer_options.segment_frames = options.segment_duration * frame_rate;
+  layer_options.num_threads = options.num_threads;
   return fit_ar_hmm(pointers(normalised), layer_options);
 }
 }  // namespace switchdyn

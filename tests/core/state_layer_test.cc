@@ -84,6 +84,22 @@ TEST(StateLayer, IsDeterministicForASeed) {
   EXPECT_EQ(a.state_prob[0], b.state_prob[0]);
 }
 
+// The starts' EM sweeps run in parallel; which thread runs which start changes nothing.
+TEST(StateLayer, IsTheSameOnAnyNumberOfThreads) {
+  const LabelledSequence data = switching_linear(4);
+  ArHmmOptions options;
+  options.states = 3;
+  options.seed = 11;
+  const ArHmmFit one = fit_ar_hmm({&data.sequence.values}, options);
+  for (int threads : {2, 3}) {
+    options.num_threads = threads;
+    const ArHmmFit many = fit_ar_hmm({&data.sequence.values}, options);
+    EXPECT_EQ(one.log_likelihood, many.log_likelihood) << threads << " threads";
+    EXPECT_EQ(one.state_prob[0], many.state_prob[0]) << threads << " threads";
+    EXPECT_EQ(one.model.transition, many.model.transition) << threads << " threads";
+  }
+}
+
 // Row t of the evidence reads frames t - 1 and t only: the filtered protocol may use it.
 TEST(StateLayer, EvidenceIsCausal) {
   const LabelledSequence data = switching_linear(5);
