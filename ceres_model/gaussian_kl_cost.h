@@ -77,8 +77,11 @@ class TransitionKlAutodiff {
 
 class TransitionKlCost : public ceres::CostFunction {
  public:
+  // With negligible_weight > 0, Evaluate returns zero residuals and Jacobians while
+  // *state_weight is below it: the term is then worth less than its evaluation (see
+  // kNegligibleStateWeight in the variational problems).
   TransitionKlCost(TransitionLayout layout, std::vector<const double*> lag_noise, const double* state_weight,
-                   double kl_weight);
+                   double kl_weight, double negligible_weight = 0.0);
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
   // The residuals, and their Jacobian with respect to the weights (the last block) in factored
   // form: what the transition-weight solves multiply by (solvers/train/transition_weight_solver.h).
@@ -90,6 +93,7 @@ class TransitionKlCost : public ceres::CostFunction {
   std::vector<const double*> lag_noise_;
   const double* state_weight_;
   double kl_weight_;
+  double negligible_weight_;
 };
 
 class InitialLatentKlCost {

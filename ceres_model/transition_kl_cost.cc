@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 
 #include "ceres_model/gaussian_kl_cost.h"
@@ -7,8 +8,9 @@
 namespace switchdyn {
 
 TransitionKlCost::TransitionKlCost(TransitionLayout layout, std::vector<const double*> lag_noise,
-                                   const double* state_weight, double kl_weight)
-    : layout_(layout), lag_noise_(std::move(lag_noise)), state_weight_(state_weight), kl_weight_(kl_weight) {
+                                   const double* state_weight, double kl_weight, double negligible_weight)
+    : layout_(layout), lag_noise_(std::move(lag_noise)), state_weight_(state_weight), kl_weight_(kl_weight),
+      negligible_weight_(negligible_weight) {
   const int k = layout_.latent_dim();
   std::vector<int32_t>& sizes = *mutable_parameter_block_sizes();
   sizes.assign(2 + 2 * layout_.num_lags(), k);
@@ -67,6 +69,13 @@ bool TransitionKlCost::EvaluateWithFactoredWeights(double const* const* p, doubl
 bool TransitionKlCost::Evaluate(double const* const* p, double* residuals, double** jacobians) const {
   const int k = layout_.latent_dim(), lags = layout_.num_lags();
   const int weights_block = 2 + 2 * lags;
+  if (*state_weight_ < negligible_weight_) {
+    std::fill(residuals, residuals + num_residuals(), 0.0);
+    for (int b = 0; jacobians && b < static_cast<int>(parameter_block_sizes().size()); ++b) {
+      if (jacobians[b]) std::fill(jacobians[b], jacobians[b] + num_residuals() * parameter_block_sizes()[b], 0.0);
+    }
+    return true;
+  }
   thread_local Workspace ws;
   sample_lags(k, lags, p, lag_noise_, &ws);
   bool want_inputs = false, want_weights = false;

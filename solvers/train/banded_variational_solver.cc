@@ -212,10 +212,30 @@ class BandedProblem {
     if (!r.cost->Evaluate(r.blocks.data(), residual_.data(), with_jacobian ? pointers_.data() : nullptr)) return false;
     *cost += 0.5 * residual_.squaredNorm();
     if (!with_jacobian || r.width == 0) return true;
-    // The block's free columns side by side, in the problem's column order.
-    local_.resize(rows, r.width);
-    for (const FreeBlock& f : r.free) local_.middleCols(f.local, f.size) = jacobians_[f.block];
-    local_gradient_.noalias() = local_.transpose() * residual_;
+    // The block's free columns side by side, in the problem's column order. Rows that are zero
+    // in the residual and in every free column (a term that evaluated to zero: a state of
+    // negligible q_t(s), kNegligibleStateWeight) add nothing to J^T J or J^T r and are left out.
+    kept_rows_.clear();
+    for (int i = 0; i < rows; ++i) {
+      bool zero = residual_(i) == 0.0;
+      for (size_t f = 0; zero && f < r.free.size(); ++f) zero = (jacobians_[r.free[f].block].row(i).array() == 0.0).all();
+      if (!zero) kept_rows_.push_back(i);
+    }
+    const int kept = static_cast<int>(kept_rows_.size());
+    if (kept == 0) return true;
+    local_.resize(kept, r.width);
+    if (kept == rows) {
+      for (const FreeBlock& f : r.free) local_.middleCols(f.local, f.size) = jacobians_[f.block];
+      local_residual_ = residual_;
+    } else {
+      local_residual_.resize(kept);
+      for (int j = 0; j < kept; ++j) {
+        const int i = kept_rows_[j];
+        local_residual_(j) = residual_(i);
+        for (const FreeBlock& f : r.free) local_.row(j).segment(f.local, f.size) = jacobians_[f.block].row(i);
+      }
+    }
+    local_gradient_.noalias() = local_.transpose() * local_residual_;
     for (const FreeBlock& f : r.free) gradient_.segment(f.column, f.size) += local_gradient_.segment(f.local, f.size);
     if (r.contiguous) {
       // Then column a of J_b^T J_b from its diagonal down is one segment of a band column: one
@@ -258,7 +278,8 @@ class BandedProblem {
   Band normal_;
   Eigen::VectorXd gradient_;
   // Scratch of evaluate_residual, kept between calls.
-  Eigen::VectorXd residual_, local_gradient_;
+  Eigen::VectorXd residual_, local_residual_, local_gradient_;
+  std::vector<int> kept_rows_;
   std::vector<RowMatrix> jacobians_;
   std::vector<double*> pointers_;
   Eigen::MatrixXd local_, product_;

@@ -25,7 +25,7 @@ constexpr int kSwitchStackFrames = 256;
 // q_t(s) * KL(q(z_t) || p(z_t | z~_{t-lags}, s)) for frame t >= max(lags), weighed by *weight
 // (q_t(s) itself, or a sampled frame's share of it).
 CostTerm transition_term(GenerativeParams* params, const SequenceTerms& terms, int t, int state, const double* weight,
-                     double kl_weight) {
+                     double kl_weight, double negligible_weight = 0.0) {
   VariationalParams& q = *terms.posterior;
   std::vector<const double*> lag_noise;
   std::vector<double*> blocks = {q.mean.row(t).data(), q.log_sd.row(t).data()};
@@ -35,13 +35,14 @@ CostTerm transition_term(GenerativeParams* params, const SequenceTerms& terms, i
     blocks.push_back(q.log_sd.row(t - lag).data());
   }
   blocks.push_back(params->transition[state].data());
-  return {new TransitionKlCost(params->layout(), lag_noise, weight, kl_weight), blocks};
+  return {new TransitionKlCost(params->layout(), lag_noise, weight, kl_weight, negligible_weight), blocks};
 }
 
 // The Gaussian KL terms of frame t: the initial-latent prior for t < max(lags), else one
-// TransitionKlCost per state whose q_t(s) is at least min_state_weight.
+// TransitionKlCost per state whose q_t(s) is at least min_state_weight, each zero while its
+// q_t(s) is below negligible_weight.
 std::vector<CostTerm> latent_kl_terms(GenerativeParams* params, const SequenceTerms& terms, int t, double kl_weight,
-                                  double min_state_weight = 0.0) {
+                                  double min_state_weight = 0.0, double negligible_weight = 0.0) {
   const ModelConfig& config = params->config;
   VariationalParams& q = *terms.posterior;
   if (t < config.max_lag()) {
@@ -51,7 +52,7 @@ std::vector<CostTerm> latent_kl_terms(GenerativeParams* params, const SequenceTe
   std::vector<CostTerm> out;
   for (int s = 0; s < config.num_states; ++s) {
     if (q.state_prob(t, s) < min_state_weight) continue;
-    out.push_back(transition_term(params, terms, t, s, &q.state_prob(t, s), kl_weight));
+    out.push_back(transition_term(params, terms, t, s, &q.state_prob(t, s), kl_weight, negligible_weight));
   }
   return out;
 }
@@ -267,7 +268,8 @@ void VariationalProblem::add_kl_terms(int t) {
   const double min_weight = options_.min_state_weight;
   // A frame's per-state terms read the same latent blocks: one stacked residual block each
   // (see StackedCost).
-  const std::vector<CostTerm> latent_terms = latent_kl_terms(params_, terms_, t, options_.kl_weight, min_weight);
+  const std::vector<CostTerm> latent_terms =
+      latent_kl_terms(params_, terms_, t, options_.kl_weight, min_weight, kNegligibleStateWeight);
   if (!latent_terms.empty()) add_term(problem_.get(), stack_terms(latent_terms));
   // Only the recurrent switch depends on z; the other categorical terms are constant here.
   if (s > 1 && t > 0 && config.switching == SwitchType::kRecurrent) {

@@ -78,6 +78,14 @@ class ElboProblem {
 // not interact, so each gets its own small banded problem (solved in parallel), and the
 // reconstruction of a frame is one FrameReconstructionCost (O(K^2)) rather than D/3 blocks.
 // Built once per fit; refresh_emission() after W, b or obs_sd change.
+// q_t(s) below which a state's transition term in a variational problem (q(z) solved, the model
+// held) evaluates to zero, its network not run: the term moves q(z) by less than a millionth
+// of what a state that holds the frame does, and with near one-hot q(s) the other states' terms
+// were most of a solve's Jacobian rows (golf-sized: 4 states x 20 rows per frame). The problem
+// is not rebuilt (unlike min_state_weight), so a state whose q_t(s) grows back counts again at
+// the next evaluation. The ELBO itself (evaluate_elbo) keeps every term.
+constexpr double kNegligibleStateWeight = 1e-6;
+
 class VariationalProblem {
  public:
   VariationalProblem(GenerativeParams* params, const SequenceTerms& terms, const ElboProblemOptions& options);

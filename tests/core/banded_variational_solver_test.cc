@@ -40,12 +40,14 @@ struct PriorCost {
 };
 
 // r = (x_t - 0.4 x_{t-2}^2) over two blocks that a free block lies between: its Jacobian's
-// columns are not one run of the problem's.
+// columns are not one run of the problem's. Its last row is zero, residual and Jacobian, as a
+// transition term of negligible weight is: the solver leaves such rows out.
 struct SkipCost {
   template <typename T>
   bool operator()(const T* now, const T* two_back, T* r) const {
     r[0] = T(0.5) * (now[0] - T(0.4) * two_back[0] * two_back[0]);
     r[1] = T(0.5) * (now[1] - T(0.4) * two_back[1] * two_back[0]);
+    r[2] = T(0.0);
     return true;
   }
 };
@@ -66,7 +68,7 @@ struct Chain {
                                 nullptr, blocks[t].data(), blocks[t - 1].data(), blocks[t - 2].data());
     }
     for (int t = 4; with_skips && t < frames; t += 3) {
-      problem->AddResidualBlock(new ceres::AutoDiffCostFunction<SkipCost, 2, 2, 2>(new SkipCost), nullptr,
+      problem->AddResidualBlock(new ceres::AutoDiffCostFunction<SkipCost, 3, 2, 2>(new SkipCost), nullptr,
                                 blocks[t].data(), blocks[t - 2].data());
     }
     if (with_far_term) {

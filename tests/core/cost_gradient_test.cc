@@ -145,6 +145,40 @@ TEST_P(TransitionKlCostTest, AnalyticMatchesAutodiffNearTheKlMinimum) {
   expect_same_evaluation(analytic, *autodiff, blocks);
 }
 
+// Below its negligible weight the term is zero, residuals and every Jacobian (what the banded
+// variational solves then leave out); at or above it, the same as without one.
+TEST_P(TransitionKlCostTest, IsZeroBelowItsNegligibleWeight) {
+  std::mt19937_64 rng(9);
+  const int k = 3;
+  const TransitionLayout layout(GetParam(), k, 2);
+  const std::vector<double> noise1 = random_vector(k, rng, 1.0), noise2 = random_vector(k, rng, 1.0);
+  std::vector<std::vector<double>> blocks;
+  for (int i = 0; i < 6; ++i) blocks.push_back(random_vector(k, rng));
+  blocks.push_back(random_vector(layout.size(), rng));
+  double weight = 2e-6;
+  const TransitionKlCost plain(layout, {noise1.data(), noise2.data()}, &weight, 0.5);
+  const TransitionKlCost skipping(layout, {noise1.data(), noise2.data()}, &weight, 0.5, 1e-6);
+  expect_same_evaluation(skipping, plain, blocks);
+  weight = 5e-7;
+  std::vector<const double*> pointers;
+  std::vector<std::vector<double>> jacobians;
+  std::vector<double*> jacobian_pointers;
+  for (auto& block : blocks) {
+    pointers.push_back(block.data());
+    jacobians.emplace_back(skipping.num_residuals() * block.size(), 1.0);
+  }
+  for (auto& j : jacobians) jacobian_pointers.push_back(j.data());
+  std::vector<double> residuals(skipping.num_residuals(), 1.0);
+  ASSERT_TRUE(skipping.Evaluate(pointers.data(), residuals.data(), jacobian_pointers.data()));
+  for (double r : residuals) EXPECT_EQ(r, 0.0);
+  for (const auto& j : jacobians) {
+    for (double v : j) EXPECT_EQ(v, 0.0);
+  }
+  std::vector<double> plain_residuals(plain.num_residuals());
+  ASSERT_TRUE(plain.Evaluate(pointers.data(), plain_residuals.data(), nullptr));
+  EXPECT_GT(std::abs(plain_residuals[0]), 0.0);
+}
+
 // The factored weight Jacobian that the transition-weight solves multiply by is the cost's own
 // weight Jacobian, and its products and column norms are those of that matrix; K = 10 with
 // two lags (the salsa fits' shape) and K = 3 with three.
