@@ -78,6 +78,14 @@ class ElboProblem {
 // not interact, so each gets its own small banded problem (solved in parallel), and the
 // reconstruction of a frame is one FrameReconstructionCost (O(K^2)) rather than D/3 blocks.
 // Built once per fit; refresh_emission() after W, b or obs_sd change.
+// q_t(s) below which a state's transition term in a variational problem (q(z) solved, the model
+// held) evaluates to zero, its network not run: the term moves q(z) by less than a millionth
+// of what a state that holds the frame does, and with near one-hot q(s) the other states' terms
+// were most of a solve's Jacobian rows (golf-sized: 4 states x 20 rows per frame). The problem
+// is not rebuilt (unlike min_state_weight), so a state whose q_t(s) grows back counts again at
+// the next evaluation. The ELBO itself (evaluate_elbo) keeps every term.
+constexpr double kNegligibleStateWeight = 1e-6;
+
 class VariationalProblem {
  public:
   VariationalProblem(GenerativeParams* params, const SequenceTerms& terms, const ElboProblemOptions& options);
@@ -94,6 +102,9 @@ class VariationalProblem {
   // the problem without the terms that q(s) gives less weight than that.
   void prepare_round();
   int num_frames() const { return end_ - terms_.first_free; }
+  // How many times the Ceres problem was built (prepare_round may rebuild it): what a solver that
+  // keeps the problem's layout checks.
+  int builds() const { return builds_; }
 
  private:
   void build();
@@ -106,6 +117,7 @@ class VariationalProblem {
   std::unique_ptr<FrameProjections> own_projections_;  // null for a chunk
   const FrameProjections* projections_;
   std::unique_ptr<ceres::Problem> problem_;
+  int builds_ = 0;
 };
 
 // One state's transition-weight problem as its terms: the cost objects of the problem's residual
