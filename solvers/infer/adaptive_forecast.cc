@@ -162,7 +162,7 @@ AdaptiveForecast pooled_increment_forecast(const RowMatrix& x, const RowMatrix& 
   double count = 0.0;  // frames regressed
   for (long t = std::max<long>(first_row, 1); t < frames; ++t) {
     Eigen::Vector2d a = Eigen::Vector2d::Zero();
-    if (count > 0.0) a = regression.coefficients_with_penalty(prior_frames / count).row(0).transpose();
+    if (regression.ready()) a = regression.coefficients_with_penalty(prior_frames / count).row(0).transpose();
     const Eigen::RowVectorXd d1 = t >= 2 ? Eigen::RowVectorXd(filled.row(t - 1) - filled.row(t - 2)) : Eigen::RowVectorXd::Zero(d);
     const Eigen::RowVectorXd d2 = t >= 3 ? Eigen::RowVectorXd(filled.row(t - 2) - filled.row(t - 3)) : Eigen::RowVectorXd::Zero(d);
     out.mean.row(t) = filled.row(t - 1) + a(0) * d1 + a(1) * d2;
@@ -182,7 +182,6 @@ AdaptiveForecast pooled_increment_forecast(const RowMatrix& x, const RowMatrix& 
 // channel of a frame, the evidence soon singles out the member that describes the recording.
 AdaptiveForecast average_by_evidence(const AdaptiveForecast& a, const AdaptiveForecast& b, const RowMatrix& x,
                                      int first_row, double forgetting) {
-  const AdaptiveForecast* member[2] = {&a, &b};
   AdaptiveForecast out = a;
   Eigen::Vector2d log_evidence = Eigen::Vector2d::Zero();
   for (long t = std::max(first_row, 1); t < x.rows(); ++t) {
@@ -195,11 +194,12 @@ AdaptiveForecast average_by_evidence(const AdaptiveForecast& a, const AdaptiveFo
       const double s0 = a.sd(t, c), s1 = b.sd(t, c);
       out.mean(t, c) = mean;
       out.sd(t, c) = std::sqrt(w(0) * (s0 * s0 + (m0 - mean) * (m0 - mean)) + w(1) * (s1 * s1 + (m1 - mean) * (m1 - mean)));
-      if (std::isnan(x(t, c))) continue;
-      for (int f = 0; f < 2; ++f) {
-        const double sd = member[f]->sd(t, c), z = (x(t, c) - member[f]->mean(t, c)) / sd;
-        frame_log(f) += -0.5 * z * z - std::log(sd);
-      }
+      // An entry either member claims to know exactly (sd 0: a channel that has not moved) is no
+      // evidence between them.
+      if (std::isnan(x(t, c)) || !(s0 > 0.0) || !(s1 > 0.0)) continue;
+      const double z0 = (x(t, c) - m0) / s0, z1 = (x(t, c) - m1) / s1;
+      frame_log(0) += -0.5 * z0 * z0 - std::log(s0);
+      frame_log(1) += -0.5 * z1 * z1 - std::log(s1);
     }
     log_evidence = forgetting * log_evidence + frame_log;
   }

@@ -154,5 +154,17 @@ TEST(AdaptiveForecast, MissingEntriesAreHeldNotPropagated) {
   EXPECT_LT(error_sums(gappy, f.mean, 130).rmse(), 0.3 * error_sums(x, constant_velocity(x), 130).rmse());
 }
 
+// A recording that does not move (a subject standing still, a channel held by the tracker):
+// every forecast repeats it, with no 0/0 from the members' zero errors.
+TEST(AdaptiveForecast, AStillRecordingIsRepeated) {
+  const GenerativeParams params = two_direction_emission();
+  RowMatrix x = RowMatrix::Constant(30, kChannels, 0.25);
+  const AdaptiveForecast f = adaptive_forecast(params, x, 1);
+  for (long t = 1; t < x.rows(); ++t) {
+    for (int c = 0; c < kChannels; ++c) EXPECT_DOUBLE_EQ(f.mean(t, c), 0.25) << "frame " << t;
+  }
+  EXPECT_TRUE(f.sd.bottomRows(29).array().isFinite().all());
+}
+
 }  // namespace
 }  // namespace switchdyn
