@@ -73,11 +73,6 @@ class ElboProblem {
   std::vector<double*> variational_blocks_;  // only the free frames
 };
 
-// The variational half of the ELBO of one sequence with every generative block held constant:
-// what the alternating rounds and inference solve. Given the generative blocks, sequences do
-// not interact, so each gets its own small banded problem (solved in parallel), and the
-// reconstruction of a frame is one FrameReconstructionCost (O(K^2)) rather than D/3 blocks.
-// Built once per fit; refresh_emission() after W, b or obs_sd change.
 // q_t(s) below which a state's transition term in a variational problem (q(z) solved, the model
 // held) evaluates to zero, its network not run: the term moves q(z) by less than a millionth
 // of what a state that holds the frame does, and with near one-hot q(s) the other states' terms
@@ -86,6 +81,11 @@ class ElboProblem {
 // the next evaluation. The ELBO itself (evaluate_elbo) keeps every term.
 constexpr double kNegligibleStateWeight = 1e-6;
 
+// The variational half of the ELBO of one sequence with every generative block held constant:
+// what the alternating rounds and inference solve. Given the generative blocks, sequences do
+// not interact, so each gets its own small banded problem (solved in parallel), and the
+// reconstruction of a frame is one FrameReconstructionCost (O(K^2)) rather than D/3 blocks.
+// Built once per fit; refresh_emission() after W, b or obs_sd change.
 class VariationalProblem {
  public:
   VariationalProblem(GenerativeParams* params, const SequenceTerms& terms, const ElboProblemOptions& options);
