@@ -40,8 +40,37 @@ struct Layout {
   std::vector<double*> blocks;
   std::vector<int> offset, size;
   int columns = 0, band = 0;  // band: the widest reach of a residual block below the diagonal
+  // Per column, how far below its diagonal J^T J and its Cholesky factor can be nonzero (at
+  // most `band`): in frame order a frame's first column reaches the end of the frame max(lags)
+  // on, its last one that frame's end, so with lags {1, 2} the factorisation's flops within the
+  // envelope are about a quarter fewer than over the whole band.
+  std::vector<int> reach;
   std::vector<Residual> residuals;
 };
+
+// Each column's reach: the last column of any residual block over it, made non-decreasing
+// from column to column. The factor fills in nothing outside that envelope (George & Liu,
+// 1981): the update by column j touches rows up to j's last, which every column it reaches
+// covers.
+std::vector<int> envelope_reach(const Layout& layout) {
+  std::vector<int> last(layout.columns);
+  for (int j = 0; j < layout.columns; ++j) last[j] = j;
+  for (const Residual& r : layout.residuals) {
+    if (r.free.empty()) continue;
+    const FreeBlock& high = r.free.back();
+    const int end = high.column + high.size - 1;
+    for (const FreeBlock& f : r.free) {
+      for (int j = f.column; j < f.column + f.size; ++j) last[j] = std::max(last[j], end);
+    }
+  }
+  std::vector<int> reach(layout.columns);
+  int running = 0;
+  for (int j = 0; j < layout.columns; ++j) {
+    running = std::max(running, last[j]);
+    reach[j] = std::min(running - j, layout.band);
+  }
+  return reach;
+}
 
 bool build_layout(ceres::Problem* problem, const std::vector<double*>& order, int max_band, Layout* layout) {
   std::unordered_map<const double*, int> column_of;
@@ -85,13 +114,17 @@ bool build_layout(ceres::Problem* problem, const std::vector<double*>& order, in
     }
     layout->residuals.push_back(std::move(r));
   }
-  return layout->band <= max_band;
+  if (layout->band > max_band) return false;
+  layout->reach = envelope_reach(*layout);
+  return true;
 }
 
 // The lower band of a symmetric matrix: band(d, j) = A(j + d, j), d = 0..width.
 class Band {
  public:
-  Band(int columns, int width) : values_(Eigen::MatrixXd::Zero(width + 1, columns)), width_(width) {}
+  // reach[j] <= width: how far below the diagonal column j can be nonzero, the factor's too.
+  Band(int width, const std::vector<int>& reach)
+      : values_(Eigen::MatrixXd::Zero(width + 1, static_cast<long>(reach.size()))), width_(width), reach_(reach) {}
   int columns() const { return static_cast<int>(values_.cols()); }
   int width() const { return width_; }
   // A(j + below .. j + below + length - 1, j), below >= 0.
@@ -103,7 +136,7 @@ class Band {
   // A -> S A S with S = diag(scale).
   void scale(const Eigen::VectorXd& s) {
     for (int j = 0; j < columns(); ++j) {
-      const int reach = std::min(width_, columns() - 1 - j);
+      const int reach = reach_[j];
       values_.col(j).head(reach + 1).array() *= s(j) * s.segment(j, reach + 1).array();
     }
   }
@@ -111,7 +144,7 @@ class Band {
   Eigen::VectorXd multiply(const Eigen::VectorXd& x) const {
     Eigen::VectorXd y = values_.row(0).transpose().cwiseProduct(x);
     for (int j = 0; j < columns(); ++j) {
-      const int reach = std::min(width_, columns() - 1 - j);
+      const int reach = full_reach(j);  // zeros beyond the envelope, summed as before
       if (reach == 0) continue;
       const auto below = values_.col(j).segment(1, reach);
       y.segment(j + 1, reach) += below * x(j);
@@ -133,7 +166,7 @@ class Band {
       if (!(column[0] > 0.0)) return false;
       const double pivot = std::sqrt(column[0]);
       column[0] = pivot;
-      const int reach = std::min(width_, n - 1 - j);
+      const int reach = reach_[j];
       for (int i = 1; i <= reach; ++i) column[i] /= pivot;
       // The rank-one update of the columns that column j reaches; no two columns overlap.
       for (int k = 1; k <= reach; ++k) {
@@ -147,26 +180,31 @@ class Band {
     *x = b;
     for (int j = 0; j < n; ++j) {  // L y = b
       (*x)(j) /= factor(0, j);
-      const int reach = std::min(width_, n - 1 - j);
+      const int reach = reach_[j];
       x->segment(j + 1, reach) -= factor.col(j).segment(1, reach) * (*x)(j);
     }
     for (int j = n - 1; j >= 0; --j) {  // L^T x = y
-      const int reach = std::min(width_, n - 1 - j);
+      // Over the whole band, zeros beyond the envelope included: a dot product's rounding
+      // depends on its length, and the fit's path on the last bit of each step.
+      const int reach = full_reach(j);
       (*x)(j) = ((*x)(j) - factor.col(j).segment(1, reach).dot(x->segment(j + 1, reach))) / factor(0, j);
     }
     return x->allFinite();
   }
 
  private:
+  int full_reach(int j) const { return std::min(width_, columns() - 1 - j); }
+
   Eigen::MatrixXd values_, factor_;
   int width_;
+  const std::vector<int>& reach_;
 };
 
 // The least-squares problem 0.5 |r|^2 at the blocks' values now: its cost, and with the
 // Jacobian, the gradient J^T r and the band J^T J.
 class BandedProblem {
  public:
-  explicit BandedProblem(const Layout& layout) : layout_(layout), normal_(layout_.columns, layout_.band) {}
+  explicit BandedProblem(const Layout& layout) : layout_(layout), normal_(layout_.band, layout_.reach) {}
 
   int columns() const { return layout_.columns; }
   Band& normal() { return normal_; }

@@ -1,8 +1,9 @@
 // solve_banded takes the steps that Ceres' Levenberg-Marquardt takes with its sparse normal
 // Cholesky (solve_part's variational path) on a banded problem with a held block, with
-// residual blocks over neighbouring frames and over frames two apart, and declines the
-// problems that are not banded; a kept BandedVariationalSolver takes the same steps as a fresh
-// solve_banded, solve after solve.
+// residual blocks over neighbouring frames and over frames two apart, and where a column
+// reaches less far below the diagonal than the column before it (the factor's envelope); it
+// declines the problems that are not banded; a kept BandedVariationalSolver takes the same
+// steps as a fresh solve_banded, solve after solve.
 
 #include <gtest/gtest.h>
 
@@ -121,6 +122,54 @@ TEST(BandedVariationalSolver, TakesCeresSparseCholeskyStepsFromTheSameRadius) {
       }
     }
   }
+}
+
+// Every third frame t - 2 is joined to t - 1 and to t by two terms, t - 1 and t to nothing
+// else: frame t - 1's own terms reach only itself, but the factor fills in between t - 1 and t
+// through t - 2 (its envelope must take the reach of the column before).
+TEST(BandedVariationalSolver, FillsInWhereAColumnReachesLessFarThanTheOneBefore) {
+  std::vector<std::vector<double>> blocks(30);
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (auto& b : blocks) b = {normal(rng), normal(rng)};
+  ceres::Problem problem;
+  std::vector<double*> order;
+  for (auto& b : blocks) {
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PriorCost, 2, 2>(new PriorCost), nullptr, b.data());
+    order.push_back(b.data());
+  }
+  for (int t = 2; t < 30; t += 3) {
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SkipCost, 3, 2, 2>(new SkipCost), nullptr,
+                             blocks[t].data(), blocks[t - 2].data());
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SkipCost, 3, 2, 2>(new SkipCost), nullptr,
+                             blocks[t - 1].data(), blocks[t - 2].data());
+  }
+  std::vector<double> start;
+  for (const auto& b : blocks) start.insert(start.end(), b.begin(), b.end());
+  auto values = [&]() {
+    std::vector<double> out;
+    for (const auto& b : blocks) out.insert(out.end(), b.begin(), b.end());
+    return out;
+  };
+  auto reset = [&]() {
+    for (size_t t = 0; t < blocks.size(); ++t) blocks[t] = {start[2 * t], start[2 * t + 1]};
+  };
+  TrustRegionMemory memory;
+  memory.set_radius(1e4);
+  SolveTimes times;
+  solve_part(&problem, 2, 1, &memory, &times);
+  const std::vector<double> by_ceres = values();
+  reset();
+  double radius = 1e4;
+  ASSERT_TRUE(solve_banded(&problem, order, kBand, 2, kExtraTries, &radius, &times));
+  const std::vector<double> own = values();
+  double moved = 0.0, apart = 0.0;
+  for (size_t i = 0; i < start.size(); ++i) {
+    moved = std::max(moved, std::abs(by_ceres[i] - start[i]));
+    apart = std::max(apart, std::abs(own[i] - by_ceres[i]));
+  }
+  EXPECT_GT(moved, 1e-3);
+  EXPECT_LT(apart, 1e-9 * moved);
 }
 
 TEST(BandedVariationalSolver, KeptLayoutTakesTheStepsOfAFreshSolve) {
