@@ -61,19 +61,19 @@ Eigen::MatrixXd regressors(const RowMatrix& u) {
   return x;
 }
 
-// Weighted least squares of u_t on [u_{t-1} 1] for one state, and the residual covariance.
-void fit_state(const std::vector<RowMatrix>& coords, const std::vector<RowMatrix>& weights, int state, double scale,
-               Eigen::MatrixXd* dynamics, Eigen::MatrixXd* noise_factor) {
+// Weighted least squares of u_t on [u_{t-1} 1] for one state, and the residual covariance;
+// xs[n] = regressors(coords[n]).
+void fit_state(const std::vector<RowMatrix>& coords, const std::vector<Eigen::MatrixXd>& xs,
+               const std::vector<RowMatrix>& weights, int state, double scale, Eigen::MatrixXd* dynamics,
+               Eigen::MatrixXd* noise_factor) {
   const long p = coords.front().cols();
   Eigen::MatrixXd xtx = Eigen::MatrixXd::Zero(p + 1, p + 1), xty = Eigen::MatrixXd::Zero(p + 1, p);
   double total = 0.0;
-  std::vector<Eigen::MatrixXd> xs;
   for (size_t n = 0; n < coords.size(); ++n) {
-    xs.push_back(regressors(coords[n]));
     if (coords[n].rows() < 2) continue;
     const Eigen::VectorXd w = weights[n].col(state).tail(coords[n].rows() - 1);
-    const Eigen::MatrixXd weighted = xs.back().array().colwise() * w.array();
-    xtx.noalias() += weighted.transpose() * xs.back();
+    const Eigen::MatrixXd weighted = xs[n].array().colwise() * w.array();
+    xtx.noalias() += weighted.transpose() * xs[n];
     xty.noalias() += weighted.transpose() * coords[n].bottomRows(coords[n].rows() - 1);
     total += w.sum();
   }
@@ -94,11 +94,11 @@ void fit_state(const std::vector<RowMatrix>& coords, const std::vector<RowMatrix
   *noise_factor = covariance.llt().matrixL();
 }
 
-RowMatrix log_evidence_of(const ArHmm& layer, const RowMatrix& u) {
+// x = regressors(u).
+RowMatrix log_evidence_of(const ArHmm& layer, const RowMatrix& u, const Eigen::MatrixXd& x) {
   const int s = layer.num_states(), p = layer.dims();
   RowMatrix out = RowMatrix::Zero(u.rows(), s);
   if (u.rows() < 2) return out;
-  const Eigen::MatrixXd x = regressors(u);
   for (int state = 0; state < s; ++state) {
     const Eigen::MatrixXd& l = layer.noise_factor[state];
     const double log_det = l.diagonal().array().log().sum();
@@ -193,14 +193,18 @@ double expectation_maximisation(const std::vector<RowMatrix>& coords, int iterat
   layer->transition = Eigen::MatrixXd::Constant(s, s, 1.0 / s);
   layer->initial = Eigen::VectorXd::Constant(s, 1.0 / s);
   double log_likelihood = -std::numeric_limits<double>::infinity();
+  std::vector<Eigen::MatrixXd> xs;  // the same every sweep
+  for (const RowMatrix& u : coords) xs.push_back(regressors(u));
   for (int iteration = 0; iteration < iterations; ++iteration) {
-    for (int state = 0; state < s; ++state) fit_state(coords, *weights, state, scale, &layer->dynamics[state], &layer->noise_factor[state]);
+    for (int state = 0; state < s; ++state) {
+      fit_state(coords, xs, *weights, state, scale, &layer->dynamics[state], &layer->noise_factor[state]);
+    }
     Eigen::MatrixXd counts = prior;
     Eigen::VectorXd first = Eigen::VectorXd::Ones(s);
     log_likelihood = 0.0;
     const MarkovChain chain{layer->initial.array().log(), layer->transition.array().log()};
     for (size_t n = 0; n < coords.size(); ++n) {
-      ChainExpectations e = forward_backward(chain, log_evidence_of(*layer, coords[n]));
+      ChainExpectations e = forward_backward(chain, log_evidence_of(*layer, coords[n], xs[n]));
       log_likelihood += e.log_likelihood;
       counts += e.transition_counts;
       first += e.state_prob.row(0).transpose();
@@ -237,7 +241,8 @@ RowMatrix principal_coordinates(const ArHmm& layer, const RowMatrix& x) {
 }
 
 RowMatrix ar_hmm_log_evidence(const ArHmm& layer, const RowMatrix& normalised) {
-  return log_evidence_of(layer, principal_coordinates(layer, normalised));
+  const RowMatrix u = principal_coordinates(layer, normalised);
+  return log_evidence_of(layer, u, regressors(u));
 }
 
 ArHmmFit fit_ar_hmm(const std::vector<const RowMatrix*>& normalised, const ArHmmOptions& options) {

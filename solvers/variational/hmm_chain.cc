@@ -19,12 +19,17 @@ ChainExpectations forward_backward(const MarkovChain& chain, const RowMatrix& lo
   const Eigen::MatrixXd transition = chain.log_transition.array().exp().matrix();
   Eigen::VectorXd frame_max;
   const RowMatrix evidence = relative_evidence(log_evidence, &frame_max);
+  // Each frame's products go into buffers allocated once (a temporary per frame and message
+  // was most of this function's time on long sequences); the arithmetic is the same.
   // alpha_t(j) ∝ p(s_t = j, x_{0:t}), rows normalised; scale(t) is the normaliser c_t.
   RowMatrix alpha(frames, s);
   Eigen::VectorXd scale(frames);
   Eigen::RowVectorXd a = chain.log_initial.array().exp().transpose() * evidence.row(0).array();
   for (long t = 0; t < frames; ++t) {
-    if (t > 0) a = (alpha.row(t - 1) * transition).array() * evidence.row(t).array();
+    if (t > 0) {
+      a.noalias() = alpha.row(t - 1) * transition;
+      a.array() *= evidence.row(t).array();
+    }
     scale(t) = a.sum();
     alpha.row(t) = a / scale(t);
   }
@@ -32,13 +37,17 @@ ChainExpectations forward_backward(const MarkovChain& chain, const RowMatrix& lo
   ChainExpectations out;
   out.transition_counts = Eigen::MatrixXd::Zero(s, s);
   out.state_prob.resize(frames, s);
-  Eigen::RowVectorXd beta = Eigen::RowVectorXd::Ones(s);
+  Eigen::RowVectorXd beta = Eigen::RowVectorXd::Ones(s), weighted(s);
+  Eigen::VectorXd next(s);
   out.state_prob.row(frames - 1) = alpha.row(frames - 1);
   for (long t = frames - 1; t > 0; --t) {
-    const Eigen::RowVectorXd weighted = evidence.row(t).cwiseProduct(beta) / scale(t);
+    weighted = evidence.row(t).cwiseProduct(beta) / scale(t);
     // xi_t(i, j) = alpha_{t-1}(i) P(i, j) e_t(j) beta_t(j) / c_t  (Rabiner eq. 37, scaled)
-    out.transition_counts += (alpha.row(t - 1).transpose() * weighted).cwiseProduct(transition);
-    beta = (transition * weighted.transpose()).transpose();
+    for (int j = 0; j < s; ++j) {
+      for (int i = 0; i < s; ++i) out.transition_counts(i, j) += (alpha(t - 1, i) * weighted(j)) * transition(i, j);
+    }
+    next.noalias() = transition * weighted.transpose();
+    beta = next.transpose();
     out.state_prob.row(t - 1) = alpha.row(t - 1).cwiseProduct(beta);
   }
   out.log_likelihood = scale.array().log().sum() + frame_max.sum();
