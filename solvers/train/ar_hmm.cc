@@ -181,9 +181,10 @@ Eigen::MatrixXd transition_prior(int states, long frames, double duration) {
   return prior;
 }
 
-// EM from the given state weights; returns the final log-likelihood.
-double expectation_maximisation(const std::vector<RowMatrix>& coords, int iterations, double scale, double duration,
-                                ArHmm* layer, std::vector<RowMatrix>* weights) {
+// EM from the given state weights; returns the final log-likelihood. xs[n] = regressors(coords[n]).
+double expectation_maximisation(const std::vector<RowMatrix>& coords, const std::vector<Eigen::MatrixXd>& xs,
+                                int iterations, double scale, double duration, ArHmm* layer,
+                                std::vector<RowMatrix>* weights) {
   const int s = static_cast<int>(weights->front().cols());
   long frames = 0;
   for (const RowMatrix& u : coords) frames += u.rows();
@@ -193,8 +194,6 @@ double expectation_maximisation(const std::vector<RowMatrix>& coords, int iterat
   layer->transition = Eigen::MatrixXd::Constant(s, s, 1.0 / s);
   layer->initial = Eigen::VectorXd::Constant(s, 1.0 / s);
   double log_likelihood = -std::numeric_limits<double>::infinity();
-  std::vector<Eigen::MatrixXd> xs;  // the same every sweep
-  for (const RowMatrix& u : coords) xs.push_back(regressors(u));
   for (int iteration = 0; iteration < iterations; ++iteration) {
     for (int state = 0; state < s; ++state) {
       fit_state(coords, xs, *weights, state, scale, &layer->dynamics[state], &layer->noise_factor[state]);
@@ -255,9 +254,11 @@ ArHmmFit fit_ar_hmm(const std::vector<const RowMatrix*>& normalised, const ArHmm
   ArHmm layer;
   fit_principal_directions(normalised, options, &layer);
   std::vector<RowMatrix> coords;
+  std::vector<Eigen::MatrixXd> xs;  // each sequence's regressors, the same for every EM sweep
   double variance = 0.0;
   for (const RowMatrix* x : normalised) {
     coords.push_back(principal_coordinates(layer, *x));
+    xs.push_back(regressors(coords.back()));
     variance += coords.back().squaredNorm();
   }
   const double scale = std::max(variance / (static_cast<double>(frames) * layer.dims()), 1e-12);
@@ -284,7 +285,7 @@ ArHmmFit fit_ar_hmm(const std::vector<const RowMatrix*>& normalised, const ArHmm
   auto run_em = [&](std::vector<ArHmmFit>* candidates, int iterations) {
     parallel_for(static_cast<int>(candidates->size()), options.num_threads, [&](int i) {
       ArHmmFit& candidate = (*candidates)[i];
-      candidate.log_likelihood = expectation_maximisation(coords, iterations, scale, options.segment_frames,
+      candidate.log_likelihood = expectation_maximisation(coords, xs, iterations, scale, options.segment_frames,
                                                           &candidate.model, &candidate.state_prob);
     });
   };
