@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <random>
 
 #include "datasets/errors.h"
@@ -215,18 +216,29 @@ double expectation_maximisation(const std::vector<RowMatrix>& coords, const std:
   return log_likelihood;
 }
 
+// A frame's ridge normal equations over its observed channels, summed in channel order.
+Eigen::MatrixXd observed_gram(const ArHmm& layer, const RowMatrix& x, long t) {
+  const long p = layer.dims();
+  Eigen::MatrixXd gram = kRidge * Eigen::MatrixXd::Identity(p, p);
+  for (long c = 0; c < x.cols(); ++c) {
+    if (std::isfinite(x(t, c))) gram += layer.basis.col(c) * layer.basis.col(c).transpose();
+  }
+  return gram;
+}
+
 }  // namespace
 
 RowMatrix principal_coordinates(const ArHmm& layer, const RowMatrix& x) {
   const long p = layer.dims(), d = x.cols();
   RowMatrix u = RowMatrix::Zero(x.rows(), p);
+  // Every fully observed frame has the same normal equations: factorised once, with the sums in
+  // the order a frame's own would take, so each frame's solution is the one it would get alone.
+  std::optional<Eigen::LDLT<Eigen::MatrixXd>> complete;
   for (long t = 0; t < x.rows(); ++t) {
-    Eigen::MatrixXd gram = kRidge * Eigen::MatrixXd::Identity(p, p);
     Eigen::VectorXd rhs = Eigen::VectorXd::Zero(p);
     long observed = 0;
     for (long c = 0; c < d; ++c) {
       if (!std::isfinite(x(t, c))) continue;
-      gram += layer.basis.col(c) * layer.basis.col(c).transpose();
       rhs += layer.basis.col(c) * ((x(t, c) - layer.centre(c)) / layer.scale(c));
       ++observed;
     }
@@ -234,7 +246,12 @@ RowMatrix principal_coordinates(const ArHmm& layer, const RowMatrix& x) {
       if (t > 0) u.row(t) = u.row(t - 1);
       continue;
     }
-    u.row(t) = gram.ldlt().solve(rhs).transpose();
+    if (observed < d) {
+      u.row(t) = observed_gram(layer, x, t).ldlt().solve(rhs).transpose();
+      continue;
+    }
+    if (!complete) complete.emplace(observed_gram(layer, x, t));
+    u.row(t) = complete->solve(rhs).transpose();
   }
   return u;
 }

@@ -12,6 +12,7 @@
 
 #include "datasets/errors.h"
 #include "solvers/runtime/distributed.h"
+#include "solvers/runtime/parallel.h"
 #include "solvers/train/ar_hmm.h"
 #include "solvers/train/checkpoint.h"
 #include "solvers/train/initialize.h"
@@ -242,7 +243,9 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
   if (uses_state_layer(config, options)) {
     const ArHmmFit layer = fit_state_layer(data, model.frame_rate, config, options);
     model.state_layer = layer.model;
-    for (size_t n = 0; n < data.size(); ++n) result.posteriors[n].state_evidence = ar_hmm_log_evidence(layer.model, data[n]);
+    parallel_for(static_cast<int>(data.size()), options.num_threads, [&](int n) {
+      result.posteriors[n].state_evidence = ar_hmm_log_evidence(layer.model, data[n]);
+    });
     if (!options.resume_from) initialize_from_states(layer.state_prob, options.initial_state_confidence, &model.params, &result.posteriors);
   }
 

@@ -122,11 +122,16 @@ std::vector<int> kmeans(const RowMatrix& features, int clusters, const Initializ
     double inertia = 0.0;
     for (int iteration = 0; iteration < options.kmeans_iterations; ++iteration) {
       inertia = 0.0;
+      bool moved = iteration == 0;
       for (long i = 0; i < n; ++i) {
         Eigen::Index nearest;
         inertia += (centres.rowwise() - features.row(i)).rowwise().squaredNorm().minCoeff(&nearest);
+        moved = moved || label[i] != static_cast<int>(nearest);
         label[i] = static_cast<int>(nearest);
       }
+      // No frame moved: the centres would come out as they went in, and every later iteration
+      // would repeat this one.
+      if (!moved) break;
       RowMatrix sums = RowMatrix::Zero(clusters, features.cols());
       Eigen::VectorXd counts = Eigen::VectorXd::Zero(clusters);
       for (long i = 0; i < n; ++i) {

@@ -74,6 +74,14 @@ class SplitSolver {
     // Every rank lays out the same units (so that the radii of checkpoints line up), but only
     // this rank's sequences get a problem; the others' posteriors arrive by share_posteriors.
     for (size_t n = 0; n < terms_.size(); ++n) add_sequence(static_cast<int>(n));
+    // The kept problems are independent of each other (each its own Ceres problem over its own
+    // posterior, the generative blocks held): built in parallel.
+    parallel_for(static_cast<int>(units_.size()), settings.num_threads, [&](int n) {
+      Unit& unit = units_[n];
+      if (unit.chunked < 0 && owner_[unit.sequence] == rank_) {
+        unit.problem = std::make_unique<VariationalProblem>(params_, terms_[unit.sequence], options_);
+      }
+    });
     std::vector<long> own_frames;
     for (const Unit& unit : units_) own_frames.push_back(owner_[unit.sequence] == rank_ ? unit.end - unit.begin : 0);
     for (int n : biggest_first(own_frames)) {
@@ -87,6 +95,15 @@ class SplitSolver {
       generative_times_.resize(generative_->size());
     }
   }
+  // Each kept problem freed in parallel, as they were built.
+  ~SplitSolver() {
+    parallel_for(static_cast<int>(units_.size()), settings_.num_threads, [&](int n) {
+      units_[n].banded.reset();
+      units_[n].problem.reset();
+    });
+  }
+  SplitSolver(const SplitSolver&) = delete;
+  SplitSolver& operator=(const SplitSolver&) = delete;
 
   // Short sequences keep their problem from round to round; a long one is solved as chunks of
   // kChunkFrames, each built for its solve and freed after it, so that what the solves hold
@@ -197,8 +214,7 @@ class SplitSolver {
     first_unit_.push_back(static_cast<int>(units_.size()));
     if (end - t.first_free <= kChunkFrames) {
       Unit unit;
-      unit.sequence = n, unit.begin = t.first_free, unit.end = end;
-      if (own) unit.problem = std::make_unique<VariationalProblem>(params_, t, options_);
+      unit.sequence = n, unit.begin = t.first_free, unit.end = end;  // its problem: built by the constructor
       units_.push_back(std::move(unit));
       return;
     }
