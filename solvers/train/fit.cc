@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cmath>
+#include <future>
 #include <sstream>
 
 #include "datasets/errors.h"
@@ -228,6 +229,12 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
     check_same_on_every_rank(*options.processes, fingerprint(blocks, sizes, text.str()), "data or options");
   }
   std::mt19937_64 rng(options.seed);
+  // The state layer reads only the data and its own generator: fitted while the model is
+  // initialised (which runs on one thread).
+  std::future<ArHmmFit> state_layer;
+  if (uses_state_layer(config, options)) {
+    state_layer = std::async(std::launch::async, [&] { return fit_state_layer(data, model.frame_rate, config, options); });
+  }
   if (options.resume_from) {
     check_checkpoint_matches(*options.resume_from, model, config, data);
     model.params = options.resume_from->model.params;
@@ -240,14 +247,27 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
     init.method = options.initialization;
     initialize_model(pointers(data), init, &rng, &model.params, &result.posteriors);
   }
-  if (uses_state_layer(config, options)) {
-    const ArHmmFit layer = fit_state_layer(data, model.frame_rate, config, options);
+  const int prefit_rounds = prefit_length(options, config);
+  // The one-state pre-fit reads neither the state layer nor what it plants: it fits one
+  // transition from the latents alone and then gives it to every state, and its q(s) is 1. So
+  // the layer goes on beside the pre-fit and its states are assigned after it (the switching
+  // depends on the states only), with the same result as before the pre-fit.
+  const bool layer_beside_prefit =
+      state_layer.valid() && !options.resume_from && options.prefit == Prefit::kOneState && prefit_rounds > 0;
+  auto apply_state_layer = [&](bool plant_transitions) {
+    const ArHmmFit layer = state_layer.get();
     model.state_layer = layer.model;
     parallel_for(static_cast<int>(data.size()), options.num_threads, [&](int n) {
       result.posteriors[n].state_evidence = ar_hmm_log_evidence(layer.model, data[n]);
     });
-    if (!options.resume_from) initialize_from_states(layer.state_prob, options.initial_state_confidence, &model.params, &result.posteriors);
-  }
+    if (options.resume_from) return;
+    if (plant_transitions) {
+      initialize_from_states(layer.state_prob, options.initial_state_confidence, &model.params, &result.posteriors);
+    } else {
+      assign_states(layer.state_prob, options.initial_state_confidence, &model.params, &result.posteriors);
+    }
+  };
+  if (state_layer.valid() && !layer_beside_prefit) apply_state_layer(true);
 
   RoundSettings settings{options.max_rounds, options.min_rounds, options.iterations_per_round,
                                options.convergence_window, options.elbo_tolerance, options.kl_weight,
@@ -262,7 +282,6 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
   settings.checkpoint_every = options.checkpoint_every;
   settings.interrupt = options.interrupt;
   settings.processes = options.processes;
-  const int prefit_rounds = prefit_length(options, config);
   FitReport prefit_report;  // of the pre-fit, when there is one
   FitCheckpoint main_phase;
   settings.resume = options.resume_from;
@@ -290,6 +309,7 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
     first.on_model = nullptr;
     prefit_report = run_prefit(options.prefit, pointers(data), ranges, first, &rng, &model.params, &result.posteriors);
   }
+  if (layer_beside_prefit) apply_state_layer(false);
   settings.round_offset = prefit_rounds;
   settings.seconds_offset = prefit_report.seconds;
   if (!prefit_report.history.empty()) settings.elbo_before = prefit_report.history.back().terms.elbo_per_entry();

@@ -494,8 +494,8 @@ VariationalParams initial_posterior(const GenerativeParams& params, const RowMat
   return project_onto_emission(params, causal ? fill_hold_last(data) : fill_linear(data));
 }
 
-void initialize_from_states(const std::vector<RowMatrix>& state_prob, double confidence, GenerativeParams* params,
-                            std::vector<VariationalParams>* posteriors) {
+void assign_states(const std::vector<RowMatrix>& state_prob, double confidence, GenerativeParams* params,
+                   std::vector<VariationalParams>* posteriors) {
   const int s = params->config.num_states;
   const double floor = (1.0 - confidence) / std::max(s - 1, 1);
   for (size_t n = 0; n < posteriors->size(); ++n) {
@@ -504,8 +504,13 @@ void initialize_from_states(const std::vector<RowMatrix>& state_prob, double con
     (*posteriors)[n].state_prob = q;
     (*posteriors)[n].state_transition.resize(0, 0);
   }
-  plant_state_transitions(*posteriors, params);
   initialize_switching(*posteriors, params);
+}
+
+void initialize_from_states(const std::vector<RowMatrix>& state_prob, double confidence, GenerativeParams* params,
+                            std::vector<VariationalParams>* posteriors) {
+  assign_states(state_prob, confidence, params, posteriors);
+  plant_state_transitions(*posteriors, params);
 }
 
 void initialize_model(const std::vector<const RowMatrix*>& data, const InitializationOptions& options, std::mt19937_64* rng,

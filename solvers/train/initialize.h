@@ -37,10 +37,14 @@ struct InitializationOptions {
 void initialize_model(const std::vector<const RowMatrix*>& data, const InitializationOptions& options,
                       std::mt19937_64* rng, GenerativeParams* params, std::vector<VariationalParams>* posteriors);
 
-// Restarts the states from a given assignment (per sequence, T x S posteriors, such as the state
-// layer's): q(s) becomes it, floored so that every state keeps 1 - confidence of the mass
-// spread over the others, and each state's transition and the switching are refitted to it as
-// in initialize_model.
+// q(s) from a given assignment (per sequence, T x S posteriors, such as the state layer's),
+// floored so that every state keeps 1 - confidence of the mass spread over the others, and the
+// switching refitted to it as in initialize_model; the transitions are left as they are.
+void assign_states(const std::vector<RowMatrix>& state_prob, double confidence, GenerativeParams* params,
+                   std::vector<VariationalParams>* posteriors);
+
+// Restarts the states from a given assignment: assign_states, and each state's transition
+// refitted to it as in initialize_model.
 void initialize_from_states(const std::vector<RowMatrix>& state_prob, double confidence, GenerativeParams* params,
                             std::vector<VariationalParams>* posteriors);
 
