@@ -229,11 +229,13 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
     check_same_on_every_rank(*options.processes, fingerprint(blocks, sizes, text.str()), "data or options");
   }
   std::mt19937_64 rng(options.seed);
-  // The state layer reads only the data and its own generator: fitted while the model is
-  // initialised (which runs on one thread).
+  // The state layer reads only the data and its own generator: with threads to spare it is
+  // fitted while the model is initialised (on one thread) and pre-fitted, each on the threads
+  // the other leaves idle; on one thread, where it is applied.
   std::future<ArHmmFit> state_layer;
   if (uses_state_layer(config, options)) {
-    state_layer = std::async(std::launch::async, [&] { return fit_state_layer(data, model.frame_rate, config, options); });
+    const auto policy = options.num_threads > 1 ? std::launch::async : std::launch::deferred;
+    state_layer = std::async(policy, [&] { return fit_state_layer(data, model.frame_rate, config, options); });
   }
   if (options.resume_from) {
     check_checkpoint_matches(*options.resume_from, model, config, data);
