@@ -33,34 +33,22 @@ bool StackedCost::Evaluate(double const* const* parameters, double* residuals, d
       if (jacobians[b]) std::fill(jacobians[b], jacobians[b] + rows * sizes[b], 0.0);
     }
   }
-  // Per-thread scratch (Ceres evaluates from several threads): overwritten before it is read.
+  // Each part writes its Jacobian straight into its rows of the union's blocks: row-major, its
+  // rows [row_of_, row_of_ + part_rows) of a block are one contiguous run, which a cost function
+  // fills whole (the rest of the block was zeroed above).
   thread_local std::vector<const double*> part_parameters;
   thread_local std::vector<double*> part_jacobians;
-  thread_local std::vector<std::vector<double>> buffers;
   for (size_t i = 0; i < parts_.size(); ++i) {
     const ceres::CostFunction& part = *parts_[i];
     const std::vector<int>& index = block_of_[i];
-    const int part_rows = part.num_residuals();
     part_parameters.resize(index.size());
     part_jacobians.assign(index.size(), nullptr);
-    if (buffers.size() < index.size()) buffers.resize(index.size());
     for (size_t j = 0; j < index.size(); ++j) {
       part_parameters[j] = parameters[index[j]];
-      if (jacobians && jacobians[index[j]]) {
-        buffers[j].resize(static_cast<size_t>(part_rows) * sizes[index[j]]);
-        part_jacobians[j] = buffers[j].data();
-      }
+      if (jacobians && jacobians[index[j]]) part_jacobians[j] = jacobians[index[j]] + static_cast<size_t>(row_of_[i]) * sizes[index[j]];
     }
     if (!part.Evaluate(part_parameters.data(), residuals + row_of_[i], jacobians ? part_jacobians.data() : nullptr)) {
       return false;
-    }
-    if (!jacobians) continue;
-    for (size_t j = 0; j < index.size(); ++j) {
-      if (!part_jacobians[j]) continue;
-      // Row-major: the part's rows land at rows [row_of_, row_of_ + part_rows) of the block.
-      const int cols = sizes[index[j]];
-      double* target = jacobians[index[j]] + static_cast<size_t>(row_of_[i]) * cols;
-      for (int e = 0; e < part_rows * cols; ++e) target[e] += part_jacobians[j][e];
     }
   }
   return true;
