@@ -95,12 +95,18 @@ class SplitSolver {
       generative_times_.resize(generative_->size());
     }
   }
-  // Each kept problem freed in parallel, as they were built.
+  // Each kept problem freed in parallel, as they were built; where no thread can be started
+  // (a destructor must not throw: it may run while an exception unwinds), one after another.
   ~SplitSolver() {
-    parallel_for(static_cast<int>(units_.size()), settings_.num_threads, [&](int n) {
+    auto free_unit = [&](int n) {
       units_[n].banded.reset();
       units_[n].problem.reset();
-    });
+    };
+    try {
+      parallel_for(static_cast<int>(units_.size()), settings_.num_threads, free_unit);
+    } catch (...) {
+      for (int n = 0; n < static_cast<int>(units_.size()); ++n) free_unit(n);
+    }
   }
   SplitSolver(const SplitSolver&) = delete;
   SplitSolver& operator=(const SplitSolver&) = delete;
