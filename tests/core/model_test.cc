@@ -18,6 +18,8 @@
 #include "solvers/train/fit.h"
 #include "solvers/infer/inference.h"
 #include "solvers/train/initialize.h"
+#include "solvers/train/prefit.h"
+#include "solvers/train/rounds.h"
 #include "solvers/evaluate/metrics.h"
 #include "solvers/model/model_io.h"
 #include "solvers/infer/predict.h"
@@ -576,6 +578,42 @@ TEST(Fit, OneStatePrefitFitsEveryFrameAndSpreadsToEveryState) {
   spread_one_state(single, &params);
   for (int s = 0; s < 2; ++s) EXPECT_EQ(params.transition[s], single.transition[0]);
   EXPECT_EQ(params.config.num_states, 2);
+}
+
+// fit_model assigns the state layer's states after the one-state pre-fit (the layer being fitted
+// beside it): the same fit as assigning them before, only while the pre-fit reads neither the
+// states nor the per-state transitions planted from them.
+TEST(Fit, OneStatePrefitReadsNeitherTheStatesNorTheTransitionsPlantedFromThem) {
+  const Sequence data = short_pendulum(120);
+  const RowMatrix x = data.values;
+  ModelConfig config;
+  GenerativeParams params = GenerativeParams::zeros(config, data.num_channels());
+  std::vector<VariationalParams> posteriors;
+  std::mt19937_64 init_rng(1);
+  initialize_model({&x}, InitializationOptions(), &init_rng, &params, &posteriors);
+  // Another assignment (the two states swapped frame by frame), its transitions planted.
+  GenerativeParams other_params = params;
+  std::vector<VariationalParams> other = posteriors;
+  const RowMatrix swapped = posteriors[0].state_prob.rowwise().reverse();
+  initialize_from_states({swapped}, 0.9, &other_params, &other);
+  ASSERT_NE(other_params.transition, params.transition);
+  const RowMatrix other_states = other[0].state_prob;
+
+  const FitOptions o;
+  RoundSettings settings{2, 2, o.iterations_per_round, o.convergence_window, o.elbo_tolerance, o.kl_weight,
+                         o.sampled_reconstruction, o.learn_initial_priors, true, o.strategy, 1, o.min_obs_sd, nullptr};
+  settings.transition_frames = o.transition_frames;
+  settings.state_posterior = o.state_posterior;
+  const std::vector<RangeOfFrames> ranges = {{0, static_cast<int>(x.rows())}};
+  std::mt19937_64 rng(2), other_rng(2);
+  run_prefit(Prefit::kOneState, {&x}, ranges, settings, &rng, &params, &posteriors);
+  run_prefit(Prefit::kOneState, {&x}, ranges, settings, &other_rng, &other_params, &other);
+  EXPECT_EQ(params.transition, other_params.transition);
+  EXPECT_EQ(params.emission, other_params.emission);
+  EXPECT_EQ(params.obs_sd, other_params.obs_sd);
+  EXPECT_EQ(posteriors[0].mean, other[0].mean);
+  EXPECT_EQ(posteriors[0].log_sd, other[0].log_sd);
+  EXPECT_EQ(other[0].state_prob, other_states);  // each keeps its assignment for the fit proper
 }
 
 }  // namespace
