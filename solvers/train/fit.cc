@@ -256,20 +256,20 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
   // depends on the states only), with the same result as before the pre-fit.
   const bool layer_beside_prefit =
       state_layer.valid() && !options.resume_from && options.prefit == Prefit::kOneState && prefit_rounds > 0;
-  auto apply_state_layer = [&](bool plant_transitions) {
+  auto apply_state_layer = [&]() {
     const ArHmmFit layer = state_layer.get();
     model.state_layer = layer.model;
     parallel_for(static_cast<int>(data.size()), options.num_threads, [&](int n) {
       result.posteriors[n].state_evidence = ar_hmm_log_evidence(layer.model, data[n]);
     });
     if (options.resume_from) return;
-    if (plant_transitions) {
-      initialize_from_states(layer.state_prob, options.initial_state_confidence, &model.params, &result.posteriors);
-    } else {
+    if (layer_beside_prefit) {
       assign_states(layer.state_prob, options.initial_state_confidence, &model.params, &result.posteriors);
+    } else {
+      initialize_from_states(layer.state_prob, options.initial_state_confidence, &model.params, &result.posteriors);
     }
   };
-  if (state_layer.valid() && !layer_beside_prefit) apply_state_layer(true);
+  if (state_layer.valid() && !layer_beside_prefit) apply_state_layer();
 
   RoundSettings settings{options.max_rounds, options.min_rounds, options.iterations_per_round,
                                options.convergence_window, options.elbo_tolerance, options.kl_weight,
@@ -311,7 +311,7 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
     first.on_model = nullptr;
     prefit_report = run_prefit(options.prefit, pointers(data), ranges, first, &rng, &model.params, &result.posteriors);
   }
-  if (layer_beside_prefit) apply_state_layer(false);
+  if (layer_beside_prefit) apply_state_layer();
   settings.round_offset = prefit_rounds;
   settings.seconds_offset = prefit_report.seconds;
   if (!prefit_report.history.empty()) settings.elbo_before = prefit_report.history.back().terms.elbo_per_entry();
