@@ -34,7 +34,7 @@ const std::vector<AdvancedSetting>& fit_advanced_settings() {
        "standardisation of the data before fitting (stored in the model)"},
       {"min-obs-sd", "SD", "0.01", "floor of the emission noise sd, in normalised units"},
       {"iterations", "N", "2", "accepted Levenberg-Marquardt steps per round and sub-problem"},
-      {"window", "N", "6", "rounds per window of the ELBO's convergence rule"},
+      {"window", "N", "5", "rounds per window of the ELBO's convergence rule"},
       {"tolerance", "T", "0.0001", "relative ELBO gain per window below which the fit has converged"},
       {"restart-criterion", "prediction|elbo", "prediction",
        "which of --restarts N fits is kept: the lowest one-step NRMSE on the training data, or the best ELBO"},

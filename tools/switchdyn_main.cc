@@ -70,7 +70,7 @@ usage:
                   (gated, default), the paper's MLP (mlp), or linear
                   --segment-duration: the expected length of a segment in seconds (a sticky
                   prior on the states' transitions; default: the data decide)
-                  --max-rounds, --min-rounds: bounds on the fitting rounds (150, 12)
+                  --max-rounds, --min-rounds: bounds on the fitting rounds (150, 10)
                   --stop: when the fit ends: the ELBO's convergence rule (elbo, default), or the
                   number of rounds whose model best predicts the held-out last 15% of each
                   training sequence, refitted on all of it (validation; several times slower)

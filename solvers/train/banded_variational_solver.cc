@@ -161,20 +161,36 @@ class Band {
     factor_.row(0) += damping.transpose();
     const int n = columns(), stride = width_ + 1;
     double* l = factor_.data();  // column j of the factor, from its diagonal down: l + j * stride
+    // Left-looking: column j less the columns before it that reach row j, four at a time (a
+    // quarter of the loads and stores of column j). Column k reaches rows up to
+    // end(k) = k + reach_[k], which never decreases with k, so those columns are k0..j-1 and
+    // each reaches at least as far as the one before it.
+    auto end = [&](int k) { return k + reach_[k]; };
+    auto below = [&](int k, int j) { return l + static_cast<long>(k) * stride + (j - k); };  // L(j.., k)
+    int k0 = 0;
     for (int j = 0; j < n; ++j) {
-      double* column = l + static_cast<long>(j) * stride;
+      double* __restrict column = l + static_cast<long>(j) * stride;
+      while (end(k0) < j) ++k0;
+      int k = k0;
+      for (; k + 4 <= j; k += 4) {
+        const double* __restrict s[4] = {below(k, j), below(k + 1, j), below(k + 2, j), below(k + 3, j)};
+        const double a0 = s[0][0], a1 = s[1][0], a2 = s[2][0], a3 = s[3][0];
+        const int common = end(k) - j;  // rows that all four reach
+        for (int i = 0; i <= common; ++i) column[i] -= (a0 * s[0][i] + a1 * s[1][i]) + (a2 * s[2][i] + a3 * s[3][i]);
+        for (int m = 1; m < 4; ++m) {
+          const double a = s[m][0];
+          for (int i = common + 1; i <= end(k + m) - j; ++i) column[i] -= a * s[m][i];
+        }
+      }
+      for (; k < j; ++k) {
+        const double* __restrict source = below(k, j);
+        const double a = source[0];
+        for (int i = 0; i <= end(k) - j; ++i) column[i] -= a * source[i];
+      }
       if (!(column[0] > 0.0)) return false;
       const double pivot = std::sqrt(column[0]);
       column[0] = pivot;
-      const int reach = reach_[j];
-      for (int i = 1; i <= reach; ++i) column[i] /= pivot;
-      // The rank-one update of the columns that column j reaches; no two columns overlap.
-      for (int k = 1; k <= reach; ++k) {
-        double* __restrict target = l + static_cast<long>(j + k) * stride;
-        const double* __restrict source = column + k;
-        const double factor = column[k];
-        for (int i = 0; i <= reach - k; ++i) target[i] -= factor * source[i];
-      }
+      for (int i = 1; i <= reach_[j]; ++i) column[i] /= pivot;
     }
     const Eigen::MatrixXd& factor = factor_;
     *x = b;
@@ -276,13 +292,33 @@ class BandedProblem {
     local_gradient_.noalias() = local_.transpose() * local_residual_;
     for (const FreeBlock& f : r.free) gradient_.segment(f.column, f.size) += local_gradient_.segment(f.local, f.size);
     if (r.contiguous) {
-      // Then column a of J_b^T J_b from its diagonal down is one segment of a band column: one
-      // matrix-vector product each, no product matrix formed. (A general matrix product of
-      // these 10-30 columns spends more on packing its operands than on the flops.)
-      const int first = r.free.front().column;
-      for (int a = 0; a < r.width; ++a) {
-        normal_.column_segment(first + a, 0, r.width - a).noalias() +=
-            local_.rightCols(r.width - a).transpose() * local_.col(a);
+      // Then column a of J_b^T J_b from its diagonal down is one segment of a band column, and
+      // each row of J_b adds to it its entry a times the row from a on: no product matrix is
+      // formed, and a zero entry (a log sd's column in another coordinate's row) adds nothing.
+      // (At these 10-30 columns and few rows, Eigen's products spend more on setting up and
+      // packing their operands than on the flops.)
+      const int first = r.free.front().column, width = r.width;
+      int i = 0;
+      for (; i + 4 <= kept; i += 4) {  // four rows at a time: a quarter of the band's loads and stores
+        const double* __restrict r0 = local_.row(i).data();
+        const double* __restrict r1 = r0 + width;
+        const double* __restrict r2 = r1 + width;
+        const double* __restrict r3 = r2 + width;
+        for (int a = 0; a < width; ++a) {
+          const double v0 = r0[a], v1 = r1[a], v2 = r2[a], v3 = r3[a];
+          if (v0 == 0.0 && v1 == 0.0 && v2 == 0.0 && v3 == 0.0) continue;
+          double* __restrict target = normal_.column_segment(first + a, 0, width - a).data() - a;
+          for (int b = a; b < width; ++b) target[b] += (v0 * r0[b] + v1 * r1[b]) + (v2 * r2[b] + v3 * r3[b]);
+        }
+      }
+      for (; i < kept; ++i) {
+        const double* __restrict row = local_.row(i).data();
+        for (int a = 0; a < width; ++a) {
+          const double v = row[a];
+          if (v == 0.0) continue;
+          double* __restrict target = normal_.column_segment(first + a, 0, width - a).data() - a;
+          for (int b = a; b < width; ++b) target[b] += v * row[b];
+        }
       }
       return true;
     }
@@ -320,7 +356,8 @@ class BandedProblem {
   std::vector<int> kept_rows_;
   std::vector<RowMatrix> jacobians_;
   std::vector<double*> pointers_;
-  Eigen::MatrixXd local_, product_;
+  RowMatrix local_;  // rows contiguous, as the band's updates read them
+  Eigen::MatrixXd product_;
 };
 
 // The steps of one solve on the problem at its blocks' values now.

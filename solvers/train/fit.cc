@@ -237,6 +237,14 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
     const auto policy = options.num_threads > 1 ? std::launch::async : std::launch::deferred;
     state_layer = std::async(policy, [&] { return fit_state_layer(data, model.frame_rate, config, options); });
   }
+  const int prefit_rounds = prefit_length(options, config);
+  // The one-state pre-fit reads neither the state layer nor what it plants: it fits one
+  // transition from the latents alone and then gives it to every state, and its q(s) is 1. So
+  // the layer goes on beside the pre-fit and its states are assigned after it (the switching
+  // depends on the states only), with the same result as before the pre-fit. Nothing reads
+  // initialize_model's own state assignment then, so it is not made.
+  const bool layer_beside_prefit =
+      state_layer.valid() && !options.resume_from && options.prefit == Prefit::kOneState && prefit_rounds > 0;
   if (options.resume_from) {
     check_checkpoint_matches(*options.resume_from, model, config, data);
     model.params = options.resume_from->model.params;
@@ -247,15 +255,9 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
     init.min_obs_sd = options.min_obs_sd;
     init.state_confidence = options.initial_state_confidence;
     init.method = options.initialization;
+    init.assign_states = !layer_beside_prefit;
     initialize_model(pointers(data), init, &rng, &model.params, &result.posteriors);
   }
-  const int prefit_rounds = prefit_length(options, config);
-  // The one-state pre-fit reads neither the state layer nor what it plants: it fits one
-  // transition from the latents alone and then gives it to every state, and its q(s) is 1. So
-  // the layer goes on beside the pre-fit and its states are assigned after it (the switching
-  // depends on the states only), with the same result as before the pre-fit.
-  const bool layer_beside_prefit =
-      state_layer.valid() && !options.resume_from && options.prefit == Prefit::kOneState && prefit_rounds > 0;
   auto apply_state_layer = [&]() {
     const ArHmmFit layer = state_layer.get();
     model.state_layer = layer.model;

@@ -80,7 +80,7 @@ StateSource parse_state_source(const std::string& text);  // "data" | "dynamics"
 
 struct FitOptions {
   int max_rounds = 150;
-  int min_rounds = 12;
+  int min_rounds = 10;
   // Accepted Ceres steps per variational sub-solve and round (with at most as many rejected
   // ones again: a rejected step does not use up the round). Two reach about the ELBO per
   // round of three, for two thirds of the work.
@@ -124,7 +124,7 @@ struct FitOptions {
   // arbitrarily; near 1 (e.g. 0.999, with state_warmup_rounds 20) the states keep the regimes
   // that the dynamics tell apart, at the cost of a worse prediction.
   double initial_state_confidence = 0.9;
-  int convergence_window = 6;        // rounds averaged by the convergence rule
+  int convergence_window = 5;        // rounds averaged by the convergence rule
   double elbo_tolerance = 1e-4;      // stop when the windowed mean ELBO per entry improves less
   double kl_weight = 1.0;            // beta on the KL terms (1 = the ELBO; the authors use 0.001)
   bool sampled_reconstruction = false;

@@ -532,6 +532,12 @@ void initialize_model(const std::vector<const RowMatrix*>& data, const Initializ
   params->obs_sd = observation_sd(*params, data, *posteriors, options.min_obs_sd);
   for (size_t n = 0; n < data.size(); ++n) (*posteriors)[n] = initial_posterior(*params, *data[n]);
 
+  initialize_latent_prior(*posteriors, params);
+  if (!options.assign_states) {
+    const int s = params->config.num_states;
+    for (auto& q : *posteriors) q.state_prob = RowMatrix::Constant(q.num_frames(), s, 1.0 / s);
+    return;
+  }
   if (random) {
     assign_random_states(params->config.num_states, options.state_confidence, rng, posteriors);
   } else {
@@ -539,7 +545,6 @@ void initialize_model(const std::vector<const RowMatrix*>& data, const Initializ
   }
   plant_state_transitions(*posteriors, params);
   initialize_switching(*posteriors, params);
-  initialize_latent_prior(*posteriors, params);
 }
 
 GenerativeParams linear_part_of(const GenerativeParams& params) {

@@ -31,6 +31,9 @@ struct InitializationOptions {
   // Near 1, each state's transition and the switching are fitted to the assignment alone (see
   // FitOptions::initial_state_confidence).
   double state_confidence = 0.9;
+  // false: steps 2-4 are skipped (q(s) uniform, transitions and switching left as they are), for
+  // a caller that assigns the states itself before anything reads them.
+  bool assign_states = true;
 };
 
 // Fills params (already shaped by GenerativeParams::zeros) and one posterior per sequence.

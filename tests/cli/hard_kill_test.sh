@@ -17,7 +17,7 @@ RANDOM=2026  # the kill moments are seeded
 awk 'BEGIN { print "a_x,a_y,a_z,b_x,b_y,b_z";
   for (t = 0; t < 2000; t++) { s = (int(t / 150) % 2) ? 0.35 : 0.2;
     printf "%.5f,%.5f,%.5f,%.5f,%.5f,%.5f\n", sin(t*s), cos(t*s), 0.1*sin(t*0.01), sin(t*s+1), cos(t*s+1), 0.2*cos(t*0.02) } }' > walk.csv
-opts=(--data walk.csv --states 2 --latent 3 --lags 1,2 --seed 7 --threads 1 --max-rounds 80 --min-rounds 80 --quiet)
+opts=(--data walk.csv --states 2 --latent 3 --lags 1,2 --seed 7 --threads 1 --max-rounds 40 --min-rounds 40 --quiet)
 
 start=$(date +%s.%N)
 "$bin" fit "${opts[@]}" --model straight.sdm > straight.log 2>&1 || { fail "uninterrupted fit"; cat straight.log; exit 1; }

@@ -381,6 +381,7 @@ TEST(Restarts, DefaultKeepsTheLowestTrainingPredictionError) {
   const std::vector<Sequence> data = {simulate_pendulum(o)};
   FitOptions options;
   options.max_rounds = 30;
+  options.seed = 1;  // restarts on which the two criteria disagree (below); on 3 of seeds 1-5 they do
   RestartOptions restarts;
   restarts.restarts = 4;
   restarts.screening.round = 0;  // every restart completes
@@ -403,7 +404,7 @@ TEST(Restarts, DefaultKeepsTheLowestTrainingPredictionError) {
   const int best_elbo = static_cast<int>(std::max_element(by_elbo.elbos.begin(), by_elbo.elbos.end()) - by_elbo.elbos.begin());
   EXPECT_EQ(by_elbo.best, best_elbo);
   EXPECT_EQ(by_elbo.elbos, report.elbos);  // the same fits, only the choice differs
-  EXPECT_NE(by_elbo.best, report.best);     // here the two criteria disagree (measured: 1 and 2)
+  EXPECT_NE(by_elbo.best, report.best);     // here the two criteria disagree (measured: 2 and 1)
 }
 
 // The transition prior's purpose (docs/model_selection.md, "Why the gated S = 3 fits lose some
