@@ -255,7 +255,7 @@ FitResult fit_model(const std::vector<Sequence>& sequences, const ModelConfig& c
     init.min_obs_sd = options.min_obs_sd;
     init.state_confidence = options.initial_state_confidence;
     init.method = options.initialization;
-    init.assign_states = !layer_beside_prefit;
+    init.initial_assignment = !layer_beside_prefit;
     initialize_model(pointers(data), init, &rng, &model.params, &result.posteriors);
   }
   auto apply_state_layer = [&]() {

@@ -533,7 +533,7 @@ void initialize_model(const std::vector<const RowMatrix*>& data, const Initializ
   for (size_t n = 0; n < data.size(); ++n) (*posteriors)[n] = initial_posterior(*params, *data[n]);
 
   initialize_latent_prior(*posteriors, params);
-  if (!options.assign_states) {
+  if (!options.initial_assignment) {
     const int s = params->config.num_states;
     for (auto& q : *posteriors) q.state_prob = RowMatrix::Constant(q.num_frames(), s, 1.0 / s);
     return;

@@ -33,7 +33,7 @@ struct InitializationOptions {
   double state_confidence = 0.9;
   // false: steps 2-4 are skipped (q(s) uniform, transitions and switching left as they are), for
   // a caller that assigns the states itself before anything reads them.
-  bool assign_states = true;
+  bool initial_assignment = true;
 };
 
 // Fills params (already shaped by GenerativeParams::zeros) and one posterior per sequence.
